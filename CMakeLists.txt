@@ -26,7 +26,9 @@ find_package(fmt CONFIG REQUIRED)
 add_library(darkroom_warnings INTERFACE)
 target_compile_options(darkroom_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
 if(DARKROOM_NATIVE)
+  # -march=native already targets this CPU: the kernels need no clones (common/simd.h).
   target_compile_options(darkroom_warnings INTERFACE -march=native)
+  target_compile_definitions(darkroom_warnings INTERFACE DARKROOM_NATIVE)
 endif()
 
 add_subdirectory(common)

@@ -11,3 +11,5 @@ target_include_directories(darkroom_common PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_
 target_link_libraries(darkroom_common
   PUBLIC TBB::tbb fmt::fmt
   PRIVATE darkroom_warnings PkgConfig::OIIO OpenEXR::OpenEXR Imath::Imath)
+# Bit-identical results from every clone of a pixel kernel (common/simd.h): no FMA contraction.
+target_compile_options(darkroom_common PRIVATE -ffp-contract=off)

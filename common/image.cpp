@@ -15,6 +15,17 @@ Image::Image(int width_, int height_, std::vector<std::string> names)
   assert(width_ >= 0 && height_ >= 0);
 }
 
+Image::Image(int width_, int height_, std::vector<std::string> names, Unfilled)
+    : width(width_),
+      height(height_),
+      channels(int(names.size())),
+      channel_names(std::move(names)),
+      data_window{0, 0, width_, height_},
+      display_window{0, 0, width_, height_} {
+  assert(width_ >= 0 && height_ >= 0);
+  pixels.resize(std::size_t(width_) * std::size_t(height_) * channel_names.size());  // unwritten: plane_buffer.h
+}
+
 int Image::channel_index(const std::string& name) const {
   auto it = std::find(channel_names.begin(), channel_names.end(), name);
   return it == channel_names.end() ? -1 : int(it - channel_names.begin());

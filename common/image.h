@@ -43,6 +43,10 @@ struct Image {
   Image() = default;
   // A zero-filled image whose data and display windows are both (0, 0, width, height).
   Image(int width_, int height_, std::vector<std::string> names);
+  // The same with its samples left unwritten, for a caller that writes every one of them (a
+  // reader): zero-filling 200 MB costs a pass of its own.
+  struct Unfilled {};
+  Image(int width_, int height_, std::vector<std::string> names, Unfilled);
   static Image rgb(int width, int height) { return Image(width, height, {"R", "G", "B"}); }
   static Image rgba(int width, int height) { return Image(width, height, {"R", "G", "B", "A"}); }
 

@@ -16,14 +16,17 @@
 #include <cerrno>
 #include <climits>
 #include <cstdio>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <random>
 #include <set>
 
 #include "common/error.h"
 #include "common/exr_parts.h"
 #include "common/parallel.h"
+#include "common/simd.h"
 
 namespace darkroom {
 
@@ -163,7 +166,7 @@ Image read_oiio_pixels(const std::string& path, OIIO::ImageInput& in, int subima
     fail("cannot read {}: image too large ({} x {})", path, spec.width, spec.height);
   Image image;
   try {
-    image = Image(spec.width, spec.height, out_names);
+    image = Image(spec.width, spec.height, out_names, Image::Unfilled{});  // read_image writes all
   } catch (const std::bad_alloc&) {
     fail("cannot read {}: not enough memory for {} x {} pixels", path, spec.width, spec.height);
   }
@@ -370,6 +373,32 @@ std::vector<int> channels_to_write(const std::string& path, const Image& image, 
   return channels;
 }
 
+// Integer codes of rows [y0, y1) of `channels`, packed: round(v · max) clamped to [0, max], ties
+// away from zero, NaN to 0 — the rule OIIO applies when it converts floats itself.
+template <typename Code>
+DARKROOM_PIXEL_KERNEL void quantize_rows(const Image& image, const std::vector<int>& channels, int y0, int y1,
+                                         Code* codes) {
+  constexpr float kMax = float(std::numeric_limits<Code>::max());
+  const std::size_t n = channels.size(), width = std::size_t(image.width);
+  const std::size_t stride = std::size_t(image.channels);
+  const bool rgb = n == 3 && stride == 3 && channels[0] == 0 && channels[1] == 1 && channels[2] == 2;
+  for (int y = y0; y < y1; ++y) {
+    const float* src = image.pixels.data() + std::size_t(y) * width * stride;
+    Code* dst = codes + std::size_t(y) * width * n;
+    const auto code = [](float v) {
+      const float scaled = v * kMax + 0.5f;  // v >= 0 here; NaN fails both tests below
+      const float clamped = scaled > 0.0f ? (scaled < kMax ? scaled : kMax) : 0.0f;
+      return Code(clamped);
+    };
+    if (rgb) {  // the common case, one contiguous run: vectorises
+      for (std::size_t i = 0; i < width * 3; ++i) dst[i] = code(src[i]);
+    } else {
+      for (std::size_t x = 0; x < width; ++x)
+        for (std::size_t i = 0; i < n; ++i) dst[x * n + i] = code(src[x * stride + std::size_t(channels[i])]);
+    }
+  }
+}
+
 void write_oiio(const std::string& temp, const std::string& path, const Image& image, Format format,
                 const WriteOptions& options) {
   const std::vector<int> channels = channels_to_write(path, image, format);
@@ -410,14 +439,33 @@ void write_oiio(const std::string& temp, const std::string& path, const Image& i
 
   auto out = OIIO::ImageOutput::create(temp);
   if (!out) fail("cannot write {}: {}", path, one_line(OIIO::geterror()));
-  // The written channels are usually the first n of each pixel: pass them with a pixel stride.
-  // Otherwise (e.g. R, G, B after extra channels) gather them into a buffer first.
+  // Integer formats get their codes from quantize_rows, in parallel: handing OIIO floats would
+  // convert them on one thread (a quarter of a second per 16 Mpx). Float formats take the
+  // channels in place when they are the first n of each pixel, else gathered first.
   bool prefix = true;
   for (int i = 0; i < n; ++i) prefix = prefix && channels[std::size_t(i)] == i;
+  PlaneVector<std::uint8_t> codes8;  // huge pages, no zero fill: see plane_buffer.h
+  PlaneVector<std::uint16_t> codes16;
   std::vector<float> gathered;
-  const float* data = image.pixels.data();
+  const void* data = image.pixels.data();
+  OIIO::TypeDesc data_type = OIIO::TypeFloat;
   OIIO::stride_t stride = OIIO::stride_t(image.channels * sizeof(float));
-  if (!prefix) {
+  if (type == OIIO::TypeDesc::UINT8 || type == OIIO::TypeDesc::UINT16) {
+    const bool wide = type == OIIO::TypeDesc::UINT16;
+    if (wide)
+      codes16.resize(image.pixel_count() * std::size_t(n));
+    else
+      codes8.resize(image.pixel_count() * std::size_t(n));
+    parallel_for_rows(image.height, [&](int y0, int y1) {
+      if (wide)
+        quantize_rows(image, channels, y0, y1, codes16.data());
+      else
+        quantize_rows(image, channels, y0, y1, codes8.data());
+    });
+    data = wide ? static_cast<const void*>(codes16.data()) : codes8.data();
+    data_type = type;
+    stride = OIIO::AutoStride;
+  } else if (!prefix) {
     gathered.resize(image.pixel_count() * std::size_t(n));
     for (std::size_t p = 0; p < image.pixel_count(); ++p)
       for (int i = 0; i < n; ++i)
@@ -426,7 +474,7 @@ void write_oiio(const std::string& temp, const std::string& path, const Image& i
     data = gathered.data();
     stride = OIIO::stride_t(n * sizeof(float));
   }
-  const bool ok = out->open(temp, spec) && out->write_image(OIIO::TypeFloat, data, stride);
+  const bool ok = out->open(temp, spec) && out->write_image(data_type, data, stride);
   const bool closed = out->close();
   if (!ok || !closed) fail("cannot write {}: {}", path, one_line(out->geterror()));
   out.reset();  // some writers (tiled EXR) finish the file only when destroyed

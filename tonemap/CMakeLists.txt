@@ -15,9 +15,13 @@ add_library(darkroom_tonemap
   noise_gain.cpp
 )
 target_link_libraries(darkroom_tonemap PUBLIC darkroom_common PRIVATE darkroom_warnings)
-# Lets GCC vectorise the selects in the pixel loops (fast_math.h); changes no result: we never
-# read floating-point exception flags, and IEEE arithmetic and its order are kept.
-target_compile_options(darkroom_tonemap PRIVATE -fno-trapping-math)
+# -fno-trapping-math lets GCC vectorise the selects in the pixel loops (fast_math.h); it changes
+# no result: we never read floating-point exception flags, and IEEE arithmetic and its order are
+# kept. -ffp-contract=off keeps a*b+c two roundings in the AVX2+FMA clones too (common/simd.h),
+# so every clone computes bit-identical results.
+target_compile_options(darkroom_tonemap PRIVATE -fno-trapping-math -ffp-contract=off)
+# The 8-lane vectors of luminance.h cross only always-inline functions: no ABI is involved.
+target_compile_options(darkroom_tonemap PUBLIC -Wno-psabi)
 
 add_executable(tonemap tonemap_main.cpp)
 target_link_libraries(tonemap PRIVATE darkroom_tonemap CLI11::CLI11 darkroom_warnings)

@@ -5,11 +5,14 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "common/error.h"
 #include "common/parallel.h"
+#include "common/simd.h"
 
 namespace darkroom {
 
@@ -42,18 +45,55 @@ struct Survey {
 
 Survey combine(const Survey& a, const Survey& b) {
   Survey r;
-  r.counts.nan = a.counts.nan + b.counts.nan;
-  r.counts.positive_infinite = a.counts.positive_infinite + b.counts.positive_infinite;
-  r.counts.negative_infinite = a.counts.negative_infinite + b.counts.negative_infinite;
-  r.counts.negative = a.counts.negative + b.counts.negative;
   for (int c = 0; c < kMaxChannels; ++c) r.max_finite[c] = std::max(a.max_finite[c], b.max_finite[c]);
   return r;
 }
 
+// Counts of rows [y0, y1), from the samples' bits: one branch-free loop of 32-bit mask sums that
+// vectorises (common/simd.h). A row of W·C samples counts to at most 2^32 − 1.
+DARKROOM_PIXEL_KERNEL BadPixelCounts count_rows(const Image& image, int y0, int y1) {
+  BadPixelCounts counts;
+  const std::size_t row = std::size_t(image.width) * std::size_t(image.channels);
+  for (int y = y0; y < y1; ++y) {
+    const float* p = image.pixels.data() + std::size_t(y) * row;
+    std::uint32_t nan = 0, pos_inf = 0, neg_inf = 0, negative = 0;
+    for (std::size_t i = 0; i < row; ++i) {
+      const std::uint32_t bits = std::bit_cast<std::uint32_t>(p[i]);
+      const std::uint32_t magnitude = bits & 0x7fffffffu, sign = bits >> 31;
+      const std::uint32_t is_nan = magnitude > 0x7f800000u, is_inf = magnitude == 0x7f800000u;
+      const std::uint32_t finite = magnitude < 0x7f800000u;
+      nan += is_nan;
+      pos_inf += is_inf & (sign ^ 1u);
+      neg_inf += is_inf & sign;
+      negative += finite & sign & std::uint32_t(magnitude != 0);  // -0 is not negative
+    }
+    counts.nan += nan;
+    counts.positive_infinite += pos_inf;
+    counts.negative_infinite += neg_inf;
+    counts.negative += negative;
+  }
+  return counts;
+}
+
+BadPixelCounts add(const BadPixelCounts& a, const BadPixelCounts& b) {
+  BadPixelCounts r;
+  r.nan = a.nan + b.nan;
+  r.positive_infinite = a.positive_infinite + b.positive_infinite;
+  r.negative_infinite = a.negative_infinite + b.negative_infinite;
+  r.negative = a.negative + b.negative;
+  return r;
+}
+
+// Counts, and — only when some sample is +Inf, which is rare — each channel's largest finite
+// sample, in a second (scalar) pass.
 Survey survey(const Image& image) {
   if (image.channels > kMaxChannels) fail("bad pixels: {} channels, at most {} supported", image.channels, kMaxChannels);
+  Survey result;
+  result.counts = parallel_reduce_rows(
+      image.height, BadPixelCounts{}, [&](int y0, int y1) { return count_rows(image, y0, y1); }, add);
+  if (result.counts.positive_infinite == 0) return result;
   const int width = image.width, channels = image.channels;
-  return parallel_reduce_rows(
+  const Survey maxima = parallel_reduce_rows(
       image.height, Survey{},
       [&](int y0, int y1) {
         Survey s;
@@ -61,21 +101,15 @@ Survey survey(const Image& image) {
           const float* p = image.pixels.data() + std::size_t(y) * width * channels;
           for (int x = 0; x < width; ++x) {
             for (int c = 0; c < channels; ++c, ++p) {
-              const float v = *p;
-              if (std::isnan(v)) {
-                ++s.counts.nan;
-              } else if (std::isinf(v)) {
-                ++(v > 0 ? s.counts.positive_infinite : s.counts.negative_infinite);
-              } else {
-                s.max_finite[c] = std::max(s.max_finite[c], v);
-                if (v < 0) ++s.counts.negative;
-              }
+              if (std::isfinite(*p)) s.max_finite[c] = std::max(s.max_finite[c], *p);
             }
           }
         }
         return s;
       },
       combine);
+  result.max_finite = maxima.max_finite;
+  return result;
 }
 
 }  // namespace

@@ -33,22 +33,33 @@ Attributes drago(const Image& image, const DragoParams& params, Image& out) {
   const float ck = defined ? float(c1 * k) : 0.0f, kf = float(k), inv_x_max = defined ? float(1.0 / x_max) : 0.0f;
   const float e = float(std::log(params.bias) / std::log(0.5));
   prepare_output(image, out);
-  scale_colour_by_luminance(image, params.weights, out, [=](float lw) {
-    const float x = kf * lw;
-    // ln(1 + x)/x without cancellation for small x: with u = 1 + x rounded, ln(u)/(u − 1) is
-    // exact to rounding (Goldberg's log1p trick), and tends to 1 as x → 0.
-    const float u = 1.0f + x;
-    const float u1 = u - 1.0f;
-    const float u1_safe = u1 > 0 ? u1 : 1.0f;
-    const float log_ratio_u = fast::ln(u) / u1_safe;
-    const float log_ratio = u1 > 0 ? log_ratio_u : 1.0f;
-    // (x / x_max)^e as 2^(e log2(x / x_max)); x / x_max in (0, 1] for every pixel that counts.
-    const float q = x * inv_x_max;
-    const float q_safe = q > 0 ? q : 1.0f;
-    const float biased = fast::exp2(e * fast::log2(q_safe));
-    const float denom = fast::ln(2.0f + 8.0f * biased);
-    const float ratio = ck * log_ratio / denom;
-    return lw > 0 ? ratio : 0.0f;
+  // THE SCHEDULE: the ratio of a block of luminances in three loops, not one: a single loop
+  // holds more live vectors than AVX2 has registers and spills (measured 4.1 against 3.3 ns per
+  // pixel on one thread of our VMs). The block form of scale_colour_by_luminance (operator.h).
+  scale_colour_by_luminance(image, params.weights, out, [=](float* values, int n) __attribute__((always_inline)) {
+    float numerator[kRatioBlock], biased[kRatioBlock];
+    for (int i = 0; i < n; ++i) {
+      // ln(1 + x)/x without cancellation for small x: with u = 1 + x rounded, ln(u)/(u − 1) is
+      // exact to rounding (Goldberg's log1p trick), and tends to 1 as x → 0. log2 over log2: the
+      // ln 2 factors of ln(u) and of the denominator's ln cancel, and for u = 1, ln(u)/(u − 1) → 1
+      // is log2(u)/(u − 1) → 1/ln 2.
+      const float u = 1.0f + kf * values[i];
+      const float log2_u = fast::log2(u);
+      numerator[i] = u - 1.0f > 0 ? log2_u : 1.44269504f;
+    }
+    for (int i = 0; i < n; ++i) {
+      // (x / x_max)^e as 2^(e log2(x / x_max)); x / x_max in (0, 1] for every pixel that counts.
+      const float q = kf * values[i] * inv_x_max;
+      const float q_safe = q > 0 ? q : 1.0f;
+      biased[i] = fast::exp2(e * fast::log2(q_safe));
+    }
+    for (int i = 0; i < n; ++i) {
+      const float lw = values[i];
+      const float u1 = (1.0f + kf * lw) - 1.0f;
+      const float u1_safe = u1 > 0 ? u1 : 1.0f;
+      const float ratio = ck * numerator[i] / (u1_safe * fast::log2(2.0f + 8.0f * biased[i]));
+      values[i] = lw > 0 ? ratio : 0.0f;
+    }
   });
 
   Attributes used;

@@ -13,6 +13,7 @@
 
 #include "common/error.h"
 #include "common/parallel.h"
+#include "common/simd.h"
 #include "tonemap/fast_math.h"
 
 namespace darkroom {
@@ -40,6 +41,17 @@ inline std::uint32_t order_key(float f) {
 inline float from_order_key(std::uint32_t k) {
   return std::bit_cast<float>((k & 0x80000000u) ? (k & 0x7fffffffu) : ~k);
 }
+
+// The same order as a signed integer: non-negative floats keep their bits, negative ones get
+// their magnitude bits flipped. INT32_MAX and INT32_MIN are the keys of NaNs only, so they serve
+// as "no value".
+inline std::int32_t signed_order_key(float f) {
+  const std::int32_t i = std::bit_cast<std::int32_t>(f);
+  return i ^ ((i >> 31) & 0x7fffffff);
+}
+inline float from_signed_order_key(std::int32_t k) { return std::bit_cast<float>(k ^ ((k >> 31) & 0x7fffffff)); }
+constexpr std::int32_t kNoLow = std::numeric_limits<std::int32_t>::max();
+constexpr std::int32_t kNoHigh = std::numeric_limits<std::int32_t>::min();
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -113,10 +125,8 @@ struct ImageSource {
   const Image& image;
   LuminanceWeights weights;
   std::size_t size() const { return image.pixel_count(); }
-  const float* block(std::size_t begin, std::size_t n, float* buffer) const {
-    const std::size_t c = std::size_t(image.channels);
-    const float* p = image.pixels.data() + begin * c;
-    for (std::size_t i = 0; i < n; ++i) buffer[i] = luminance_of(p + i * c, weights);
+  [[gnu::always_inline]] const float* block(std::size_t begin, std::size_t n, float* buffer) const {
+    luminance_block(image.pixels.data() + begin * std::size_t(image.channels), image.channels, n, weights, buffer);
     return buffer;
   }
 };
@@ -132,12 +142,18 @@ void for_blocks(const Source& source, int c0, int c1, Fn&& fn) {
   }
 }
 
-// Everything luminance_stats() gathers over one chunk range; combined in a fixed order.
+// Everything luminance_stats() gathers over one chunk range; combined in a fixed order. Every
+// sum is an integer, so it is exact and the same in any order: the log2 of each value is split
+// into its integer exponent and a mantissa part within ±1/2 (fast::log2_split), which is kept as
+// a fixed-point integer in units of 2^-30 (truncation: < 9.4e-10, far under the float rounding of
+// the value itself). 2^29 per value leaves room for 1.7e10 pixels in an int64.
+constexpr float kMantissaUnit = 1073741824.0f;  // 2^30
+
 struct Partial {
   std::size_t nan = 0, pos_inf = 0, neg_inf = 0, negative = 0, zero = 0;
   std::size_t log_count = 0;
-  std::int64_t log2_exponents = 0;  // exact
-  double log2_mantissas = 0;        // each term within ±1/2
+  std::int64_t log2_exponents = 0;
+  std::int64_t log2_mantissas = 0;  // in units of 2^-30
   float min = std::numeric_limits<float>::infinity();
   float max = -std::numeric_limits<float>::infinity();
   float min_positive = std::numeric_limits<float>::infinity();
@@ -161,16 +177,16 @@ Partial combine(const Partial& a, const Partial& b) {
 
 /* THE ALGORITHM, per block of at most kBlock values: classify each value; for those that count,
    add log2(δ + max(Lw, 0)) (negative luminance counts as black: it has no meaning as light). */
-void accumulate(Partial& p, const float* v, std::size_t n, float delta) {
+[[gnu::always_inline]] inline void accumulate(Partial& p, const float* v, std::size_t n, float delta) {
   constexpr float kMax = std::numeric_limits<float>::max();
+  // THE SCHEDULE: loops with no branch (masks and selects, see fast_math.h) whose results are
+  // integer reductions, so they vectorise and nothing depends on the vector width. (GCC 12
+  // vectorises them as three loops, not fused into one.) Counts as 32-bit masks rather than
+  // bools: GCC 12 vectorises the mix of masks only so.
   std::int32_t exponents[kBlock];
-  float mantissas[kBlock];
-  // Counts as 32-bit masks rather than bools: GCC 12 vectorises the mix of masks only so.
+  std::int32_t mantissas[kBlock];  // units of 2^-30
   const std::uint32_t any_delta = delta > 0;
   std::uint32_t counted = 0, non_finite = 0, negative = 0, zero = 0;
-  // THE SCHEDULE: these loops have no branch (masks and selects) and vectorise (see
-  // fast_math.h); the sums below them are scalar and in a fixed order, so nothing depends on the
-  // vector width.
   for (std::size_t i = 0; i < n; ++i) {
     const float x = v[i];
     const std::uint32_t finite = std::fabs(x) <= kMax;
@@ -180,44 +196,40 @@ void accumulate(Partial& p, const float* v, std::size_t n, float delta) {
     const float arg = delta + l;
     const fast::Log2Split split = fast::log2_split(counts ? arg : 1.0f);  // log2(1) = 0 + 0
     exponents[i] = split.exponent;
-    mantissas[i] = split.mantissa_log2;
+    mantissas[i] = std::int32_t(split.mantissa_log2 * kMantissaUnit);  // truncated: < 2^-30
     counted += counts;
     non_finite += 1u - finite;
     negative += finite & std::uint32_t(x < 0);
     zero += std::uint32_t(x == 0);
   }
-  // Min and max as integer order keys (float min/max reductions do not vectorise without
-  // -ffinite-math-only); non-finite values are replaced by neutral keys.
-  std::uint32_t lo = 0xffffffffu, hi = 0, lo_positive = 0xffffffffu;
+  // Min and max as signed integer keys with the floats' order (float min/max reductions do not
+  // vectorise without -ffinite-math-only); non-finite values get neutral keys through bit masks,
+  // not selects, which GCC 12 does not vectorise next to three reductions.
+  std::int32_t lo = kNoLow, hi = kNoHigh, lo_positive = kNoLow;
   for (std::size_t i = 0; i < n; ++i) {
-    const float x = v[i];
-    const std::uint32_t finite = std::fabs(x) <= kMax;
-    const std::uint32_t positive_finite = finite & std::uint32_t(x > 0);
-    const std::uint32_t key = order_key(x);
-    const std::uint32_t key_lo = finite ? key : 0xffffffffu, key_hi = finite ? key : 0u;
-    const std::uint32_t key_pos = positive_finite ? key : 0xffffffffu;
-    lo = std::min(lo, key_lo);
-    hi = std::max(hi, key_hi);
-    lo_positive = std::min(lo_positive, key_pos);
+    const std::int32_t bits = std::bit_cast<std::int32_t>(v[i]);
+    const std::int32_t key = signed_order_key(v[i]);
+    const std::int32_t finite = -std::int32_t((bits & 0x7fffffff) < 0x7f800000);  // all ones
+    const std::int32_t positive_finite = finite & -std::int32_t(bits > 0);
+    const std::int32_t key_lo = (key & finite) | (kNoLow & ~finite);
+    const std::int32_t key_hi = (key & finite) | (kNoHigh & ~finite);
+    const std::int32_t key_pos = (key & positive_finite) | (kNoLow & ~positive_finite);
+    lo = lo < key_lo ? lo : key_lo;
+    hi = hi > key_hi ? hi : key_hi;
+    lo_positive = lo_positive < key_pos ? lo_positive : key_pos;
   }
-  if (lo != 0xffffffffu) {
-    p.min = std::min(p.min, from_order_key(lo));
-    p.max = std::max(p.max, from_order_key(hi));
+  std::int32_t exponent_sum = 0;  // |exponent| <= 150: a block sums to < 2^18
+  std::int64_t mantissa_sum = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    exponent_sum += exponents[i];
+    mantissa_sum += mantissas[i];
   }
-  if (lo_positive != 0xffffffffu) p.min_positive = std::min(p.min_positive, from_order_key(lo_positive));
-  std::int64_t exponent_sum = 0;
-  for (std::size_t i = 0; i < n; ++i) exponent_sum += exponents[i];
-  double m0 = 0, m1 = 0, m2 = 0, m3 = 0;  // four chains: the add latency, not the adds, is the cost
-  std::size_t i = 0;
-  for (; i + 4 <= n; i += 4) {
-    m0 += double(mantissas[i]);
-    m1 += double(mantissas[i + 1]);
-    m2 += double(mantissas[i + 2]);
-    m3 += double(mantissas[i + 3]);
-  }
-  for (; i < n; ++i) m0 += double(mantissas[i]);
+  // kNoLow and kNoHigh are NaNs' keys only: either one means "no finite value".
+  if (hi != kNoHigh) p.max = std::max(p.max, from_signed_order_key(hi));
+  if (lo != kNoLow) p.min = std::min(p.min, from_signed_order_key(lo));
+  if (lo_positive != kNoLow) p.min_positive = std::min(p.min_positive, from_signed_order_key(lo_positive));
   p.log2_exponents += exponent_sum;
-  p.log2_mantissas += (m0 + m1) + (m2 + m3);
+  p.log2_mantissas += mantissa_sum;
   p.log_count += counted;
   p.negative += negative;
   p.zero += zero;
@@ -232,17 +244,28 @@ void accumulate(Partial& p, const float* v, std::size_t n, float delta) {
   }
 }
 
+// The statistics of chunks [c0, c1): the pixel math, compiled for the CPU's vector width
+// (common/simd.h). Its helpers are forced inline (a function the clone merely calls keeps the
+// baseline target), and it walks the blocks itself rather than through for_blocks' lambda.
+template <typename Source>
+DARKROOM_PIXEL_KERNEL Partial accumulate_chunks(const Source& source, int c0, int c1, float delta) {
+  Partial part;
+  float buffer[kBlock];
+  const std::size_t end = std::min(source.size(), std::size_t(c1) * kChunk);
+  for (std::size_t b = std::size_t(c0) * kChunk; b < end; b += kBlock) {
+    const std::size_t n = std::min(kBlock, end - b);
+    accumulate(part, source.block(b, n, buffer), n, delta);
+  }
+  return part;
+}
+
 template <typename Source>
 LuminanceStats stats_of(const Source& source, double delta) {
   if (!(delta >= 0) || !std::isfinite(delta)) fail("log-average: delta must be finite and >= 0 (got {})", delta);
   const Partial p = parallel_reduce_rows(
       chunk_count(source.size()), Partial{},
-      [&](int c0, int c1) {
-        Partial part;
-        for_blocks(source, c0, c1, [&](const float* v, std::size_t n) { accumulate(part, v, n, float(delta)); });
-        return part;
-      },
-      combine, /*grain=*/4);
+      [&](int c0, int c1) { return accumulate_chunks(source, c0, c1, float(delta)); }, combine,
+      /*grain=*/4);
   LuminanceStats s;
   s.count = source.size();
   s.nan = p.nan;
@@ -251,13 +274,13 @@ LuminanceStats stats_of(const Source& source, double delta) {
   s.negative = p.negative;
   s.zero = p.zero;
   s.delta = delta;
-  if (s.finite() > 0) {
-    s.min = p.min;
-    s.max = p.max;
-  }
+  if (std::isfinite(p.max)) s.max = p.max;  // else no finite value: both stay 0
+  if (std::isfinite(p.min)) s.min = p.min;
   s.min_positive = std::isfinite(p.min_positive) ? double(p.min_positive) : 0.0;
   s.log_average =
-      p.log_count > 0 ? std::exp2((double(p.log2_exponents) + p.log2_mantissas) / double(p.log_count)) : 0.0;
+      p.log_count > 0 ? std::exp2((double(p.log2_exponents) + double(p.log2_mantissas) / double(kMantissaUnit)) /
+                                     double(p.log_count))
+                    : 0.0;
   return s;
 }
 

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstring>
 #include <span>
 #include <string>
 #include <string_view>
@@ -47,6 +48,54 @@ std::string format_luminance_weights(const LuminanceWeights& w);
 // so a plane and the on-the-fly statistics below agree bit for bit.
 inline float luminance_of(const float* rgb, const LuminanceWeights& w) {
   return w.r * rgb[0] + w.g * rgb[1] + w.b * rgb[2];
+}
+
+// Eight interleaved RGB pixels (24 floats) as three vectors of 8 R, 8 G and 8 B values, and back.
+// GCC vector extensions, not intrinsics: each clone of a kernel (common/simd.h) compiles them to
+// its own instructions (two SSE registers per vector in the baseline, one in the AVX clones).
+// Why not a plain loop: GCC 12 gathers stride-3 samples one by one; Reinhard's in-place pass took
+// 43 ms with plain loops and 26 ms with these (16 Mpx, one thread).
+namespace lanes {
+typedef float f8 __attribute__((vector_size(32)));
+typedef int i8 __attribute__((vector_size(32)));
+
+[[gnu::always_inline]] inline f8 load(const float* p) {
+  f8 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+[[gnu::always_inline]] inline void store(float* p, f8 v) { std::memcpy(p, &v, sizeof v); }
+
+// a, b, c hold samples 0-7, 8-15, 16-23 of R0 G0 B0 R1 ...; returns channel `k` (0, 1, 2).
+[[gnu::always_inline]] inline f8 channel(f8 a, f8 b, f8 c, int k) {
+  if (k == 0) return __builtin_shuffle(__builtin_shuffle(a, b, i8{0, 3, 6, 9, 12, 15, 0, 0}), c, i8{0, 1, 2, 3, 4, 5, 10, 13});
+  if (k == 1) return __builtin_shuffle(__builtin_shuffle(a, b, i8{1, 4, 7, 10, 13, 0, 0, 0}), c, i8{0, 1, 2, 3, 4, 8, 11, 14});
+  return __builtin_shuffle(__builtin_shuffle(a, b, i8{2, 5, 8, 11, 14, 0, 0, 0}), c, i8{0, 1, 2, 3, 4, 9, 12, 15});
+}
+
+// One value per pixel, repeated for its three samples: samples 0-7, 8-15 or 16-23 (part 0, 1, 2).
+[[gnu::always_inline]] inline f8 spread(f8 v, int part) {
+  if (part == 0) return __builtin_shuffle(v, i8{0, 0, 0, 1, 1, 1, 2, 2});
+  if (part == 1) return __builtin_shuffle(v, i8{2, 3, 3, 3, 4, 4, 4, 5});
+  return __builtin_shuffle(v, i8{5, 5, 6, 6, 6, 7, 7, 7});
+}
+}  // namespace lanes
+
+// Lw of n pixels of `channels` (3 or 4) interleaved samples into out[0, n): luminance_of for each,
+// the same values bit for bit, eight RGB pixels at a time.
+[[gnu::always_inline]] inline void luminance_block(const float* pixels, int channels, std::size_t n,
+                                                   const LuminanceWeights& w, float* out) {
+  std::size_t i = 0;
+  if (channels == 3) {
+    for (; i + 8 <= n; i += 8) {
+      const float* p = pixels + 3 * i;
+      const lanes::f8 a = lanes::load(p), b = lanes::load(p + 8), c = lanes::load(p + 16);
+      // (w.r·R + w.g·G) + w.b·B, as luminance_of rounds it.
+      lanes::store(out + i, w.r * lanes::channel(a, b, c, 0) + w.g * lanes::channel(a, b, c, 1) +
+                                w.b * lanes::channel(a, b, c, 2));
+    }
+  }
+  for (; i < n; ++i) out[i] = luminance_of(pixels + i * std::size_t(channels), w);
 }
 
 // Lw of each pixel from channels 0, 1, 2 (R, G, B) of `image`.

@@ -17,9 +17,11 @@
 #include <algorithm>
 #include <span>
 #include <string_view>
+#include <type_traits>
 
 #include "common/image.h"
 #include "common/parallel.h"
+#include "common/simd.h"
 #include "tonemap/luminance.h"
 
 namespace darkroom {
@@ -41,41 +43,63 @@ void prepare_output(const Image& in, Image& out);
 // row-major order; operators compute it without dividing by Lw so black stays black (no 0/0).
 Image scale_colour(const Image& in, std::span<const float> ratio);
 
-// The same with the ratio computed on the fly from each pixel's luminance: out.RGB = in.RGB ·
-// ratio(Lw), alpha copied; `out` must be prepared (prepare_output) and may be `in`. One fused
-// pass, no luminance plane. `ratio` should be branch-free (selects only) so that it vectorises.
+// The most pixels a block-form ratio (scale_colour_by_luminance) is given at once.
+inline constexpr int kRatioBlock = 1024;
+
+// Rows [y0, y1) of scale_colour_by_luminance: the pixel math, compiled for the CPU's vector
+// width (common/simd.h). THE SCHEDULE: gather Lw, map it over a contiguous buffer (the
+// vectorised part), scale.
 template <typename Ratio>
-void scale_colour_by_luminance(const Image& in, const LuminanceWeights& weights, Image& out, Ratio&& ratio) {
-  constexpr int kBlock = 1024;
+DARKROOM_PIXEL_KERNEL void scale_colour_rows(const Image& in, const LuminanceWeights& weights, Image& out,
+                                             const Ratio& ratio, int y0, int y1) {
+  constexpr int kBlock = kRatioBlock;
   const int width = in.width, channels = in.channels;
-  parallel_for_rows(in.height, [&](int y0, int y1) {
-    float r[kBlock];
-    for (int y = y0; y < y1; ++y) {
-      for (int x0 = 0; x0 < width; x0 += kBlock) {
-        const int n = std::min(kBlock, width - x0);
-        const std::size_t first = (std::size_t(y) * width + x0) * channels;
-        const float* src = in.pixels.data() + first;
-        float* dst = out.pixels.data() + first;
-        // THE SCHEDULE: gather Lw, map it over a contiguous buffer (the vectorised part), scale.
-        for (int i = 0; i < n; ++i) r[i] = luminance_of(src + i * channels, weights);
+  float r[kBlock];
+  for (int y = y0; y < y1; ++y) {
+    for (int x0 = 0; x0 < width; x0 += kBlock) {
+      const int n = std::min(kBlock, width - x0);
+      const std::size_t first = (std::size_t(y) * width + x0) * channels;
+      const float* src = in.pixels.data() + first;
+      float* dst = out.pixels.data() + first;
+      luminance_block(src, channels, std::size_t(n), weights, r);
+      if constexpr (std::is_invocable_v<const Ratio&, float*, int>) {
+        ratio(r, n);
+      } else {
         for (int i = 0; i < n; ++i) r[i] = ratio(r[i]);
-        if (channels == 3) {
-          for (int i = 0; i < n; ++i) {
-            dst[3 * i + 0] = src[3 * i + 0] * r[i];
-            dst[3 * i + 1] = src[3 * i + 1] * r[i];
-            dst[3 * i + 2] = src[3 * i + 2] * r[i];
-          }
-        } else {
-          for (int i = 0; i < n; ++i) {
-            dst[4 * i + 0] = src[4 * i + 0] * r[i];
-            dst[4 * i + 1] = src[4 * i + 1] * r[i];
-            dst[4 * i + 2] = src[4 * i + 2] * r[i];
-            dst[4 * i + 3] = src[4 * i + 3];  // alpha passes through
-          }
+      }
+      if (channels == 3) {
+        int i = 0;
+        for (; i + 8 <= n; i += 8) {
+          const lanes::f8 ratios = lanes::load(r + i);
+          for (int part = 0; part < 3; ++part)
+            lanes::store(dst + 3 * i + 8 * part, lanes::load(src + 3 * i + 8 * part) * lanes::spread(ratios, part));
+        }
+        for (; i < n; ++i) {
+          dst[3 * i + 0] = src[3 * i + 0] * r[i];
+          dst[3 * i + 1] = src[3 * i + 1] * r[i];
+          dst[3 * i + 2] = src[3 * i + 2] * r[i];
+        }
+      } else {
+        for (int i = 0; i < n; ++i) {
+          dst[4 * i + 0] = src[4 * i + 0] * r[i];
+          dst[4 * i + 1] = src[4 * i + 1] * r[i];
+          dst[4 * i + 2] = src[4 * i + 2] * r[i];
+          dst[4 * i + 3] = src[4 * i + 3];  // alpha passes through
         }
       }
     }
-  });
+  }
+}
+
+// The same with the ratio computed on the fly from each pixel's luminance: out.RGB = in.RGB ·
+// ratio(Lw), alpha copied; `out` must be prepared (prepare_output) and may be `in`. One fused
+// pass, no luminance plane. `ratio` is either float(float Lw), or, in block form,
+// void(float* values, int n) replacing n <= kRatioBlock luminances by their ratios (for math
+// that vectorises better as several loops; mark it always_inline so that it joins the kernel's
+// clones). Either should be branch-free (selects only) so that it vectorises.
+template <typename Ratio>
+void scale_colour_by_luminance(const Image& in, const LuminanceWeights& weights, Image& out, Ratio&& ratio) {
+  parallel_for_rows(in.height, [&](int y0, int y1) { scale_colour_rows(in, weights, out, ratio, y0, y1); });
 }
 
 }  // namespace darkroom

@@ -137,11 +137,14 @@ e2e_row() {
 }
 row "copy floor (parallel copy, in memory)" "$floor s" "-" "-" "-"
 row "copy into new memory (info)" "$(op_time floor_new) s" "-" "$(ratio "$(op_time floor_new)" "$floor")x floor" "info"
+# The verdict is on the in-place form, the one tonemap runs; the other two forms are shown too.
 for op in reinhard drago; do
-  r=$(ratio "$(op_time $op)" "$floor")
-  row "$op operator (result form)" "$(op_time $op) s" "<= 5x floor" "${r}x" "$(verdict "$r" le 5)"
+  r=$(ratio "$(op_time ${op}_inplace)" "$floor")
+  row "$op operator (in place, as tonemap)" "$(op_time ${op}_inplace) s" "<= 5x floor" "${r}x" "$(verdict "$r" le 5)"
   r=$(ratio "$(op_time ${op}_into)" "$floor")
   row "$op operator (into reused image)" "$(op_time ${op}_into) s" "<= 5x floor" "${r}x" "$(verdict "$r" le 5)"
+  r=$(ratio "$(op_time $op)" "$floor")
+  row "$op operator (result form, new memory)" "$(op_time $op) s" "info" "${r}x" "info"
 done
 for op in reinhard drago; do
   r=$(ratio "$(op_time pipeline_$op)" "$floor")

@@ -114,6 +114,7 @@ TEST_F(WriteTest, Png8And16BitValuesAndTextMetadata) {
     image.at(1, 0, 0) = -0.3f;         // clamped to 0
     image.at(2, 0, 0) = 100.4f / top;  // rounds to 100
     image.at(3, 0, 0) = 100.6f / top;  // rounds to 101
+    image.at(0, 1, 1) = std::numeric_limits<float>::quiet_NaN();  // written as 0
     image.attributes["darkroom:op"] = std::string("drago");
     image.attributes["darkroom:bias"] = 0.85f;
     image.attributes["darkroom:samples"] = 7;
@@ -132,8 +133,9 @@ TEST_F(WriteTest, Png8And16BitValuesAndTextMetadata) {
     EXPECT_EQ(back.at(1, 0, 0), 0.0f);
     EXPECT_FLOAT_EQ(back.at(2, 0, 0) * top, 100.0f);
     EXPECT_FLOAT_EQ(back.at(3, 0, 0) * top, 101.0f);
+    EXPECT_EQ(back.at(0, 1, 1), 0.0f);
     for (std::size_t i = 1; i < image.pixels.size(); ++i)
-      if (i != 3 && i != 6 && i != 9) {
+      if (i != 3 && i != 6 && i != 9 && i != 13) {
         EXPECT_NEAR(back.pixels[i], image.pixels[i], 0.5f / top + 1e-7f) << i;
       }
     auto text = [&](const char* name) {

@@ -156,6 +156,42 @@ TEST(DisplayEncoding, ImagePathMatchesTheScalarFunctions) {
   }
 }
 
+// The encodings evaluate powers as 2^(p log2 c) (fast_math.h), not with powf: against the
+// standards' formulas in double, over a dense sweep of [0, 1], they stay within 5e-7 (absolute on
+// values <= 1), and their 8-bit codes equal the exact codes wherever the exact value is not within
+// 5e-7 of a rounding boundary.
+TEST(DisplayEncoding, PowersMatchDoublePrecisionFormulas) {
+  DisplayEncodingParams drago_params;
+  drago_params.encoding = DisplayEncoding::drago;
+  const DragoTransfer t = resolve_drago_transfer(drago_params);
+  const auto exact_drago = [&](double c) {
+    return std::clamp(c <= t.start ? t.slope * c : 1.099 * std::pow(c, 0.9 / t.gamma) - 0.099, 0.0, 1.0);
+  };
+  double worst_srgb = 0, worst_gamma = 0, worst_drago = 0;
+  int code_mismatches = 0, near_ties = 0;
+  for (int i = 0; i <= 1 << 20; ++i) {
+    const float x = float(i) / float(1 << 20);
+    const double xd = double(x);
+    const double want_srgb = srgb(xd), want_gamma = std::pow(xd, 1 / 2.2), want_drago = exact_drago(xd);
+    const float got_srgb = encode_srgb(x);
+    worst_srgb = std::max(worst_srgb, std::abs(got_srgb - want_srgb));
+    worst_gamma = std::max(worst_gamma, std::abs(encode_gamma(x, float(1 / 2.2)) - want_gamma));
+    worst_drago = std::max(worst_drago, std::abs(encode_drago(x, t) - want_drago));
+    const double scaled = want_srgb * 255;
+    if (std::abs(scaled - std::floor(scaled) - 0.5) < 5e-7 * 255) {
+      ++near_ties;
+    } else if (quantize_8bit(got_srgb) != int(scaled + 0.5)) {
+      ++code_mismatches;
+    }
+  }
+  EXPECT_LT(worst_srgb, 5e-7);
+  EXPECT_LT(worst_gamma, 5e-7);
+  EXPECT_LT(worst_drago, 5e-7);
+  EXPECT_EQ(code_mismatches, 0);
+  // A tie window of ±5e-7·255 codes holds ~0.03% of the sweep: nearly every code was compared.
+  EXPECT_LT(near_ties, (1 << 20) / 1000);
+}
+
 TEST(DisplayEncoding, Quantize8bit) {
   EXPECT_EQ(quantize_8bit(0.0f), 0);
   EXPECT_EQ(quantize_8bit(1.0f), 255);

@@ -45,12 +45,14 @@ struct Timing {
   double median, min, max;
 };
 
-// One untimed warm-up, then `runs` timed calls of fn().
-template <typename Fn>
-Timing time_runs(int runs, Fn&& fn) {
+// One untimed warm-up, then `runs` timed calls of fn(), each after an untimed setup().
+template <typename Setup, typename Fn>
+Timing time_runs_after(int runs, Setup&& setup, Fn&& fn) {
+  setup();
   fn();
   std::vector<double> t;
   for (int i = 0; i < runs; ++i) {
+    setup();
     const auto start = Clock::now();
     fn();
     t.push_back(std::chrono::duration<double>(Clock::now() - start).count());
@@ -59,6 +61,11 @@ Timing time_runs(int runs, Fn&& fn) {
   const std::size_t n = t.size();
   const double median = n % 2 ? t[n / 2] : 0.5 * (t[n / 2 - 1] + t[n / 2]);
   return {median, t.front(), t.back()};
+}
+
+template <typename Fn>
+Timing time_runs(int runs, Fn&& fn) {
+  return time_runs_after(runs, [] {}, fn);
 }
 
 void print_timing(const std::string& name, const Timing& t, const std::string& what) {
@@ -157,6 +164,18 @@ int main(int argc, char** argv) {
            "reinhard_global(image, params, out): destination form, out reused");
     report("drago_into", [&] { keep(drago(image, drago_params, out)); },
            "drago(image, params, out): destination form, out reused");
+
+    // In place, as tonemap itself runs them (tonemap_image): the input is restored, untimed,
+    // before each run. Reads and writes the one buffer: the floor's traffic, without a second one.
+    Image work = image;
+    const auto restore = [&] { std::copy(image.pixels.begin(), image.pixels.end(), work.pixels.begin()); };
+    if (wanted("reinhard_inplace"))
+      print_timing("reinhard_inplace",
+                   time_runs_after(runs, restore, [&] { keep(reinhard_global(work, reinhard_params, work)); }),
+                   "reinhard_global(image, params, image): in place, as tonemap runs it");
+    if (wanted("drago_inplace"))
+      print_timing("drago_inplace", time_runs_after(runs, restore, [&] { keep(drago(work, drago_params, work)); }),
+                   "drago(image, params, image): in place, as tonemap runs it");
 
     OperatorSettings settings;
     const DisplayEncodingParams srgb;  // what tonemap uses for a PNG
