@@ -64,13 +64,16 @@ class BilateralGrid {
     int i;    // node below
     float f;  // weight of node i + 1
   };
-  Cell z_cell(float v) const;
 
   int width_, height_, nx_, ny_, nz_;
   float vmin_, inv_cell_r_;
   BilateralGridSettings settings_;
   std::size_t row_floats_;  // one grid row (fixed node y): x, z, (v·w, w)
-  std::vector<Cell> column_, row_;
+  // Pixel column x: node below (as a float offset into a grid row) and weight of the next node,
+  // in two arrays (not Cells) so the per-pixel loops load them as vectors.
+  std::vector<int> column_node_;
+  std::vector<float> column_f_;
+  std::vector<Cell> row_;
   std::vector<int> band_begin_;  // band j = the pixel rows between node rows j and j + 1
   std::vector<float> grid_;
 };

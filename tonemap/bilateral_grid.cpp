@@ -11,11 +11,13 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <vector>
 
 #include "common/error.h"
 #include "common/parallel.h"
+#include "common/simd.h"
 #include "tonemap/bilateral.h"
 
 namespace darkroom {
@@ -80,6 +82,137 @@ void blur_line(float* line, int count, std::size_t stride, const std::vector<flo
   }
 }
 
+// What the per-pixel kernels need of the grid: pixel columns' x nodes, and the z axis.
+struct SplatGeometry {
+  int width, nz;
+  float vmin, inv_cell_r;
+  const int* column_node;  // x node below, as the offset of its (z = 0) pair in a grid row
+  const float* column_f;   // weight of the x node above
+};
+
+// The z node below v and the weight of the one above. Values relative to vmin: small, and a shift
+// of every value (an exposure change in log units) leaves them as they were. Clamped so that a
+// value rounded just outside stays in the grid; absent values (non-finite) land in node 0.
+inline void z_node(const SplatGeometry& g, float v, int& i, float& f) {
+  const bool here = std::isfinite(v);
+  const float z = std::min(std::max(((here ? v : g.vmin) - g.vmin) * g.inv_cell_r, 0.0f),
+                           float(g.nz - 1));
+  i = std::min(int(z), g.nz - 2);
+  f = z - float(i);
+}
+
+// Four floats as one value (GCC vector extension): a pair (v·w, w) at two neighbouring z nodes.
+using Quad = float __attribute__((vector_size(16)));
+using Quad4i = int __attribute__((vector_size(16)));
+inline Quad load_quad(const float* p) {
+  Quad q;
+  std::memcpy(&q, p, sizeof q);
+  return q;
+}
+inline void store_quad(float* p, Quad q) { std::memcpy(p, &q, sizeof q); }
+
+// Per-thread scratch rows (no allocation per row or per task).
+float* thread_floats(int which, std::size_t n) {
+  thread_local std::vector<float> buffers[4];
+  std::vector<float>& b = buffers[which];
+  if (b.size() < n) b.resize(n);
+  return b.data();
+}
+
+// THE SCHEDULE of the pixel loops: each is a plain function over one row, compiled once per
+// target of common/simd.h. Splat: the node offsets and weights in a
+// vectorised loop, then the 8 scattered adds per pixel (scalar: neighbours hit the same nodes).
+// An absent pixel adds zeros (weights 0) instead of branching.
+DARKROOM_PIXEL_KERNEL
+void splat_row(const SplatGeometry& geometry, const float* __restrict values,
+               float* __restrict slab, float* __restrict scratch) {
+  const SplatGeometry g = geometry;  // a local copy: the stores below cannot alias its fields
+  const int width = g.width;
+  int* __restrict node = reinterpret_cast<int*>(scratch);
+  float* __restrict w0 = scratch + width;  // weight of z node i (0 if absent)
+  float* __restrict w1 = scratch + 2 * std::size_t(width);
+  float* __restrict d = scratch + 3 * std::size_t(width);  // v − vmin (0 if absent)
+  for (int x = 0; x < width; ++x) {
+    const float v = values[x];
+    const bool here = std::isfinite(v);
+    int zi;
+    float zf;
+    z_node(g, v, zi, zf);
+    node[x] = g.column_node[x] + 2 * zi;
+    w0[x] = here ? 1.0f - zf : 0.0f;
+    w1[x] = here ? zf : 0.0f;
+    d[x] = here ? v - g.vmin : 0.0f;
+  }
+  // Neighbouring pixels mostly hit the same nodes, and each add would wait for the one before
+  // (through store-to-load forwarding): the row is walked as four interleaved quarters instead,
+  // whose nodes differ, so four such chains run at once. Per pixel: (v·w, w) of
+  // both z nodes, as one 4-float vector per x node.
+  const std::size_t dx = std::size_t(g.nz) * 2;
+  const auto add = [&](int x) {
+    float* s = slab + node[x];
+    const float fx = g.column_f[x], ex = 1.0f - fx;
+    const Quad dv = {d[x], 1.0f, d[x], 1.0f};
+    const Quad wz = {w0[x], w0[x], w1[x], w1[x]};
+    store_quad(s, load_quad(s) + dv * (ex * wz));
+    store_quad(s + dx, load_quad(s + dx) + dv * (fx * wz));
+  };
+  const int quarter = width / 4;
+  for (int i = 0; i < quarter; ++i) add(i), add(quarter + i), add(2 * quarter + i), add(3 * quarter + i);
+  for (int x = 4 * quarter; x < width; ++x) add(x);
+}
+
+DARKROOM_PIXEL_KERNEL
+void add_weighted(const float* __restrict slab, std::size_t n, float w_lower, float w_upper,
+                  float* __restrict lower, float* __restrict upper) {
+  for (std::size_t k = 0; k < n; ++k) lower[k] += w_lower * slab[k], upper[k] += w_upper * slab[k];
+}
+
+DARKROOM_PIXEL_KERNEL
+void lerp_rows(const float* __restrict g0, const float* __restrict g1, float f, std::size_t n,
+               float* __restrict out) {
+  for (std::size_t k = 0; k < n; ++k) out[k] = g0[k] + f * (g1[k] - g0[k]);
+}
+
+// Slice of one row from its y-interpolated slab: x and z lerps of (v·w, w), then the division.
+// Three loops: node offsets (vectorised), the lerps (4-float vectors, one pixel at a time: the
+// node loads are gathers), the division and the selects (vectorised).
+DARKROOM_PIXEL_KERNEL
+void slice_pixels(const SplatGeometry& geometry, const float* __restrict values,
+                  const float* __restrict slab, float* __restrict filtered,
+                  float* __restrict scratch) {
+  const SplatGeometry g = geometry;  // a local copy: the stores below cannot alias its fields
+  const int width = g.width;
+  int* __restrict node = reinterpret_cast<int*>(scratch);
+  float* __restrict zf = scratch + width;
+  float* __restrict nd = scratch + 2 * std::size_t(width);  // (v·w, w) per pixel, then the ratio
+  for (int x = 0; x < width; ++x) {
+    int zi;
+    z_node(g, values[x], zi, zf[x]);
+    node[x] = g.column_node[x] + 2 * zi;
+  }
+  const std::size_t dx = std::size_t(g.nz) * 2;
+  for (int x = 0; x < width; ++x) {
+    const float* s = slab + node[x];
+    const Quad lower = load_quad(s);  // (v·w, w) at z nodes i, i + 1; x node below
+    const Quad t = lower + g.column_f[x] * (load_quad(s + dx) - lower);
+    const Quad upper_z = __builtin_shuffle(t, Quad4i{2, 3, 2, 3});
+    const Quad r = t + zf[x] * (upper_z - t);
+    nd[2 * std::size_t(x)] = r[0], nd[2 * std::size_t(x) + 1] = r[1];
+  }
+  // The quotient in a loop of its own: GCC's AVX2 clone leaves a select of a quotient scalar.
+  for (int x = 0; x < width; ++x) {
+    const float num = nd[2 * std::size_t(x)], den = nd[2 * std::size_t(x) + 1];
+    zf[x] = num / (den > 0 ? den : 1.0f);
+  }
+  for (int x = 0; x < width; ++x) {
+    const float v = values[x];
+    // The pixel's own splat keeps the weight > 0; the guard is for float underflow only.
+    const bool weighted = nd[2 * std::size_t(x) + 1] > 0;
+    const float base = weighted ? g.vmin + zf[x] : v;
+    filtered[x] = std::isfinite(v) ? base : -std::numeric_limits<float>::infinity();
+  }
+}
+
 }  // namespace
 
 BilateralGrid::BilateralGrid(int width, int height, double sigma_spatial, double sigma_range,
@@ -114,9 +247,13 @@ BilateralGrid::BilateralGrid(int width, int height, double sigma_spatial, double
     const int i = std::min(int(g), n - 2);
     return Cell{i, float(g - i)};
   };
-  column_.resize(width);
+  column_node_.resize(width);
+  column_f_.resize(width);
   row_.resize(height);
-  for (int x = 0; x < width; ++x) column_[x] = cell_of(x / cell_s, nx_);
+  for (int x = 0; x < width; ++x) {
+    const Cell c = cell_of(x / cell_s, nx_);
+    column_node_[x] = c.i * nz_ * 2, column_f_[x] = c.f;
+  }
   for (int y = 0; y < height; ++y) row_[y] = cell_of(y / cell_s, ny_);
   band_begin_.assign(ny_, height);
   for (int y = height - 1; y >= 0; --y) band_begin_[row_[y].i] = y;
@@ -124,49 +261,29 @@ BilateralGrid::BilateralGrid(int width, int height, double sigma_spatial, double
   grid_.assign(row_floats_ * ny_, 0.0f);
 }
 
-BilateralGrid::Cell BilateralGrid::z_cell(float v) const {
-  // Values relative to vmin: small, and a shift of every value (an exposure change in log
-  // units) leaves them as they were. Clamped so a value rounded just outside stays in the grid.
-  const float g = std::min(std::max((v - vmin_) * inv_cell_r_, 0.0f), float(nz_ - 1));
-  const int i = std::min(int(g), nz_ - 2);
-  return {i, g - float(i)};
-}
-
 void BilateralGrid::splat(const std::function<void(int, float*)>& row_values) {
   // Chen et al. 2007, sect. 3.1, with trilinear instead of nearest weights. Band j adds into node
   // row j directly (no other band writes there) and into its own copy of node row j + 1, added
   // afterwards in a fixed order: no atomics, deterministic for any thread count.
   std::vector<float> upper(row_floats_ * (ny_ - 1), 0.0f);
-  const int nz = nz_;
   // Each pixel row is splatted in x and z into a row slab first (4 nodes, 8 adds per pixel),
   // which is then added to the two node rows with the row's y weights (vectorised).
+  const SplatGeometry geo{width_, nz_, vmin_, inv_cell_r_, column_node_.data(), column_f_.data()};
   parallel_for_rows(
       ny_ - 1,
       [&](int j0, int j1) {
-        std::vector<float> values(width_), slab(row_floats_);
+        float* values = thread_floats(0, std::size_t(width_));
+        float* slab = thread_floats(1, row_floats_);
+        float* scratch = thread_floats(2, 4 * std::size_t(width_));
         for (int j = j0; j < j1; ++j) {
-          float* __restrict lower_row = grid_.data() + row_floats_ * j;
-          float* __restrict upper_row = upper.data() + row_floats_ * j;
+          float* lower_row = grid_.data() + row_floats_ * j;
+          float* upper_row = upper.data() + row_floats_ * j;
           for (int y = band_begin_[j]; y < band_begin_[j + 1]; ++y) {
-            row_values(y, values.data());
-            std::fill(slab.begin(), slab.end(), 0.0f);
-            for (int x = 0; x < width_; ++x) {
-              const float v = values[x];
-              if (!std::isfinite(v)) continue;
-              const float d = v - vmin_;
-              const Cell cz = z_cell(v), cx = column_[x];
-              float* g = slab.data() + (std::size_t(cx.i) * nz + cz.i) * 2;
-              const float a = (1 - cx.f) * (1 - cz.f), b = (1 - cx.f) * cz.f, c = cx.f * (1 - cz.f),
-                          e = cx.f * cz.f;
-              g[0] += a * d, g[1] += a;
-              g[2] += b * d, g[3] += b;
-              g[2 * nz] += c * d, g[2 * nz + 1] += c;
-              g[2 * nz + 2] += e * d, g[2 * nz + 3] += e;
-            }
-            const float wy1 = row_[y].f, wy0 = 1.0f - wy1;
-            const float* __restrict sl = slab.data();
-            for (std::size_t k = 0; k < row_floats_; ++k)
-              lower_row[k] += wy0 * sl[k], upper_row[k] += wy1 * sl[k];
+            row_values(y, values);
+            std::fill_n(slab, row_floats_, 0.0f);
+            splat_row(geo, values, slab, scratch);
+            const float wy1 = row_[y].f;
+            add_weighted(slab, row_floats_, 1.0f - wy1, wy1, lower_row, upper_row);
           }
         }
       },
@@ -218,22 +335,11 @@ void BilateralGrid::slice_row(int y, const float* values, float* filtered) const
   // The y interpolation is shared by the whole row, so it is done once, into a (x, z) slab:
   // nx·nz lerps per row instead of 4 per pixel (halves the slice on large images).
   const Cell cy = row_[y];
-  std::vector<float> slab(row_floats_);
+  float* slab = thread_floats(3, row_floats_);
   const float* g0 = grid_.data() + row_floats_ * cy.i;
-  const float* g1 = g0 + row_floats_;
-  for (std::size_t k = 0; k < row_floats_; ++k) slab[k] = g0[k] + cy.f * (g1[k] - g0[k]);
-  const std::size_t dx = std::size_t(nz_) * 2;
-  for (int x = 0; x < width_; ++x) {
-    const float v = values[x];
-    const Cell cz = z_cell(v), cx = column_[x];  // absent values (−Inf) land in cell 0: unused
-    const float* s = slab.data() + (std::size_t(cx.i) * nz_ + cz.i) * 2;
-    const float v0 = s[0] + cx.f * (s[dx] - s[0]), v1 = s[2] + cx.f * (s[dx + 2] - s[2]);
-    const float w0 = s[1] + cx.f * (s[dx + 1] - s[1]), w1 = s[3] + cx.f * (s[dx + 3] - s[3]);
-    const float num = v0 + cz.f * (v1 - v0), den = w0 + cz.f * (w1 - w0);
-    // The pixel's own splat keeps the weight > 0; the guard is for float underflow only.
-    const float base = den > 0 ? vmin_ + num / den : v;
-    filtered[x] = std::isfinite(v) ? base : -std::numeric_limits<float>::infinity();
-  }
+  lerp_rows(g0, g0 + row_floats_, cy.f, row_floats_, slab);
+  const SplatGeometry geo{width_, nz_, vmin_, inv_cell_r_, column_node_.data(), column_f_.data()};
+  slice_pixels(geo, values, slab, filtered, thread_floats(2, 4 * std::size_t(width_)));
 }
 
 void bilateral_grid(std::span<const float> in, std::span<float> out, int width, int height,

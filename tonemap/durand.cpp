@@ -3,11 +3,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <optional>
 
 #include "common/error.h"
 #include "common/parallel.h"
+#include "common/simd.h"
 #include "tonemap/fast_math.h"
 
 namespace darkroom {
@@ -45,18 +47,16 @@ struct Range {
 constexpr float kLog10Of2 = 0.301029996f;
 constexpr float kLog2Of10 = 3.32192809f;
 
-bool present(float intensity) {
-  return intensity > 0 && intensity <= std::numeric_limits<float>::max();
-}
-
 // Pseudocode "log(input intensity)" for row y: log10 I, or absent (−Inf) where I <= 0 — a
 // black pixel has no logarithm; it takes no part in the filter and comes out black. Two loops:
-// the strided gather of I, then the logarithm over a contiguous row (vectorised: selects only).
+// the strided gather of I (luminance_block), then the logarithm over a contiguous row
+// (vectorised: selects only).
+DARKROOM_PIXEL_KERNEL
 void log_intensity_row(const Image& image, const LuminanceWeights& weights, int y,
                        float* __restrict out) {
   const int width = image.width, channels = image.channels;
-  const float* src = image.pixels.data() + std::size_t(y) * width * channels;
-  for (int x = 0; x < width; ++x) out[x] = luminance_of(src + std::size_t(x) * channels, weights);
+  luminance_block(image.pixels.data() + std::size_t(y) * width * channels, channels,
+                  std::size_t(width), weights, out);
   for (int x = 0; x < width; ++x) {
     const float l = out[x];
     const bool here = (l > 0) & (l <= std::numeric_limits<float>::max());  // & : no branch
@@ -65,20 +65,57 @@ void log_intensity_row(const Image& image, const LuminanceWeights& weights, int 
   }
 }
 
+// Smallest and largest value of a row among those in (0, max float] (kPositive: present
+// intensities) or finite (otherwise), merged into lo, hi. Eight running minima and maxima (GCC
+// vector extension): GCC does not vectorise a float min/max reduction by itself (it would have
+// to assume no NaN), and the scalar loop cost as much as the slice.
+template <bool kPositive>
+[[gnu::always_inline]] inline void range_row(const float* __restrict v, int n, float& lo_io,
+                                             float& hi_io) {
+  using Eight = float __attribute__((vector_size(32)));
+  constexpr float kMax = std::numeric_limits<float>::max();
+  const auto counts = [](auto e) { return (kPositive ? e > 0 : e >= -kMax) & (e <= kMax); };
+  Eight lo = lo_io - Eight{}, hi = hi_io - Eight{};
+  int x = 0;
+  for (; x + 8 <= n; x += 8) {
+    Eight e;
+    std::memcpy(&e, v + x, sizeof e);
+    const auto in = counts(e);  // false for ±Inf and NaN
+    lo = (in & (e < lo)) ? e : lo;
+    hi = (in & (e > hi)) ? e : hi;
+  }
+  float l = lo_io, h = hi_io;
+  for (int k = 0; k < 8; ++k) l = std::min(l, lo[k]), h = std::max(h, hi[k]);
+  for (; x < n; ++x)
+    if (counts(v[x])) l = std::min(l, v[x]), h = std::max(h, v[x]);
+  lo_io = l, hi_io = h;
+}
+
+DARKROOM_PIXEL_KERNEL
+void finite_range_row(const float* __restrict v, int n, float& lo, float& hi) {
+  range_row<false>(v, n, lo, hi);
+}
+
+// The smallest and largest I over the present pixels of rows [y0, y1): {+Inf, 0} if none.
+DARKROOM_PIXEL_KERNEL
+void intensity_range_rows(const Image& image, const LuminanceWeights& weights, int y0, int y1,
+                          float* __restrict row, float& lo, float& hi) {
+  lo = std::numeric_limits<float>::infinity(), hi = 0;
+  for (int y = y0; y < y1; ++y) {
+    luminance_block(image.pixels.data() + std::size_t(y) * image.width * image.channels,
+                    image.channels, std::size_t(image.width), weights, row);
+    range_row<true>(row, image.width, lo, hi);
+  }
+}
+
 // The smallest and largest log10 I over the present pixels (no per-pixel logarithm).
 Range log_intensity_range(const Image& image, const LuminanceWeights& weights) {
   const Range r = parallel_reduce_rows(
       image.height, Range{},
       [&](int y0, int y1) {
-        float lo = std::numeric_limits<float>::infinity(), hi = 0;
-        for (int y = y0; y < y1; ++y) {
-          const float* src = image.pixels.data() + std::size_t(y) * image.width * image.channels;
-          for (int x = 0; x < image.width; ++x) {
-            const float l = luminance_of(src + std::size_t(x) * image.channels, weights);
-            lo = present(l) ? std::min(lo, l) : lo;
-            hi = present(l) ? std::max(hi, l) : hi;
-          }
-        }
+        std::vector<float> row(std::size_t(image.width));
+        float lo, hi;
+        intensity_range_rows(image, weights, y0, y1, row.data(), lo, hi);
         return hi > 0 ? Range{lo, hi} : Range{};
       },
       Range::merge);
@@ -104,6 +141,7 @@ Range finite_range(std::span<const float> plane, int width, int height) {
 // and RGB_out = (RGB / I) · 10^(log O) (the pseudocode's colour ratios). Absent pixels are black.
 // `k` is a row of scratch. THE SCHEDULE: gather I, the factor over contiguous rows (vectorised),
 // then the strided scaling.
+DARKROOM_PIXEL_KERNEL
 void compress_row(const Image& in, const LuminanceWeights& weights, int y,
                   const float* __restrict log_i, const float* __restrict log_f, float gamma,
                   float anchor, float* __restrict k, Image& out) {
@@ -111,33 +149,30 @@ void compress_row(const Image& in, const LuminanceWeights& weights, int y,
   const std::size_t first = std::size_t(y) * width * channels;
   const float* src = in.pixels.data() + first;
   float* dst = out.pixels.data() + first;  // may be src: each sample is read before it is written
-  for (int x = 0; x < width; ++x) k[x] = luminance_of(src + std::size_t(x) * channels, weights);
+  luminance_block(src, channels, std::size_t(width), weights, k);
   for (int x = 0; x < width; ++x) {
     const float intensity = k[x];
     const bool here = log_f[x] > -std::numeric_limits<float>::infinity();  // I > 0 there
     const float log_o = gamma * log_f[x] + (log_i[x] - log_f[x]) - gamma * anchor;
     const float o = fast::exp2((here ? log_o : 0.0f) * kLog2Of10);  // absent: log_o is NaN
     // (RGB / I)·o as RGB·(o / I), one division; o / I would overflow for a denormal I: such
-    // pixels get the factor for 2^64·I and their RGB is scaled by 2^64 below.
-    const bool tiny = intensity < std::numeric_limits<float>::min();
-    const float i_safe = here ? intensity * (tiny ? 0x1p64f : 1.0f) : 1.0f;
-    const float factor =
-        o / i_safe;  // computed unconditionally: GCC will not if-convert a division
-    k[x] = here ? factor : 0.0f;
+    // pixels get the factor for 2^64·I, times 2^64 (exact: powers of two).
+    const float s = intensity < std::numeric_limits<float>::min() ? 0x1p64f : 1.0f;
+    const float i_safe = here ? intensity * s : 1.0f;
+    // The division unconditional and a select only in a factor: GCC (AVX2 clone) will not
+    // if-convert a select of a division's result, and the loop would stay scalar.
+    k[x] = (o / i_safe) * (here ? s : 0.0f);
   }
-  const auto scale_of = [&](const float* p) {
-    return luminance_of(p, weights) < std::numeric_limits<float>::min() ? 0x1p64f : 1.0f;
-  };
   if (channels == 3) {
     for (int x = 0; x < width; ++x) {
-      const float m = scale_of(src + 3 * x) * k[x];
+      const float m = k[x];
       dst[3 * x + 0] = src[3 * x + 0] * m;
       dst[3 * x + 1] = src[3 * x + 1] * m;
       dst[3 * x + 2] = src[3 * x + 2] * m;
     }
   } else {
     for (int x = 0; x < width; ++x) {
-      const float m = scale_of(src + 4 * x) * k[x];
+      const float m = k[x];
       dst[4 * x + 0] = src[4 * x + 0] * m;
       dst[4 * x + 1] = src[4 * x + 1] * m;
       dst[4 * x + 2] = src[4 * x + 2] * m;
@@ -162,21 +197,20 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
 
   // THE SCHEDULE. Exact path: log I and log F as planes. Fast path: no full-size plane (faulting
   // in fresh memory costs more than the whole filter here, ≈0.45 s per 64 MB): when `out` is not
-  // the input, log I and log F are parked in the first two samples of each output pixel (the
-  // pages the output needs anyway) between passes; in place, log I is recomputed from the pixels
-  // in each pass and the grid sliced twice, once for the base's range and once for the output.
+  // the input, log I and log F are parked in the first two thirds (or halves, RGBA) of each
+  // output row — the pages the output needs anyway — between passes, each as a contiguous run of
+  // `width` floats, so parking is a row copy and the slice reads and writes them in place; in
+  // place, log I is recomputed from the pixels in each pass and the grid sliced twice, once for
+  // the base's range and once for the output. Every row kernel is cloned per CPU target
+  // (common/simd.h). Measured on 16.8 Mpx (GoldenGate upscaled, 2 cores, quiet): 64 ms result
+  // form, 57 ms into a reused image; 212 ms before the kernels were cloned, the parking made
+  // contiguous and the range reductions vectorised.
   std::vector<float> log_i, log_f;
   std::optional<BilateralGrid> grid;
   const bool park = !params.exact && !params.robust_range && &out != &image;
-  const int stride = image.channels;
-  const auto park_row = [&](int y, int slot, const float* from) {
-    float* p = out.pixels.data() + std::size_t(y) * width * stride + slot;
-    for (int x = 0; x < width; ++x) p[std::size_t(x) * stride] = from[x];
-  };
-  const auto unpark_row = [&](int y, int slot, float* to) {
-    const float* p = out.pixels.data() + std::size_t(y) * width * stride + slot;
-    for (int x = 0; x < width; ++x) to[x] = p[std::size_t(x) * stride];
-  };
+  const std::size_t w = std::size_t(width);
+  // Row y's parking place: log I at [0, width), log F at [width, 2 width).
+  const auto parked = [&](int y) { return out.pixels.data() + std::size_t(y) * w * image.channels; };
   if (park) prepare_output(image, out);
   if (params.exact && !image.empty()) {  // (an empty image has σs = 0 and nothing to filter)
     log_i.resize(image.pixel_count());
@@ -194,22 +228,19 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
                    params.grid);
       grid->splat([&](int y, float* row) {
         log_intensity_row(image, weights, y, row);
-        if (park) park_row(y, 0, row);
+        if (park) std::copy_n(row, w, parked(y));
       });
       grid->blur();
     }
   }
-  // Row y of the fast path: log I into `l` and the sliced base log F into `f`.
+  // Row y of the fast path: log I in `l` and the sliced base log F into `f`. Parked: in place
+  // (`l` and `f` are the parking place; log I is there already when there is a grid).
   const auto base_row = [&](int y, float* l, float* f) {
-    if (park && grid)
-      unpark_row(y, 0, l);
-    else
-      log_intensity_row(image, weights, y, l);
+    if (!(park && grid)) log_intensity_row(image, weights, y, l);
     if (grid)
       grid->slice_row(y, l, f);
     else
       std::fill_n(f, width, kAbsent);  // every pixel is black
-    if (park) park_row(y, 1, f);
   };
 
   // Base range: min and max of log F (pseudocode), or robust percentiles (these need the plane).
@@ -233,16 +264,16 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
     r = parallel_reduce_rows(
         height, Range{},
         [&](int y0, int y1) {
-          std::vector<float> l(width), f(width);
-          Range part;
+          std::vector<float> l, f;
+          if (!park) l.resize(w), f.resize(w);
+          float lo = std::numeric_limits<float>::infinity(), hi = -lo;
           for (int y = y0; y < y1; ++y) {
-            base_row(y, l.data(), f.data());
-            for (int x = 0; x < width; ++x)
-              if (std::isfinite(f[x]))
-                part.min = std::min<double>(part.min, f[x]),
-                part.max = std::max<double>(part.max, f[x]);
+            float* lr = park ? parked(y) : l.data();
+            float* fr = park ? parked(y) + w : f.data();
+            base_row(y, lr, fr);
+            finite_range_row(fr, width, lo, hi);
           }
-          return part;
+          return lo <= hi ? Range{lo, hi} : Range{};
         },
         Range::merge);
   }
@@ -255,16 +286,16 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
 
   if (!park) prepare_output(image, out);
   parallel_for_rows(height, [&](int y0, int y1) {
-    std::vector<float> l, f, k(width);
-    if (!planes) l.resize(width), f.resize(width);
+    std::vector<float> lf, k(w);
+    if (!planes) lf.resize(2 * w);
     for (int y = y0; y < y1; ++y) {
-      const float* li = planes ? log_i.data() + std::size_t(y) * width : l.data();
-      const float* lf = planes ? log_f.data() + std::size_t(y) * width : f.data();
-      if (park)
-        unpark_row(y, 0, l.data()), unpark_row(y, 1, f.data());
+      const float* li = planes ? log_i.data() + std::size_t(y) * width : lf.data();
+      const float* fi = planes ? log_f.data() + std::size_t(y) * width : lf.data() + w;
+      if (park)  // out of the way first: the output row is written over its parking place
+        std::copy_n(parked(y), 2 * w, lf.data());
       else if (!planes)
-        base_row(y, l.data(), f.data());
-      compress_row(image, weights, y, li, lf, float(gamma), float(anchor), k.data(), out);
+        base_row(y, lf.data(), lf.data() + w);
+      compress_row(image, weights, y, li, fi, float(gamma), float(anchor), k.data(), out);
     }
   });
 

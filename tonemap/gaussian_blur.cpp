@@ -8,10 +8,12 @@
 #include <complex>
 #include <cstddef>
 #include <cstring>
+#include <utility>
 
 #include "common/error.h"
 #include "common/parallel.h"
 #include "common/plane_buffer.h"
+#include "common/simd.h"
 
 namespace darkroom {
 
@@ -189,23 +191,19 @@ std::array<FloatSection, 2> to_float(const Sections& s) {
 }
 
 // ---- The fast path's schedule -----------------------------------------------------------------
-// Hot loops are plain functions over one row (or one interleaved row group), compiled twice: for
-// x86-64-v3 (AVX2 + FMA) and the baseline, picked at load time, so portable builds still use
-// the wide vectors. The work around them is split by parallel_for_rows; each thread keeps its
-// buffers (thread_local) so no task allocates or page-faults.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define DARKROOM_SIMD_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define DARKROOM_SIMD_CLONES
-#endif
+// Hot loops are plain functions over one row (or one interleaved row group), compiled once per
+// target of common/simd.h (baseline, x86-64-v3, x86-64-v4), picked at load time, so portable
+// builds still use the wide vectors. The work around them is split by parallel_for_rows; each
+// thread keeps its buffers (thread_local) so no task allocates or page-faults.
 
 // Rows are filtered kLanes at a time, interleaved (x-major), so the recursion along x runs on
 // kLanes independent rows at once and the lane loop vectorises.
 constexpr int kLanes = 8;
 // Columns are filtered in blocks of this many; the four state rows of a block stay in L1.
 constexpr int kColumnBlock = 256;
-// Rows per task of the fused small-σ FIR (its horizontal rows stay in L2 for the vertical sums).
-constexpr int kFirRows = 32;
+// Rows per task of the fused small-σ FIR. Each task keeps the last 2r + 1 horizontally filtered
+// rows in a ring (in L2) for the vertical sums, and filters 2r halo rows more than it outputs.
+constexpr int kFirStrip = 64;
 
 std::span<float> thread_buffer(int which, std::size_t n) {
   thread_local std::vector<float> buffers[3];
@@ -218,34 +216,83 @@ std::span<float> thread_buffer(int which, std::size_t n) {
 // rows at once. Written out because compilers do not vectorise the lane loop of a recursion.
 using Lanes = float __attribute__((vector_size(kLanes * sizeof(float))));
 
+// An 8 × 8 transpose in registers (unpack, shuffle, swap halves: 24 shuffles per 64 floats):
+// v[k] holds element k of each of 8 rows on entry, and row k's 8 elements on exit. Rows are
+// interleaved (x-major) for the recursion along x and back with it, 8 pixels at a time (the
+// scalar gather and scatter it replaces, one move per float, were the row pass's hottest code).
+[[gnu::always_inline]] inline void transpose8(Lanes* v) {
+  using Index = int __attribute__((vector_size(kLanes * sizeof(int))));
+  Lanes t[8], u[8];
+  for (int k = 0; k < 8; k += 2) {
+    t[k] = __builtin_shuffle(v[k], v[k + 1], Index{0, 8, 1, 9, 4, 12, 5, 13});
+    t[k + 1] = __builtin_shuffle(v[k], v[k + 1], Index{2, 10, 3, 11, 6, 14, 7, 15});
+  }
+  for (int k = 0; k < 8; k += 4) {
+    u[k] = __builtin_shuffle(t[k], t[k + 2], Index{0, 1, 8, 9, 4, 5, 12, 13});
+    u[k + 1] = __builtin_shuffle(t[k], t[k + 2], Index{2, 3, 10, 11, 6, 7, 14, 15});
+    u[k + 2] = __builtin_shuffle(t[k + 1], t[k + 3], Index{0, 1, 8, 9, 4, 5, 12, 13});
+    u[k + 3] = __builtin_shuffle(t[k + 1], t[k + 3], Index{2, 3, 10, 11, 6, 7, 14, 15});
+  }
+  for (int k = 0; k < 4; ++k) {
+    v[k] = __builtin_shuffle(u[k], u[k + 4], Index{0, 1, 2, 3, 8, 9, 10, 11});
+    v[k + 4] = __builtin_shuffle(u[k], u[k + 4], Index{4, 5, 6, 7, 12, 13, 14, 15});
+  }
+}
+
+// Rows src[0 … kLanes) → interleaved xin[x · kLanes + r], 8 pixels at a time.
+DARKROOM_PIXEL_KERNEL
+void interleave_rows(const float* const* src, float* __restrict xin, std::size_t w) {
+  std::size_t x = 0;
+  for (; x + 8 <= w; x += 8) {
+    Lanes v[8];
+    for (int r = 0; r < 8; ++r) std::memcpy(&v[r], src[r] + x, sizeof(Lanes));
+    transpose8(v);
+    for (int k = 0; k < 8; ++k) std::memcpy(xin + (x + std::size_t(k)) * kLanes, &v[k], sizeof(Lanes));
+  }
+  for (; x < w; ++x)
+    for (int r = 0; r < kLanes; ++r) xin[x * kLanes + std::size_t(r)] = src[r][x];
+}
+
 // Deriche along x on kLanes interleaved rows (both sections at once, see Section), then
-// scattered back to the rows with the renormalisation: dst_r[x] = (y⁺ + y⁻)(x) · norm[x].
-DARKROOM_SIMD_CLONES
+// back to the rows with the renormalisation: dst_r[x] = (y⁺ + y⁻)(x) · norm[x].
+DARKROOM_PIXEL_KERNEL
 void deriche_row_group(const float* __restrict xin, float* __restrict acc, std::size_t w,
                        const FloatSection* sec, float* const* dst, int lanes,
                        const float* __restrict norm) {
+  static_assert(kLanes == 8, "transpose8 moves 8 rows");
   const FloatSection p = sec[0], q = sec[1];
   Lanes p1{}, p2{}, q1{}, q2{}, xp{};
   for (std::size_t x = 0; x < w; ++x) {
     Lanes xv;
     std::memcpy(&xv, xin + x * kLanes, sizeof xv);
-    const Lanes yp = p.n0 * xv + p.n1 * xp - p.e1 * p1 - p.e2 * p2;
-    const Lanes yq = q.n0 * xv + q.n1 * xp - q.e1 * q1 - q.e2 * q2;
+    // y(n−1) enters last: only its product and one subtraction lie on the recursion's
+    // critical path (the other terms are ready earlier).
+    const Lanes yp = (p.n0 * xv + p.n1 * xp - p.e2 * p2) - p.e1 * p1;
+    const Lanes yq = (q.n0 * xv + q.n1 * xp - q.e2 * q2) - q.e1 * q1;
     p2 = p1, p1 = yp, q2 = q1, q1 = yq, xp = xv;
     const Lanes sum = yp + yq;
     std::memcpy(acc + x * kLanes, &sum, sizeof sum);
   }
   Lanes a1{}, a2{}, b1{}, b2{}, x1{}, x2{};
   for (std::size_t x = w; x-- > 0;) {
-    const Lanes ya = p.m1 * x1 + p.m2 * x2 - p.e1 * a1 - p.e2 * a2;
-    const Lanes yb = q.m1 * x1 + q.m2 * x2 - q.e1 * b1 - q.e2 * b2;
+    const Lanes ya = (p.m1 * x1 + p.m2 * x2 - p.e2 * a2) - p.e1 * a1;
+    const Lanes yb = (q.m1 * x1 + q.m2 * x2 - q.e2 * b2) - q.e1 * b1;
     a2 = a1, a1 = ya, b2 = b1, b1 = yb, x2 = x1;
     std::memcpy(&x1, xin + x * kLanes, sizeof x1);
     Lanes causal;
     std::memcpy(&causal, acc + x * kLanes, sizeof causal);
     const Lanes total = (causal + ya + yb) * norm[x];
-    for (int r = 0; r < lanes; ++r) dst[r][x] = total[r];
+    std::memcpy(acc + x * kLanes, &total, sizeof total);  // over y⁺(x), which is read
   }
+  std::size_t x = 0;
+  for (; x + 8 <= w; x += 8) {
+    Lanes v[8];
+    for (int k = 0; k < 8; ++k) std::memcpy(&v[k], acc + (x + std::size_t(k)) * kLanes, sizeof(Lanes));
+    transpose8(v);
+    for (int r = 0; r < lanes; ++r) std::memcpy(dst[r] + x, &v[r], sizeof(Lanes));
+  }
+  for (; x < w; ++x)
+    for (int r = 0; r < lanes; ++r) dst[r][x] = acc[x * kLanes + std::size_t(r)];
 }
 
 void deriche_rows(std::span<const float> in, std::span<float> out, int width, int height,
@@ -265,8 +312,7 @@ void deriche_rows(std::span<const float> in, std::span<float> out, int width, in
             src[r] = in.data() + std::size_t(r0 + std::min(r, lanes - 1)) * w;
             dst[r] = out.data() + std::size_t(r0 + std::min(r, lanes - 1)) * w;
           }
-          for (std::size_t x = 0; x < w; ++x)
-            for (int r = 0; r < kLanes; ++r) xin[x * kLanes + std::size_t(r)] = src[r][x];
+          interleave_rows(src, xin, w);
           deriche_row_group(xin, acc, w, sec.data(), dst, lanes, norm_x.data());
         }
       },
@@ -275,7 +321,7 @@ void deriche_rows(std::span<const float> in, std::span<float> out, int width, in
 
 // One row of the causal pass down the columns: dst = Σ_k y⁺_k; state holds y(n−1), y(n−2) of
 // both sections.
-DARKROOM_SIMD_CLONES
+DARKROOM_PIXEL_KERNEL
 void deriche_causal_row(const float* __restrict xv, const float* __restrict xp,
                         float* __restrict dst, float* __restrict state, std::size_t n,
                         const FloatSection* sec) {
@@ -293,7 +339,7 @@ void deriche_causal_row(const float* __restrict xv, const float* __restrict xp,
 }
 
 // One row of the anti-causal pass: dst = (dst + Σ_k y⁻_k) · norm.
-DARKROOM_SIMD_CLONES
+DARKROOM_PIXEL_KERNEL
 void deriche_anticausal_row(const float* __restrict x1, const float* __restrict x2,
                             float* __restrict dst, float* __restrict state, std::size_t n,
                             const FloatSection* sec, float norm) {
@@ -339,11 +385,42 @@ void deriche_columns(std::span<const float> in, std::span<float> out, int width,
       /*grain=*/1);
 }
 
-// ---- The fast path's small-σ FIR, horizontal and vertical passes fused per block of rows -----
+// ---- The fast path's small-σ FIR, horizontal and vertical passes fused per strip of rows -----
 
-DARKROOM_SIMD_CLONES
-void fir_row(const float* __restrict padded, float* __restrict dst, std::size_t w,
-             const float* taps, int radius, const float* __restrict norm) {
+// The FIR's two passes for a radius known at compile time (every radius the default settings
+// use: ceil(4σ) <= 8 below σ 2): the taps unrolled, each output accumulated in a register in
+// one pass — the same sums in the same order as the generic loops below, which make one pass
+// over the output row per tap. Measured on 16.8 Mpx, σ 1.02 (radius 5): 22 ms → 8 ms a blur.
+template <int kRadius>
+DARKROOM_PIXEL_KERNEL void fir_row_fixed(const float* __restrict padded, float* __restrict dst,
+                                        std::size_t w, const float* taps,
+                                        const float* __restrict norm) {
+  float g[kRadius + 1];
+  for (int k = 0; k <= kRadius; ++k) g[k] = taps[k];
+  for (std::size_t x = 0; x < w; ++x) {
+    float acc = g[0] * padded[x];
+    for (int k = 1; k <= kRadius; ++k) acc += g[k] * (padded[x - k] + padded[x + k]);
+    dst[x] = acc * norm[x];
+  }
+}
+
+template <int kRadius>
+DARKROOM_PIXEL_KERNEL void fir_column_row_fixed(const float* const* rows, float* __restrict dst,
+                                               std::size_t w, const float* taps, float norm) {
+  float g[kRadius + 1];
+  const float* row[2 * kRadius + 1];
+  for (int k = 0; k <= kRadius; ++k) g[k] = taps[k];
+  for (int k = 0; k <= 2 * kRadius; ++k) row[k] = rows[k];
+  for (std::size_t x = 0; x < w; ++x) {
+    float acc = g[0] * row[kRadius][x];
+    for (int k = 1; k <= kRadius; ++k) acc += g[k] * (row[kRadius - k][x] + row[kRadius + k][x]);
+    dst[x] = acc * norm;
+  }
+}
+
+DARKROOM_PIXEL_KERNEL
+void fir_row_any(const float* __restrict padded, float* __restrict dst, std::size_t w,
+                 const float* taps, int radius, const float* __restrict norm) {
   for (std::size_t x = 0; x < w; ++x) dst[x] = taps[0] * padded[x];
   for (int k = 1; k <= radius; ++k) {
     const float g = taps[k];
@@ -354,9 +431,9 @@ void fir_row(const float* __restrict padded, float* __restrict dst, std::size_t 
   for (std::size_t x = 0; x < w; ++x) dst[x] *= norm[x];
 }
 
-DARKROOM_SIMD_CLONES
-void fir_column_row(const float* const* rows, float* __restrict dst, std::size_t w,
-                    const float* taps, int radius, float norm) {
+DARKROOM_PIXEL_KERNEL
+void fir_column_row_any(const float* const* rows, float* __restrict dst, std::size_t w,
+                        const float* taps, int radius, float norm) {
   const float* centre = rows[radius];
   for (std::size_t x = 0; x < w; ++x) dst[x] = taps[0] * centre[x];
   for (int k = 1; k <= radius; ++k) {
@@ -368,6 +445,26 @@ void fir_column_row(const float* const* rows, float* __restrict dst, std::size_t
   for (std::size_t x = 0; x < w; ++x) dst[x] *= norm;
 }
 
+// Radius r → its fixed-radius kernels (index r − 1), 1 … kFixedFirRadii.
+constexpr int kFixedFirRadii = 8;
+template <int... R>
+constexpr auto fir_tables(std::integer_sequence<int, R...>) {
+  return std::pair{std::array{&fir_row_fixed<R + 1>...}, std::array{&fir_column_row_fixed<R + 1>...}};
+}
+constexpr auto kFixedFir = fir_tables(std::make_integer_sequence<int, kFixedFirRadii>{});
+
+void fir_row(const float* padded, float* dst, std::size_t w, const float* taps, int radius,
+             const float* norm) {
+  if (radius <= kFixedFirRadii) return kFixedFir.first[radius - 1](padded, dst, w, taps, norm);
+  fir_row_any(padded, dst, w, taps, radius, norm);
+}
+
+void fir_column_row(const float* const* rows, float* dst, std::size_t w, const float* taps,
+                    int radius, float norm) {
+  if (radius <= kFixedFirRadii) return kFixedFir.second[radius - 1](rows, dst, w, taps, norm);
+  fir_column_row_any(rows, dst, w, taps, radius, norm);
+}
+
 void fir_blur(std::span<const float> in, std::span<float> out, int width, int height,
               double sigma) {
   const int radius = std::min(gaussian_radius(sigma, 4.0), std::max(width, height));
@@ -376,28 +473,31 @@ void fir_blur(std::span<const float> in, std::span<float> out, int width, int he
   const std::vector<double> nx = inside_norm(width, taps_d), ny = inside_norm(height, taps_d);
   const std::vector<float> norm_x(nx.begin(), nx.end());
   const std::size_t w = std::size_t(width), r = std::size_t(radius);
-  const int blocks = (height + kFirRows - 1) / kFirRows;
+  const int strips = (height + kFirStrip - 1) / kFirStrip;
+  const std::size_t ring_rows = 2 * r + 1;
   parallel_for_rows(
-      blocks,
-      [&](int b0, int b1) {
+      strips,
+      [&](int s0, int s1) {
         float* padded = thread_buffer(0, w + 2 * r).data();
         std::fill_n(padded, w + 2 * r, 0.0f);
         float* zeros = thread_buffer(1, w).data();
         std::fill_n(zeros, w, 0.0f);
-        float* rows = thread_buffer(2, (kFirRows + 2 * r) * w).data();
+        float* ring = thread_buffer(2, ring_rows * w).data();
+        const auto ring_row = [&](int y) { return ring + std::size_t(y) % ring_rows * w; };
         std::vector<const float*> window(2 * r + 1);
-        for (int b = b0; b < b1; ++b) {
-          const int y0 = b * kFirRows, y1 = std::min(height, y0 + kFirRows);
-          const int ya = std::max(0, y0 - radius), yb = std::min(height, y1 + radius);
-          for (int y = ya; y < yb; ++y) {  // horizontal pass of the rows this block needs
-            std::copy_n(in.data() + std::size_t(y) * w, w, padded + r);
-            fir_row(padded + r, rows + std::size_t(y - ya) * w, w, taps.data(), radius,
-                    norm_x.data());
-          }
-          for (int y = y0; y < y1; ++y) {  // vertical pass; rows outside the image are zeros
+        for (int strip = s0; strip < s1; ++strip) {
+          const int y0 = strip * kFirStrip, y1 = std::min(height, y0 + kFirStrip);
+          int next = std::max(0, y0 - radius);  // the next row for the horizontal pass
+          for (int y = y0; y < y1; ++y) {
+            for (; next <= std::min(height - 1, y + radius); ++next) {
+              std::copy_n(in.data() + std::size_t(next) * w, w, padded + r);
+              fir_row(padded + r, ring_row(next), w, taps.data(), radius, norm_x.data());
+            }
+            // The vertical pass over rows y − r … y + r (the ring's last 2r + 1); rows outside
+            // the image are zeros.
             for (int k = -radius; k <= radius; ++k)
               window[std::size_t(k + radius)] =
-                  (y + k >= 0 && y + k < height) ? rows + std::size_t(y + k - ya) * w : zeros;
+                  (y + k >= 0 && y + k < height) ? ring_row(y + k) : zeros;
             fir_column_row(window.data(), out.data() + std::size_t(y) * w, w, taps.data(), radius,
                            float(ny[std::size_t(y)]));
           }

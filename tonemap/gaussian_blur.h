@@ -20,15 +20,17 @@
 //
 // Accuracy, fast against exact, largest |fast − exact| / exact per pixel (gaussian_blur_test.cpp):
 //   smooth positive image (≤ 4:1), σ = 0.25 … 10.7:        ≤ 2.5e-4 (tested 1e-3)
-//   1:1000 step edge, FIR σ (< 1.5):                       ≤ 1.4e-5 (tested 2.5e-3)
-//   1:1000 step edge, recursive σ (>= 1.5):                ≤ 8.5e-2 (tested 0.1)
+//   1:1000 step edge, FIR σ (< 2):                         ≤ 1.7e-3 (tested 2.5e-3; at σ 1.64,
+//        where the ±4σ truncation's tail, 6.3e-5 of the mass, meets the 1000× brighter side;
+//        below σ 1.5: 1.4e-5)
+//   1:1000 step edge, recursive σ (>= 2):                  ≤ 8.3e-2 (tested 0.1)
 // The last is the recursive filter's only weakness: Deriche's fit of exp(−x²/2) is off by up to
 // 5.2e-4 of the peak (kDerichePeakError), which is large against the Gaussian's tail 3–6σ from a
 // 1000× brighter region, where the exact value is mostly that tail. In the Reinhard operator it
 // moves Ld by |ΔV1| / (1 + V1) <= 8.4e-4 there (reinhard_local_test.cpp).
-// Cost on 4096 × 4096 (2 cores, AVX2 clone; CPU seconds, load ~10): recursive 0.045 s at any σ;
-// FIR 0.014 s (σ 0.25) … 0.044 s (σ 1.02) … 0.063 s (σ 1.64); a streaming copy of the same plane
-// as RGB floats 0.010 s.
+// Cost on 4960 × 3380 (16.8 Mpx; 2 cores, wall, quiet machine): recursive 21 ms at any σ; FIR
+// 3.8 ms (σ 0.25), 6.1 ms (σ 0.64), 7.6 ms (σ 1.02), 9.5 ms (σ 1.64), 16 ms (σ 2.62); a
+// streaming copy of the image as RGB floats 5–9 ms.
 #pragma once
 
 #include <span>
@@ -49,9 +51,11 @@ GaussianMethod parse_gaussian_method(std::string_view text, std::string_view opt
 struct GaussianBlurSettings {
   GaussianMethod method = GaussianMethod::deriche;
   // The fast path uses a direct float FIR (radius ceil(4σ)) below this σ, the recursive filter
-  // at and above it. 1.5 px: measured on 16 Mpx, the FIR costs 0.045 s CPU at σ = 1.02 (radius
-  // 5) and 0.063 s at σ = 1.64 (radius 7), the recursive filter 0.045 s at any σ.
-  double direct_below_sigma = 1.5;
+  // at and above it. 2 px: measured on 16.8 Mpx (2 cores, wall), the FIR takes 9.5 ms at σ 1.64
+  // (radius 7) and 16 ms at σ 2.62 (radius 11), the recursive filter 21 ms at any σ; below 2 the
+  // FIR is also the closer one on a 1:1000 edge (1.7e-3 against 8.3e-2, see above). (σ 2.62 by
+  // FIR would save 5 ms more, but its edge error there, 5e-3, is past the FIR's tested 2.5e-3.)
+  double direct_below_sigma = 2.0;
 };
 
 // Deriche's 4th-order fit of exp(−x²/2): largest absolute error over x >= 0, as a fraction of

@@ -4,12 +4,14 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <string>
 
 #include "common/error.h"
 #include "common/parallel.h"
+#include "common/simd.h"
 
 namespace darkroom {
 
@@ -41,56 +43,104 @@ bool same_sigma(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(
 // |V| >= ε was met).
 constexpr std::uint8_t kScanStopped = 0x80;
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define DARKROOM_SIMD_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define DARKROOM_SIMD_CLONES
-#endif
-
 // Eqs. 7–8 at scale `index` for n pixels still scanning: where |V| < ε, V1 and the index move up
 // to this scale; elsewhere the scan stops. Branch-free so it vectorises; |V| < ε is tested as
 // |V1 − V2| < ε (2^φ a/s² + V1), the same inequality without a division (the bracket is > 0).
+// At the first scale (kFirst) every pixel is scanning and V1 is taken whatever V says (s_m >=
+// s_1), so v1_m and scale are written without being read: they need no initialising pass.
 // Returns how many pixels are still scanning.
-DARKROOM_SIMD_CLONES
-std::size_t scan_scale(const float* __restrict centre, const float* __restrict surround,
-                       float* __restrict v1_m, std::uint8_t* __restrict scale, std::size_t n,
-                       float bias, float eps, std::uint8_t index) {
+template <bool kFirst>
+DARKROOM_PIXEL_KERNEL std::size_t scan_scale(const float* __restrict centre,
+                                             const float* __restrict surround,
+                                             float* __restrict v1_m, std::uint8_t* __restrict scale,
+                                             std::size_t n, float bias, float eps,
+                                             std::uint8_t index) {
   std::size_t open = 0;
   for (std::size_t k = 0; k < n; ++k) {
     // V1 of a recursive filter may undershoot 0 by rounding next to huge contrasts.
     const float v1 = std::max(centre[k], 0.0f), v2 = std::max(surround[k], 0.0f);
-    const bool scanning = (scale[k] & kScanStopped) == 0;
+    const std::uint8_t was = kFirst ? std::uint8_t(0) : scale[k];
+    const bool scanning = (was & kScanStopped) == 0;
     const bool uniform = std::abs(v1 - v2) < eps * (bias + v1);  // eq. 7, eq. 8
     const bool pass = scanning && uniform;
-    v1_m[k] = pass ? v1 : v1_m[k];
-    scale[k] = pass ? index : (scanning ? std::uint8_t(scale[k] | kScanStopped) : scale[k]);
+    v1_m[k] = (kFirst || pass) ? v1 : v1_m[k];
+    scale[k] = pass ? index : (scanning ? std::uint8_t(was | kScanStopped) : was);
     open += pass ? 1 : 0;
   }
   return open;
 }
 
-}  // namespace
+// Eq. 9 and the colour step for rows [y0, y1): out.RGB = in.RGB · Ld/Lw, with Ld/Lw =
+// scale · (1 + L/Lwhite²) / (1 + V1) (no division by Lw; black stays black), alpha copied.
+DARKROOM_PIXEL_KERNEL
+void tone_map_rows(const Image& in, const float* __restrict lum, const float* __restrict v1,
+                   float sc, float w2, int y0, int y1, float* __restrict ratio, Image& out) {
+  const int width = in.width, channels = in.channels;
+  for (int y = y0; y < y1; ++y) {
+    const std::size_t row = std::size_t(y) * width;
+    for (int x = 0; x < width; ++x) {
+      const float l = lum[row + x];
+      // The division unconditional, the select in a factor (L = 0 there, V1 >= 0: a finite
+      // quotient times 0): GCC's AVX2 clone leaves a select of a quotient scalar.
+      ratio[x] = (sc * (1.0f + l * w2) / (1.0f + v1[row + x])) * (l > 0 ? 1.0f : 0.0f);
+    }
+    const float* src = in.pixels.data() + row * channels;
+    float* dst = out.pixels.data() + row * channels;
+    if (channels == 3) {
+      for (int x = 0; x < width; ++x) {
+        dst[3 * x + 0] = src[3 * x + 0] * ratio[x];
+        dst[3 * x + 1] = src[3 * x + 1] * ratio[x];
+        dst[3 * x + 2] = src[3 * x + 2] * ratio[x];
+      }
+    } else {
+      for (int x = 0; x < width; ++x) {
+        dst[4 * x + 0] = src[4 * x + 0] * ratio[x];
+        dst[4 * x + 1] = src[4 * x + 1] * ratio[x];
+        dst[4 * x + 2] = src[4 * x + 2] * ratio[x];
+        dst[4 * x + 3] = src[4 * x + 3];  // alpha passes through
+      }
+    }
+  }
+}
 
-ReinhardLocalAdaptation reinhard_local_adaptation(std::span<const float> lum, int width, int height,
-                                                  const ReinhardLocalParams& params) {
-  validate(params);
+// L of rows [y0, y1) (eq. 2), with black, negative and non-finite luminance as 0: they must not
+// spread through the blurs. Lw first (luminance_block: the same values as luminance()).
+DARKROOM_PIXEL_KERNEL
+void luminance_rows(const Image& image, const LuminanceWeights& weights, int y0, int y1,
+                    float* __restrict lum) {
+  const std::size_t w = std::size_t(image.width);
+  for (int y = y0; y < y1; ++y)
+    luminance_block(image.pixels.data() + std::size_t(y) * w * image.channels, image.channels, w,
+                    weights, lum + std::size_t(y) * w);
+}
+
+DARKROOM_PIXEL_KERNEL
+void scale_luminance(float* __restrict lum, std::size_t n, float sc) {
+  for (std::size_t k = 0; k < n; ++k) {
+    const float lw = lum[k];
+    const float l = sc * lw;
+    lum[k] = (lw > 0 && std::isfinite(l)) ? l : 0.0f;
+  }
+}
+
+// Eqs. 6–8 into caller-provided planes (see reinhard_local_adaptation): `work` holds three planes
+// of n floats for the blurs, v1 and scale n values each; everything is written before it is read.
+void adapt(std::span<const float> lum, int width, int height, const ReinhardLocalParams& params,
+           std::span<float> work, std::span<float> v1_m, std::span<std::uint8_t> scale) {
   const std::size_t n = lum.size();
-  assert(n == std::size_t(width) * std::size_t(height));
+  assert(n == std::size_t(width) * std::size_t(height) && work.size() >= 3 * n);
   GaussianBlurSettings blur = params.fast;
   if (params.exact) blur.method = GaussianMethod::direct;
-  // Three planes for all the blurs (uninitialised: each is written in full before it is read).
-  PlaneVector<float> centre(n), surround(n), scratch(n);
-  auto blur_into = [&](double sigma, PlaneVector<float>& dst) {
+  std::span<float> centre = work.subspan(0, n), surround = work.subspan(n, n),
+                   scratch = work.subspan(2 * n, n);
+  auto blur_into = [&](double sigma, std::span<float> dst) {
     gaussian_blur(lum, dst, width, height, sigma, blur, scratch);
   };
 
-  ReinhardLocalAdaptation out;
-  out.scale.assign(n, 0);
   const float eps = float(params.epsilon);
   const double two_phi_a = std::exp2(params.phi) * params.key;
 
   blur_into(reinhard_sigma(params.alpha1, params.first_scale), centre);
-  out.v1 = centre;  // s_m >= s_1 by definition, whatever V says at s_1
   double s = params.first_scale;
   for (int i = 0; i < params.scales; ++i, s *= params.scale_ratio) {
     const double sigma_c = reinhard_sigma(params.alpha1, s),
@@ -105,8 +155,8 @@ ReinhardLocalAdaptation reinhard_local_adaptation(std::span<const float> lum, in
         height, std::size_t(0),
         [&](int y0, int y1) {
           const std::size_t b = std::size_t(y0) * width, e = std::size_t(y1) * width;
-          return scan_scale(c1 + b, c2 + b, out.v1.data() + b, out.scale.data() + b, e - b, bias,
-                            eps, index);
+          return (i == 0 ? scan_scale<true> : scan_scale<false>)(
+              c1 + b, c2 + b, v1_m.data() + b, scale.data() + b, e - b, bias, eps, index);
         },
         [](std::size_t a, std::size_t b) { return a + b; });
     if (still_open == 0 || i + 1 == params.scales) break;
@@ -119,11 +169,22 @@ ReinhardLocalAdaptation reinhard_local_adaptation(std::span<const float> lum, in
   }
   parallel_for_rows(height, [&](int y0, int y1) {
     const std::size_t b = std::size_t(y0) * width, e = std::size_t(y1) * width;
-    for (std::size_t k = b; k < e; ++k) {
-      out.scale[k] &= std::uint8_t(~kScanStopped);
-      out.v1[k] = std::max(out.v1[k], 0.0f);
-    }
+    for (std::size_t k = b; k < e; ++k) scale[k] &= std::uint8_t(~kScanStopped);
   });
+}
+
+}  // namespace
+
+ReinhardLocalAdaptation reinhard_local_adaptation(std::span<const float> lum, int width, int height,
+                                                  const ReinhardLocalParams& params) {
+  validate(params);
+  const std::size_t n = lum.size();
+  assert(n == std::size_t(width) * std::size_t(height));
+  PlaneVector<float> work(3 * n);  // uninitialised: each plane is written before it is read
+  ReinhardLocalAdaptation out;
+  out.v1.resize(n);
+  out.scale.resize(n);
+  adapt(lum, width, height, params, work, out.v1, out.scale);
   return out;
 }
 
@@ -131,45 +192,48 @@ ToneMapped reinhard_local(const Image& image, const ReinhardLocalParams& params)
   require_colour_image(image, "reinhard-local");
   validate(params);
 
-  std::vector<float> lum = luminance(image, params.weights);
-  const LuminanceStats stats = luminance_stats(lum, params.delta);
+  // THE SCHEDULE. Fresh memory is slow to fault in (operator.h), so the output image, whose
+  // pages are needed anyway, holds the three blur planes (it has 3 or 4 floats per pixel) until
+  // the last pass overwrites it with the result; L, V1 and the scale index are the only planes
+  // of their own.
+  const std::size_t n = image.pixel_count();
+  const int width = image.width;
+  PlaneVector<float> lum(n);
+  parallel_for_rows(image.height, [&](int y0, int y1) {
+    luminance_rows(image, params.weights, y0, y1, lum.data());
+  });
+  const LuminanceStats stats = luminance_stats(std::span<const float>(lum), params.delta);
   const double l_avg = stats.log_average;                     // eq. 1
   const double scale = l_avg > 0 ? params.key / l_avg : 0.0;  // eq. 2: L = a / L̄w · Lw
   const float sc = float(scale);
-  const int width = image.width;
-  // L, with black, negative and non-finite luminance as 0: they must not spread through the blurs.
   parallel_for_rows(image.height, [&](int y0, int y1) {
     const std::size_t b = std::size_t(y0) * width, e = std::size_t(y1) * width;
-    for (std::size_t k = b; k < e; ++k) {
-      const float lw = lum[k];
-      const float l = sc * lw;
-      lum[k] = (lw > 0 && std::isfinite(l)) ? l : 0.0f;
-    }
-  });
-
-  ReinhardLocalAdaptation adapt = reinhard_local_adaptation(lum, image.width, image.height, params);
-
-  // Eq. 9 as a ratio Ld/Lw = scale · (1 + L/Lwhite²) / (1 + V1): no division by Lw.
-  const double inv_white2 = params.white ? 1.0 / (*params.white * *params.white) : 0.0;
-  const float w2 = float(inv_white2);
-  PlaneVector<float>& ratio = adapt.v1;
-  parallel_for_rows(image.height, [&](int y0, int y1) {
-    const std::size_t b = std::size_t(y0) * width, e = std::size_t(y1) * width;
-    for (std::size_t k = b; k < e; ++k) {
-      const float l = lum[k];
-      ratio[k] = l > 0 ? sc * (1.0f + l * w2) / (1.0f + ratio[k]) : 0.0f;
-    }
+    scale_luminance(lum.data() + b, e - b, sc);
   });
 
   ToneMapped result;
-  result.image = scale_colour(image, ratio);
+  prepare_output(image, result.image);
+  ReinhardLocalAdaptation adaptation;
+  adaptation.v1.resize(n);
+  adaptation.scale.resize(n);
+  adapt(lum, image.width, image.height, params,
+        std::span<float>(result.image.pixels).first(3 * n), adaptation.v1, adaptation.scale);
+
+  // Eq. 9 (or the white-point variant) and the colour step, one pass over the output.
+  const double inv_white2 = params.white ? 1.0 / (*params.white * *params.white) : 0.0;
+  const float w2 = float(inv_white2);
+  parallel_for_rows(image.height, [&](int y0, int y1) {
+    std::vector<float> ratio(static_cast<std::size_t>(width));
+    tone_map_rows(image, lum.data(), adaptation.v1.data(), sc, w2, y0, y1, ratio.data(), result.image);
+  });
+
   using Histogram = std::vector<std::size_t>;
   const Histogram histogram = parallel_reduce_rows(
       image.height, Histogram(std::size_t(params.scales), 0),
       [&](int y0, int y1) {
         Histogram h(std::size_t(params.scales), 0);
         const std::size_t b = std::size_t(y0) * width, e = std::size_t(y1) * width;
-        for (std::size_t k = b; k < e; ++k) ++h[adapt.scale[k]];
+        for (std::size_t k = b; k < e; ++k) ++h[adaptation.scale[k]];
         return h;
       },
       [](Histogram a, const Histogram& b) {

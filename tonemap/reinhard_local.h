@@ -20,11 +20,11 @@
 // (ratio 0) and enter the blurs as 0, so one bad pixel cannot spread.
 //
 // Exact path (`exact`): direct separable convolution (double, ±5σ). Fast path: gaussian_blur's
-// deriche method (direct float FIR below σ 1.5 px). Measured fast against exact
+// deriche method (direct float FIR below σ 2 px). Measured fast against exact
 // (reinhard_local_test.cpp), largest relative error of V1(s_m) where both chose the same s_m:
 //   synthetic 24-stop ramps with ±0.25-stop pixel noise: 1.3e-3 … 2.4e-3 (tested 2e-3 / 3e-3);
-//   1:1000 step edge: 8.5e-2 (tested 0.1), on the dark side 3–6σ from the edge where V1 is mostly
-//   the Gaussian's tail; what it does to Ld there, |ΔV1| / (1 + V1), is <= 8.4e-4 (tested 2e-3).
+//   1:1000 step edge: 8.1e-2 (tested 0.1), on the dark side 3–6σ from the edge where V1 is mostly
+//   the Gaussian's tail; what it does to Ld there, |ΔV1| / (1 + V1), is <= 8.0e-4 (tested 2e-3).
 // Where V1's error moves |V| across ε the two paths pick different scales (0.5% of the ramp's
 // pixels): 18 of 49152 8-bit sRGB samples then differ by more than 1 code (largest 4).
 // Halo on a 1:1000 step (σ = the widest Gaussian, 10.7 px; overshoot = relative excursion of Ld
@@ -32,10 +32,12 @@
 // brighter on the bright side, both only at the pixel next to the edge; nothing beyond 2 px is off
 // by more than 1%. Noise gain (noise_gain.h): 0.999 (relative noise passes through unchanged;
 // the global operator's curve compresses it to 0.756).
-// Cost, 4096 × 4096 (2 cores, load ~10, CPU seconds): adaptation (9 blurs + scan) 0.41–0.49 s;
-// whole operator 0.57 s with glibc's malloc on huge pages (GLIBC_TUNABLES=glibc.malloc.hugetlb=1),
-// 1.5 s without (page faults of the shared luminance and output planes); the exact path ~7.5 s
-// wall. pfstmo_reinhard02 -s: 8.9 s user for 14.2 Mpx (its pyramid, with pfsin/pfsout).
+// Cost, 4960 × 3380 = 16.8 Mpx (GoldenGate upscaled; 2 cores, wall, quiet machine): the whole
+// operator 0.21 s (0.44 s before the blur planes moved into the output image, the luminance
+// plane onto huge pages and the FIR got register-blocked kernels); of it about 0.08 s for the
+// four recursive blurs, 0.03 s the five FIR blurs, 0.02 s the eight scans, 0.03 s the kernel
+// zeroing the fresh pages of the output, L, V1 and scale planes. Exact path ~7.5 s wall on 4096².
+// pfstmo_reinhard02 -s: 8.9 s user for 14.2 Mpx (its pyramid, with pfsin/pfsout).
 #pragma once
 
 #include <cstdint>
@@ -82,7 +84,7 @@ ReinhardLocalAdaptation reinhard_local_adaptation(std::span<const float> scaled_
 
 // The settings the speed/accuracy chart sweeps (issue 3 sect. 4), each `base` with one change:
 //   exact        the reference path
-//   default      the fast path as configured in `base` (FIR below σ 1.5 px, Deriche above)
+//   default      the fast path as configured in `base` (FIR below σ 2 px, Deriche above)
 //   deriche-all  recursive filter at every σ (fastest; largest error at small σ)
 //   fir<3, fir<5 the direct float FIR up to σ 3 / 5 px, recursive above (slower, closer)
 //   fir-all      the direct float FIR at every σ (near-exact, slowest fast setting)

@@ -238,8 +238,8 @@ TEST(ReinhardLocal, FastAdaptationMatchesExact) {
     ramp[i] =
         0.27f * hdr.pixels[3 * i] + 0.67f * hdr.pixels[3 * i + 1] + 0.06f * hdr.pixels[3 * i + 2];
   for (std::size_t i = 0; i < edge.size(); ++i) edge[i] = (i % 256) < 128 ? 0.01f : 10.0f;
-  // Bounds: measured 1.25e-3 (ramp) and 8.3e-2 (edge, dark side, where V1 is the Gaussian's tail);
-  // the error of eq. 9's denominator, |ΔV1| / (1 + V1), measured 1.2e-3 and 4.1e-4.
+  // Bounds: measured 1.25e-3 (ramp) and 8.1e-2 (edge, dark side, where V1 is the Gaussian's tail);
+  // the error of eq. 9's denominator, |ΔV1| / (1 + V1), measured 2.1e-4 and 8.0e-4.
   for (const Case& c :
        {Case{"24-stop ramp", ramp, 256, 64, 2e-3}, Case{"1:1000 edge", edge, 256, 32, 0.1}}) {
     const ReinhardLocalAdaptation fast =
