@@ -289,6 +289,8 @@ void check_options(const std::string& path, Format format, const WriteOptions& o
     fail("cannot write {}: {} bits per channel (use 8 or 16)", path, options.bits);
   if (format == Format::Jpeg && (options.jpeg_quality < 1 || options.jpeg_quality > 100))
     fail("cannot write {}: JPEG quality {} (use 1..100)", path, options.jpeg_quality);
+  if (format == Format::Png && (options.png_level < 0 || options.png_level > 9))
+    fail("cannot write {}: PNG compression level {} (use 0..9)", path, options.png_level);
   const std::string& space = options.colour_space;
   if (!space.empty() && space != "sRGB" && space != "linear" &&
       !(space.rfind("GammaCorrected", 0) == 0 && space.size() > 14 &&
@@ -432,6 +434,7 @@ void write_oiio(const std::string& temp, const std::string& path, const Image& i
   }
   if (!options.colour_space.empty()) spec.attribute("oiio:ColorSpace", options.colour_space);
   if (format == Format::Tiff) spec.attribute("compression", "zip");
+  if (format == Format::Png) spec.attribute("png:compressionLevel", options.png_level);
   if (format == Format::Jpeg)
     spec.attribute("compression", fmt::format("jpeg:{}", options.jpeg_quality));
   if (spec.alpha_channel >= 0 && (format == Format::Png || format == Format::Tiff))

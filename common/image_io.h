@@ -62,6 +62,8 @@ struct WriteOptions {
   std::string exr_compression = "zip";
   int bits = 8;           // PNG and TIFF: 8 or 16 bits per channel
   int jpeg_quality = 95;  // 1..100
+  // PNG: zlib level 0 (stored, fastest) .. 9 (smallest); 6 is libpng's own default.
+  int png_level = 6;
   // Tags the display encoding the caller applied (OpenImageIO colour-space names): "sRGB" (PNG
   // sRGB chunk), "linear" or "GammaCorrected<g>", e.g. "GammaCorrected2.2" (PNG gAMA chunk).
   // Empty: no tag. The pixels are never converted here.

@@ -70,6 +70,10 @@ void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
       ->capture_default_str()->group(out);
   app.add_option("--quality", o.write.jpeg_quality, "JPEG quality 1..100")
       ->capture_default_str()->check(CLI::Range(1, 100))->group(out);
+  app.add_option("--png-level", o.write.png_level,
+                 "PNG zlib compression level: 0 (stored, fastest) .. 9 (smallest); lower is much "
+                 "faster on photographs at a few percent more size")
+      ->capture_default_str()->check(CLI::Range(0, 9))->group(out);
 
   app.add_option("--lum-weights", t.lum_weights, std::string(kLuminanceWeightsHelp) +
                  " (default: reinhard for reinhard, reinhard-local and durand (the report's), "

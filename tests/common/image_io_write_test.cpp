@@ -157,6 +157,24 @@ TEST_F(WriteTest, Png8And16BitValuesAndTextMetadata) {
   }
 }
 
+// --png-level reaches zlib: level 0 stores the rows (larger file), every level decodes to the same
+// codes, and a level outside 0..9 is a user error naming the file.
+TEST_F(WriteTest, PngCompressionLevel) {
+  Image image = Image::rgb(64, 64);
+  for (std::size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = float(i % 97) / 96.0f;
+  WriteOptions stored, smallest, bad;
+  stored.png_level = 0;
+  smallest.png_level = 9;
+  bad.png_level = 10;
+  write_image(path("stored.png"), image, stored);
+  write_image(path("smallest.png"), image, smallest);
+  EXPECT_GT(fs::file_size(path("stored.png")), 64u * 64u * 3u);
+  EXPECT_LT(fs::file_size(path("smallest.png")), fs::file_size(path("stored.png")) / 2);
+  EXPECT_EQ(read_image(path("stored.png")).pixels, read_image(path("smallest.png")).pixels);
+  testing::expect_user_error([&] { write_image(path("bad.png"), image, bad); }, path("bad.png"));
+  EXPECT_FALSE(fs::exists(path("bad.png")));
+}
+
 // Integer formats take straight colour and store it unchanged, with the alpha channel.
 TEST_F(WriteTest, PngAndTiffStoreStraightColourWithAlpha) {
   Image image = Image::rgba(2, 1);
