@@ -40,15 +40,8 @@ Image scale_colour(const Image& in, std::span<const float> ratio) {
   parallel_for_rows(in.height, [&](int y0, int y1) {
     for (int y = y0; y < y1; ++y) {
       const std::size_t row = std::size_t(y) * width;
-      const float* src = in.pixels.data() + row * channels;
-      float* dst = out.pixels.data() + row * channels;
-      const float* r = ratio.data() + row;
-      for (int x = 0; x < width; ++x, src += channels, dst += channels) {
-        dst[0] = src[0] * r[x];
-        dst[1] = src[1] * r[x];
-        dst[2] = src[2] * r[x];
-        if (channels == 4) dst[3] = src[3];  // alpha passes through
-      }
+      scale_pixels(in.pixels.data() + row * channels, ratio.data() + row, out.pixels.data() + row * channels, width,
+                   channels);
     }
   });
   return out;

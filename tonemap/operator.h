@@ -46,6 +46,27 @@ Image scale_colour(const Image& in, std::span<const float> ratio);
 // The most pixels a block-form ratio (scale_colour_by_luminance) is given at once.
 inline constexpr int kRatioBlock = 1024;
 
+// The colour step on one run of n pixels of `channels` (3 or 4) interleaved samples:
+// dst.RGB = src.RGB · ratio[i], alpha copied; dst may be src. Eight RGB pixels at a time
+// (luminance.h's lanes), for the kernels to inline.
+[[gnu::always_inline]] inline void scale_pixels(const float* src, const float* ratio, float* dst, int n, int channels) {
+  int i = 0;
+  if (channels == 3) {
+    for (; i + 8 <= n; i += 8) {
+      const lanes::f8 ratios = lanes::load(ratio + i);
+      for (int part = 0; part < 3; ++part)
+        lanes::store(dst + 3 * i + 8 * part, lanes::load(src + 3 * i + 8 * part) * lanes::spread(ratios, part));
+    }
+  }
+  for (; i < n; ++i) {
+    const std::size_t p = std::size_t(i) * std::size_t(channels);
+    dst[p + 0] = src[p + 0] * ratio[i];
+    dst[p + 1] = src[p + 1] * ratio[i];
+    dst[p + 2] = src[p + 2] * ratio[i];
+    if (channels == 4) dst[p + 3] = src[p + 3];  // alpha passes through
+  }
+}
+
 // Rows [y0, y1) of scale_colour_by_luminance: the pixel math, compiled for the CPU's vector
 // width (common/simd.h). THE SCHEDULE: gather Lw, map it over a contiguous buffer (the
 // vectorised part), scale.
@@ -67,26 +88,7 @@ DARKROOM_PIXEL_KERNEL void scale_colour_rows(const Image& in, const LuminanceWei
       } else {
         for (int i = 0; i < n; ++i) r[i] = ratio(r[i]);
       }
-      if (channels == 3) {
-        int i = 0;
-        for (; i + 8 <= n; i += 8) {
-          const lanes::f8 ratios = lanes::load(r + i);
-          for (int part = 0; part < 3; ++part)
-            lanes::store(dst + 3 * i + 8 * part, lanes::load(src + 3 * i + 8 * part) * lanes::spread(ratios, part));
-        }
-        for (; i < n; ++i) {
-          dst[3 * i + 0] = src[3 * i + 0] * r[i];
-          dst[3 * i + 1] = src[3 * i + 1] * r[i];
-          dst[3 * i + 2] = src[3 * i + 2] * r[i];
-        }
-      } else {
-        for (int i = 0; i < n; ++i) {
-          dst[4 * i + 0] = src[4 * i + 0] * r[i];
-          dst[4 * i + 1] = src[4 * i + 1] * r[i];
-          dst[4 * i + 2] = src[4 * i + 2] * r[i];
-          dst[4 * i + 3] = src[4 * i + 3];  // alpha passes through
-        }
-      }
+      scale_pixels(src, r, dst, n, channels);
     }
   }
 }

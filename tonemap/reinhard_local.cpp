@@ -84,22 +84,7 @@ void tone_map_rows(const Image& in, const float* __restrict lum, const float* __
       // quotient times 0): GCC's AVX2 clone leaves a select of a quotient scalar.
       ratio[x] = (sc * (1.0f + l * w2) / (1.0f + v1[row + x])) * (l > 0 ? 1.0f : 0.0f);
     }
-    const float* src = in.pixels.data() + row * channels;
-    float* dst = out.pixels.data() + row * channels;
-    if (channels == 3) {
-      for (int x = 0; x < width; ++x) {
-        dst[3 * x + 0] = src[3 * x + 0] * ratio[x];
-        dst[3 * x + 1] = src[3 * x + 1] * ratio[x];
-        dst[3 * x + 2] = src[3 * x + 2] * ratio[x];
-      }
-    } else {
-      for (int x = 0; x < width; ++x) {
-        dst[4 * x + 0] = src[4 * x + 0] * ratio[x];
-        dst[4 * x + 1] = src[4 * x + 1] * ratio[x];
-        dst[4 * x + 2] = src[4 * x + 2] * ratio[x];
-        dst[4 * x + 3] = src[4 * x + 3];  // alpha passes through
-      }
-    }
+    scale_pixels(in.pixels.data() + row * channels, ratio, out.pixels.data() + row * channels, width, channels);
   }
 }
 
