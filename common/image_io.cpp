@@ -375,18 +375,19 @@ std::vector<int> channels_to_write(const std::string& path, const Image& image, 
   return channels;
 }
 
-// Integer codes of rows [y0, y1) of `channels`, packed: round(v · max) clamped to [0, max], ties
-// away from zero, NaN to 0 — the rule OIIO applies when it converts floats itself.
+// Integer codes of rows [y0, y1) of `channels`, packed, row y at codes + (y − first)·width·n:
+// round(v · max) clamped to [0, max], ties away from zero, NaN to 0 — the rule OIIO applies when
+// it converts floats itself.
 template <typename Code>
-DARKROOM_PIXEL_KERNEL void quantize_rows(const Image& image, const std::vector<int>& channels, int y0, int y1,
-                                         Code* codes) {
+DARKROOM_PIXEL_KERNEL void quantize_rows(const Image& image, const std::vector<int>& channels, int first, int y0,
+                                         int y1, Code* codes) {
   constexpr float kMax = float(std::numeric_limits<Code>::max());
   const std::size_t n = channels.size(), width = std::size_t(image.width);
   const std::size_t stride = std::size_t(image.channels);
   const bool rgb = n == 3 && stride == 3 && channels[0] == 0 && channels[1] == 1 && channels[2] == 2;
   for (int y = y0; y < y1; ++y) {
     const float* src = image.pixels.data() + std::size_t(y) * width * stride;
-    Code* dst = codes + std::size_t(y) * width * n;
+    Code* dst = codes + std::size_t(y - first) * width * n;
     const auto code = [](float v) {
       const float scaled = v * kMax + 0.5f;  // v >= 0 here; NaN fails both tests below
       const float clamped = scaled > 0.0f ? (scaled < kMax ? scaled : kMax) : 0.0f;
@@ -442,42 +443,45 @@ void write_oiio(const std::string& temp, const std::string& path, const Image& i
 
   auto out = OIIO::ImageOutput::create(temp);
   if (!out) fail("cannot write {}: {}", path, one_line(OIIO::geterror()));
-  // Integer formats get their codes from quantize_rows, in parallel: handing OIIO floats would
-  // convert them on one thread (a quarter of a second per 16 Mpx). Float formats take the
-  // channels in place when they are the first n of each pixel, else gathered first.
+  // Integer formats get their codes from quantize_rows, in parallel, a strip of rows at a time:
+  // handing OIIO floats would convert them on one thread (a quarter of a second per 16 Mpx), and
+  // codes for the whole image would be fresh memory (~70 ms to fault in 48 MB on our VMs). Float
+  // formats take the channels in place when they are the first n of each pixel, else gathered.
   bool prefix = true;
   for (int i = 0; i < n; ++i) prefix = prefix && channels[std::size_t(i)] == i;
-  PlaneVector<std::uint8_t> codes8;  // huge pages, no zero fill: see plane_buffer.h
-  PlaneVector<std::uint16_t> codes16;
-  std::vector<float> gathered;
-  const void* data = image.pixels.data();
-  OIIO::TypeDesc data_type = OIIO::TypeFloat;
-  OIIO::stride_t stride = OIIO::stride_t(image.channels * sizeof(float));
+  bool ok = out->open(temp, spec);
   if (type == OIIO::TypeDesc::UINT8 || type == OIIO::TypeDesc::UINT16) {
     const bool wide = type == OIIO::TypeDesc::UINT16;
-    if (wide)
-      codes16.resize(image.pixel_count() * std::size_t(n));
-    else
-      codes8.resize(image.pixel_count() * std::size_t(n));
-    parallel_for_rows(image.height, [&](int y0, int y1) {
-      if (wide)
-        quantize_rows(image, channels, y0, y1, codes16.data());
-      else
-        quantize_rows(image, channels, y0, y1, codes8.data());
-    });
-    data = wide ? static_cast<const void*>(codes16.data()) : codes8.data();
-    data_type = type;
-    stride = OIIO::AutoStride;
-  } else if (!prefix) {
-    gathered.resize(image.pixel_count() * std::size_t(n));
-    for (std::size_t p = 0; p < image.pixel_count(); ++p)
-      for (int i = 0; i < n; ++i)
-        gathered[p * n + i] =
-            image.pixels[p * image.channels + std::size_t(channels[std::size_t(i)])];
-    data = gathered.data();
-    stride = OIIO::stride_t(n * sizeof(float));
+    constexpr int kStripRows = 64;
+    const std::size_t strip_samples = std::size_t(kStripRows) * std::size_t(image.width) * std::size_t(n);
+    std::vector<std::uint8_t> codes8(wide ? 0 : strip_samples);
+    std::vector<std::uint16_t> codes16(wide ? strip_samples : 0);
+    for (int y0 = 0; ok && y0 < image.height; y0 += kStripRows) {
+      const int rows = std::min(kStripRows, image.height - y0);
+      parallel_for_rows(rows, [&](int r0, int r1) {
+        if (wide)
+          quantize_rows(image, channels, y0, y0 + r0, y0 + r1, codes16.data());
+        else
+          quantize_rows(image, channels, y0, y0 + r0, y0 + r1, codes8.data());
+      }, /*grain=*/4);
+      const void* strip = wide ? static_cast<const void*>(codes16.data()) : codes8.data();
+      ok = out->write_scanlines(y0, y0 + rows, 0, type, strip);
+    }
+  } else if (ok) {
+    std::vector<float> gathered;
+    const float* data = image.pixels.data();
+    OIIO::stride_t stride = OIIO::stride_t(image.channels * sizeof(float));
+    if (!prefix) {
+      gathered.resize(image.pixel_count() * std::size_t(n));
+      for (std::size_t p = 0; p < image.pixel_count(); ++p)
+        for (int i = 0; i < n; ++i)
+          gathered[p * n + i] =
+              image.pixels[p * image.channels + std::size_t(channels[std::size_t(i)])];
+      data = gathered.data();
+      stride = OIIO::stride_t(n * sizeof(float));
+    }
+    ok = out->write_image(OIIO::TypeFloat, data, stride);
   }
-  const bool ok = out->open(temp, spec) && out->write_image(data_type, data, stride);
   const bool closed = out->close();
   if (!ok || !closed) fail("cannot write {}: {}", path, one_line(out->geterror()));
   out.reset();  // some writers (tiled EXR) finish the file only when destroyed
