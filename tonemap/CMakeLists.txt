@@ -11,6 +11,7 @@ add_library(darkroom_tonemap
   bilateral_exact.cpp
   bilateral_grid.cpp
   gaussian_blur.cpp
+  gaussian_fir.cpp
   reinhard_local.cpp
   noise_gain.cpp
 )

@@ -14,6 +14,7 @@
 #include "common/parallel.h"
 #include "common/plane_buffer.h"
 #include "common/simd.h"
+#include "tonemap/gaussian_fir.h"
 
 namespace darkroom {
 
@@ -37,9 +38,7 @@ int gaussian_radius(double sigma, double truncation) {
   return std::max(1, int(std::ceil(truncation * sigma)));
 }
 
-namespace {
-
-// ---- Direct separable sums (the reference, and the fast path's small-σ FIR) ------------------
+namespace gaussian_detail {
 
 // g(0..radius) of the sampled Gaussian, unnormalised (each pass renormalises, see the header).
 std::vector<double> gaussian_taps(double sigma, int radius) {
@@ -61,6 +60,22 @@ std::vector<double> inside_norm(int n, const std::vector<double>& taps) {
   }
   return norm;
 }
+
+// Per-thread scratch rows, reused from call to call so that no task allocates or page-faults.
+std::span<float> thread_buffer(int which, std::size_t n) {
+  thread_local std::vector<float> buffers[3];
+  std::vector<float>& b = buffers[which];
+  if (b.size() < n) b.resize(n);
+  return std::span<float>(b.data(), n);
+}
+
+}  // namespace gaussian_detail
+
+using namespace gaussian_detail;
+
+namespace {
+
+// ---- Direct separable sums (the reference, and the fast path's small-σ FIR) ------------------
 
 // The reference: separable direct convolution, accumulated and kept (the intermediate plane too)
 // in double. Rows are zero-padded by `radius` so the inner loops have no branches.
@@ -201,16 +216,7 @@ std::array<FloatSection, 2> to_float(const Sections& s) {
 constexpr int kLanes = 8;
 // Columns are filtered in blocks of this many; the four state rows of a block stay in L1.
 constexpr int kColumnBlock = 256;
-// Rows per task of the fused small-σ FIR. Each task keeps the last 2r + 1 horizontally filtered
-// rows in a ring (in L2) for the vertical sums, and filters 2r halo rows more than it outputs.
-constexpr int kFirStrip = 64;
 
-std::span<float> thread_buffer(int which, std::size_t n) {
-  thread_local std::vector<float> buffers[3];
-  std::vector<float>& b = buffers[which];
-  if (b.size() < n) b.resize(n);
-  return std::span<float>(b.data(), n);
-}
 
 // kLanes floats as one value (GCC/Clang vector extension): the recursion along x runs on kLanes
 // rows at once. Written out because compilers do not vectorise the lane loop of a recursion.
@@ -380,127 +386,6 @@ void deriche_columns(std::span<const float> in, std::span<float> out, int width,
           for (int y = height - 1; y >= 0; --y)
             deriche_anticausal_row(row(y + 1), row(y + 2), out.data() + std::size_t(y) * w + c0,
                                    state, n, sec.data(), norm_y[std::size_t(y)]);
-        }
-      },
-      /*grain=*/1);
-}
-
-// ---- The fast path's small-σ FIR, horizontal and vertical passes fused per strip of rows -----
-
-// The FIR's two passes for a radius known at compile time (every radius the default settings
-// use: ceil(4σ) <= 8 below σ 2): the taps unrolled, each output accumulated in a register in
-// one pass — the same sums in the same order as the generic loops below, which make one pass
-// over the output row per tap. Measured on 16.8 Mpx, σ 1.02 (radius 5): 22 ms → 8 ms a blur.
-template <int kRadius>
-DARKROOM_PIXEL_KERNEL void fir_row_fixed(const float* __restrict padded, float* __restrict dst,
-                                        std::size_t w, const float* taps,
-                                        const float* __restrict norm) {
-  float g[kRadius + 1];
-  for (int k = 0; k <= kRadius; ++k) g[k] = taps[k];
-  for (std::size_t x = 0; x < w; ++x) {
-    float acc = g[0] * padded[x];
-    for (int k = 1; k <= kRadius; ++k) acc += g[k] * (padded[x - k] + padded[x + k]);
-    dst[x] = acc * norm[x];
-  }
-}
-
-template <int kRadius>
-DARKROOM_PIXEL_KERNEL void fir_column_row_fixed(const float* const* rows, float* __restrict dst,
-                                               std::size_t w, const float* taps, float norm) {
-  float g[kRadius + 1];
-  const float* row[2 * kRadius + 1];
-  for (int k = 0; k <= kRadius; ++k) g[k] = taps[k];
-  for (int k = 0; k <= 2 * kRadius; ++k) row[k] = rows[k];
-  for (std::size_t x = 0; x < w; ++x) {
-    float acc = g[0] * row[kRadius][x];
-    for (int k = 1; k <= kRadius; ++k) acc += g[k] * (row[kRadius - k][x] + row[kRadius + k][x]);
-    dst[x] = acc * norm;
-  }
-}
-
-DARKROOM_PIXEL_KERNEL
-void fir_row_any(const float* __restrict padded, float* __restrict dst, std::size_t w,
-                 const float* taps, int radius, const float* __restrict norm) {
-  for (std::size_t x = 0; x < w; ++x) dst[x] = taps[0] * padded[x];
-  for (int k = 1; k <= radius; ++k) {
-    const float g = taps[k];
-    const float* left = padded - k;
-    const float* right = padded + k;
-    for (std::size_t x = 0; x < w; ++x) dst[x] += g * (left[x] + right[x]);
-  }
-  for (std::size_t x = 0; x < w; ++x) dst[x] *= norm[x];
-}
-
-DARKROOM_PIXEL_KERNEL
-void fir_column_row_any(const float* const* rows, float* __restrict dst, std::size_t w,
-                        const float* taps, int radius, float norm) {
-  const float* centre = rows[radius];
-  for (std::size_t x = 0; x < w; ++x) dst[x] = taps[0] * centre[x];
-  for (int k = 1; k <= radius; ++k) {
-    const float g = taps[k];
-    const float* up = rows[radius - k];
-    const float* down = rows[radius + k];
-    for (std::size_t x = 0; x < w; ++x) dst[x] += g * (up[x] + down[x]);
-  }
-  for (std::size_t x = 0; x < w; ++x) dst[x] *= norm;
-}
-
-// Radius r → its fixed-radius kernels (index r − 1), 1 … kFixedFirRadii.
-constexpr int kFixedFirRadii = 8;
-template <int... R>
-constexpr auto fir_tables(std::integer_sequence<int, R...>) {
-  return std::pair{std::array{&fir_row_fixed<R + 1>...}, std::array{&fir_column_row_fixed<R + 1>...}};
-}
-constexpr auto kFixedFir = fir_tables(std::make_integer_sequence<int, kFixedFirRadii>{});
-
-void fir_row(const float* padded, float* dst, std::size_t w, const float* taps, int radius,
-             const float* norm) {
-  if (radius <= kFixedFirRadii) return kFixedFir.first[radius - 1](padded, dst, w, taps, norm);
-  fir_row_any(padded, dst, w, taps, radius, norm);
-}
-
-void fir_column_row(const float* const* rows, float* dst, std::size_t w, const float* taps,
-                    int radius, float norm) {
-  if (radius <= kFixedFirRadii) return kFixedFir.second[radius - 1](rows, dst, w, taps, norm);
-  fir_column_row_any(rows, dst, w, taps, radius, norm);
-}
-
-void fir_blur(std::span<const float> in, std::span<float> out, int width, int height,
-              double sigma) {
-  const int radius = std::min(gaussian_radius(sigma, 4.0), std::max(width, height));
-  const std::vector<double> taps_d = gaussian_taps(sigma, radius);
-  const std::vector<float> taps(taps_d.begin(), taps_d.end());
-  const std::vector<double> nx = inside_norm(width, taps_d), ny = inside_norm(height, taps_d);
-  const std::vector<float> norm_x(nx.begin(), nx.end());
-  const std::size_t w = std::size_t(width), r = std::size_t(radius);
-  const int strips = (height + kFirStrip - 1) / kFirStrip;
-  const std::size_t ring_rows = 2 * r + 1;
-  parallel_for_rows(
-      strips,
-      [&](int s0, int s1) {
-        float* padded = thread_buffer(0, w + 2 * r).data();
-        std::fill_n(padded, w + 2 * r, 0.0f);
-        float* zeros = thread_buffer(1, w).data();
-        std::fill_n(zeros, w, 0.0f);
-        float* ring = thread_buffer(2, ring_rows * w).data();
-        const auto ring_row = [&](int y) { return ring + std::size_t(y) % ring_rows * w; };
-        std::vector<const float*> window(2 * r + 1);
-        for (int strip = s0; strip < s1; ++strip) {
-          const int y0 = strip * kFirStrip, y1 = std::min(height, y0 + kFirStrip);
-          int next = std::max(0, y0 - radius);  // the next row for the horizontal pass
-          for (int y = y0; y < y1; ++y) {
-            for (; next <= std::min(height - 1, y + radius); ++next) {
-              std::copy_n(in.data() + std::size_t(next) * w, w, padded + r);
-              fir_row(padded + r, ring_row(next), w, taps.data(), radius, norm_x.data());
-            }
-            // The vertical pass over rows y − r … y + r (the ring's last 2r + 1); rows outside
-            // the image are zeros.
-            for (int k = -radius; k <= radius; ++k)
-              window[std::size_t(k + radius)] =
-                  (y + k >= 0 && y + k < height) ? ring_row(y + k) : zeros;
-            fir_column_row(window.data(), out.data() + std::size_t(y) * w, w, taps.data(), radius,
-                           float(ny[std::size_t(y)]));
-          }
         }
       },
       /*grain=*/1);
