@@ -31,4 +31,14 @@ int Image::channel_index(const std::string& name) const {
   return it == channel_names.end() ? -1 : int(it - channel_names.begin());
 }
 
+Image crop(const Image& image, const Window& region) {
+  assert(region.x >= 0 && region.y >= 0 && region.x + region.width <= image.width &&
+         region.y + region.height <= image.height);
+  Image out(region.width, region.height, image.channel_names, Image::Unfilled{});
+  const std::size_t row = std::size_t(region.width) * std::size_t(image.channels);
+  for (int y = 0; y < region.height; ++y)
+    std::copy_n(image.pixel(region.x, region.y + y), row, out.pixel(0, y));
+  return out;
+}
+
 }  // namespace darkroom

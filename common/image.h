@@ -68,4 +68,8 @@ struct Image {
   float at(int x, int y, int c) const { return pixel(x, y)[c]; }
 };
 
+// The pixels of `region` (in data-window pixel coordinates, inside the image) as a new image of
+// the same channels, with no attributes and windows (0, 0, region size).
+Image crop(const Image& image, const Window& region);
+
 }  // namespace darkroom

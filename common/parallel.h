@@ -34,3 +34,22 @@ T parallel_reduce_rows(int count, T identity, Fn&& fn, Combine&& combine, int gr
 }
 
 }  // namespace darkroom
+
+#include <cstddef>
+#include <span>
+#include <vector>
+
+namespace darkroom {
+
+// Scratch buffer `slot` (0 .. kSlots − 1) of the calling thread: at least n floats, contents
+// unspecified, kept from call to call so that a task neither allocates nor page-faults. `Tag` (any
+// type) gives each module slots of its own, so one module's buffers never alias another's.
+template <typename Tag, int kSlots = 4>
+std::span<float> thread_scratch(int slot, std::size_t n) {
+  thread_local std::vector<float> buffers[kSlots];
+  std::vector<float>& b = buffers[slot];
+  if (b.size() < n) b.resize(n);
+  return std::span<float>(b.data(), n);
+}
+
+}  // namespace darkroom

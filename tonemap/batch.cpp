@@ -169,6 +169,15 @@ std::vector<PlannedOutput> plan_outputs(const BatchOptions& options, const std::
   return plan;
 }
 
+Image operator_input_rgb(Image raw) {
+  fix_bad_pixels(raw, BadPixelPolicy::clamp);
+  unpremultiply(raw);
+  Image rgb = Image::rgb(raw.width, raw.height);
+  for (std::size_t i = 0; i < raw.pixel_count(); ++i)
+    std::copy_n(&raw.pixels[i * std::size_t(raw.channels)], 3, &rgb.pixels[i * 3]);
+  return rgb;
+}
+
 Image tonemap_image(Image image, ToneOperator op, const OperatorSettings& settings,
                     const DisplayEncodingParams& encoding, bool associated_output,
                     StageTimes* times) {

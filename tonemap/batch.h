@@ -55,6 +55,11 @@ Image tonemap_image(Image image, ToneOperator op, const OperatorSettings& settin
                     const DisplayEncodingParams& encoding, bool associated_output,
                     StageTimes* times = nullptr);
 
+// What tonemap_image hands an operator, as a plain RGB image, for tools and tests that call the
+// operators themselves: bad pixels fixed (clamp), colour un-premultiplied as tonemap_image does,
+// alpha dropped.
+Image operator_input_rgb(Image raw);
+
 // Processes every input; messages go to `log` (warnings, errors, -v statistics, progress).
 // Returns the number of inputs that failed (0 = success).
 int run_batch(const BatchOptions& options, std::FILE* log);

@@ -111,13 +111,9 @@ inline Quad load_quad(const float* p) {
 }
 inline void store_quad(float* p, Quad q) { std::memcpy(p, &q, sizeof q); }
 
-// Per-thread scratch rows (no allocation per row or per task).
-float* thread_floats(int which, std::size_t n) {
-  thread_local std::vector<float> buffers[4];
-  std::vector<float>& b = buffers[which];
-  if (b.size() < n) b.resize(n);
-  return b.data();
-}
+// Per-thread scratch rows (common/parallel.h: no allocation per row or per task).
+struct GridScratch {};
+float* thread_floats(int which, std::size_t n) { return thread_scratch<GridScratch>(which, n).data(); }
 
 // THE SCHEDULE of the pixel loops: each is a plain function over one row, compiled once per
 // target of common/simd.h. Splat: the node offsets and weights in a

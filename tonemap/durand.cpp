@@ -140,7 +140,7 @@ Range finite_range(std::span<const float> plane, int width, int height) {
 // The compression of sect. 6 for one row: log O = γ·log F + D − γ·max log F with D = log I − log F,
 // and RGB_out = (RGB / I) · 10^(log O) (the pseudocode's colour ratios). Absent pixels are black.
 // `k` is a row of scratch. THE SCHEDULE: gather I, the factor over contiguous rows (vectorised),
-// then the strided scaling.
+// then the colour step (operator.h, scale_pixels).
 DARKROOM_PIXEL_KERNEL
 void compress_row(const Image& in, const LuminanceWeights& weights, int y,
                   const float* __restrict log_i, const float* __restrict log_f, float gamma,
@@ -163,22 +163,7 @@ void compress_row(const Image& in, const LuminanceWeights& weights, int y,
     // if-convert a select of a division's result, and the loop would stay scalar.
     k[x] = (o / i_safe) * (here ? s : 0.0f);
   }
-  if (channels == 3) {
-    for (int x = 0; x < width; ++x) {
-      const float m = k[x];
-      dst[3 * x + 0] = src[3 * x + 0] * m;
-      dst[3 * x + 1] = src[3 * x + 1] * m;
-      dst[3 * x + 2] = src[3 * x + 2] * m;
-    }
-  } else {
-    for (int x = 0; x < width; ++x) {
-      const float m = k[x];
-      dst[4 * x + 0] = src[4 * x + 0] * m;
-      dst[4 * x + 1] = src[4 * x + 1] * m;
-      dst[4 * x + 2] = src[4 * x + 2] * m;
-      dst[4 * x + 3] = src[4 * x + 3];  // alpha passes through
-    }
-  }
+  scale_pixels(src, k, dst, width, channels);
 }
 
 }  // namespace

@@ -61,13 +61,6 @@ std::vector<double> inside_norm(int n, const std::vector<double>& taps) {
   return norm;
 }
 
-// Per-thread scratch rows, reused from call to call so that no task allocates or page-faults.
-std::span<float> thread_buffer(int which, std::size_t n) {
-  thread_local std::vector<float> buffers[3];
-  std::vector<float>& b = buffers[which];
-  if (b.size() < n) b.resize(n);
-  return std::span<float>(b.data(), n);
-}
 
 }  // namespace gaussian_detail
 

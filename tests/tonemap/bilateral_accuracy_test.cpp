@@ -15,33 +15,13 @@
 #include "common/image_io.h"
 #include "tests/support/test_support.h"
 #include "tests/tonemap/test_images.h"
-#include "tonemap/bad_pixels.h"
+#include "tonemap/batch.h"
 #include "tonemap/durand.h"
 
 namespace darkroom {
 namespace {
 
 namespace fs = std::filesystem;
-
-// What the CLI hands an operator: bad pixels fixed, straight colour, RGB.
-Image straight_rgb(Image raw) {
-  fix_bad_pixels(raw, BadPixelPolicy::clamp);
-  Image rgb = Image::rgb(raw.width, raw.height);
-  for (std::size_t i = 0; i < raw.pixel_count(); ++i) {
-    const float* p = &raw.pixels[i * raw.channels];
-    const float a = raw.has_alpha() && p[3] > 0 ? p[3] : 1.0f;
-    for (int c = 0; c < 3; ++c) rgb.pixels[i * 3 + c] = p[c] / a;
-  }
-  return rgb;
-}
-
-Image crop(const Image& in, int x0, int y0, int w, int h) {
-  Image out = Image::rgb(w, h);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x)
-      for (int c = 0; c < 3; ++c) out.at(x, y, c) = in.at(x0 + x, y0 + y, c);
-  return out;
-}
 
 double psnr_8bit(const Image& a, const Image& b, int* worst) {
   double se = 0;
@@ -77,7 +57,7 @@ TEST(DURAND_PHOTO_SUITE, FastPathWithin40dBOfExact) {
   double lowest = std::numeric_limits<double>::infinity();
   for (const std::string& name : photographs(hdr)) {
     SCOPED_TRACE(name);
-    const Image full = straight_rgb(read_image((hdr / name).string()));
+    const Image full = operator_input_rgb(read_image((hdr / name).string()));
     DurandParams fast;
     fast.sigma_spatial = durand_sigma_spatial(fast, full.width, full.height);
     DurandParams exact = fast;
@@ -95,7 +75,7 @@ TEST(DURAND_PHOTO_SUITE, FastPathWithin40dBOfExact) {
         {(full.width - w) / 2, (full.height - h) / 2},
         {std::clamp(bx - w / 2, 0, full.width - w), std::clamp(by - h / 2, 0, full.height - h)}};
     for (const auto& [x0, y0] : origins) {
-      const Image part = crop(full, x0, y0, w, h);
+      const Image part = crop(full, Window{x0, y0, w, h});
       int worst = 0;
       const double db = psnr_8bit(durand(part, fast).image, durand(part, exact).image, &worst);
       std::printf(

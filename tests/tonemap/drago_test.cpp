@@ -36,11 +36,8 @@ std::vector<double> reference_drago(const Image& in, double wr, double wg, doubl
   return out;
 }
 
-void expect_close(const Image& got, const std::vector<double>& want, double rel = 5e-6) {
-  ASSERT_EQ(got.pixels.size(), want.size());
-  for (std::size_t i = 0; i < want.size(); ++i)
-    EXPECT_NEAR(got.pixels[i], want[i], rel * std::max(1e-3, std::abs(want[i]))) << "sample " << i;
-}
+// Relative tolerance against the double-precision reference of the paper's equations.
+constexpr double kDragoTolerance = 5e-6;
 
 Image hand_built() {
   return testing::rgb_image(3, 2, {0, 0, 0, 0.02f, 0.001f, 0.001f, 0.18f, 0.18f, 0.18f,  //
@@ -50,7 +47,7 @@ Image hand_built() {
 TEST(Drago, MatchesEquationFourWithDefaults) {
   const Image in = hand_built();
   const ToneMapped tm = drago(in);
-  expect_close(tm.image, reference_drago(in, 20.0 / 61, 40.0 / 61, 1.0 / 61, 0.85, 100, 1));
+  testing::expect_close(tm.image, reference_drago(in, 20.0 / 61, 40.0 / 61, 1.0 / 61, 0.85, 100, 1), kDragoTolerance);
   EXPECT_EQ(tm.image.pixels[0], 0.0f);  // black stays black
   EXPECT_EQ(std::get<double>(tm.parameters.at("drago:bias")), 0.85);
   EXPECT_EQ(std::get<double>(tm.parameters.at("drago:Ldmax")), 100.0);
@@ -67,7 +64,7 @@ TEST(Drago, MatchesEquationFourWithOtherParameters) {
     p.ld_max = 180;
     p.exposure = 2.5;
     p.weights = kReinhardWeights;
-    expect_close(drago(in, p).image, reference_drago(in, 0.27, 0.67, 0.06, b, 180, 2.5));
+    testing::expect_close(drago(in, p).image, reference_drago(in, 0.27, 0.67, 0.06, b, 180, 2.5), kDragoTolerance);
   }
 }
 

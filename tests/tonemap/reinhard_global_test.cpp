@@ -40,12 +40,8 @@ std::vector<double> reference_reinhard(const Image& in, double wr, double wg, do
   return out;
 }
 
-void expect_close(const Image& got, const std::vector<double>& want, double rel = 2e-6) {
-  ASSERT_EQ(got.pixels.size(), want.size());
-  for (std::size_t i = 0; i < want.size(); ++i) {
-    EXPECT_NEAR(got.pixels[i], want[i], rel * std::max(1e-3, std::abs(want[i]))) << "sample " << i;
-  }
-}
+// Relative tolerance against the double-precision reference of the paper's equations.
+constexpr double kReinhardTolerance = 2e-6;
 
 Image hand_built() {
   // 3 x 2: a black pixel, a dim red, mid grey, a bright blue, a highlight, a dark green.
@@ -57,7 +53,7 @@ TEST(ReinhardGlobal, MatchesEquationsOneToFourWithDefaults) {
   const Image in = hand_built();
   const ToneMapped tm = reinhard_global(in);
   double white = 0;
-  expect_close(tm.image, reference_reinhard(in, 0.27, 0.67, 0.06, 0.18, 0, 1e-6, nullptr, &white));
+  testing::expect_close(tm.image, reference_reinhard(in, 0.27, 0.67, 0.06, 0.18, 0, 1e-6, nullptr, &white), kReinhardTolerance);
   EXPECT_NEAR(std::get<double>(tm.parameters.at("reinhard:Lwhite")), white, 1e-6 * white);
   EXPECT_EQ(std::get<double>(tm.parameters.at("reinhard:key")), 0.18);
   EXPECT_EQ(std::get<std::string>(tm.parameters.at("reinhard:lumWeights")), "reinhard");
@@ -76,7 +72,7 @@ TEST(ReinhardGlobal, MatchesEquationsWithOtherKeyWhiteAndWeights) {
   p.key = 0.36;
   p.white = 2.5;
   p.weights = kRec709Weights;
-  expect_close(reinhard_global(in, p).image, reference_reinhard(in, 0.2126, 0.7152, 0.0722, 0.36, 2.5, 1e-6));
+  testing::expect_close(reinhard_global(in, p).image, reference_reinhard(in, 0.2126, 0.7152, 0.0722, 0.36, 2.5, 1e-6), kReinhardTolerance);
 }
 
 TEST(ReinhardGlobal, DefaultWhiteMapsTheBrightestPixelToOne) {
@@ -96,7 +92,7 @@ TEST(ReinhardGlobal, AlphaPassesThroughAndWindowsAreKept) {
   EXPECT_EQ(tm.image.pixels[7], 0.7f);
   EXPECT_EQ(tm.image.display_window, in.display_window);
   EXPECT_EQ(tm.image.data_window, in.data_window);
-  expect_close(tm.image, reference_reinhard(in, 0.27, 0.67, 0.06, 0.18, 0, 1e-6));
+  testing::expect_close(tm.image, reference_reinhard(in, 0.27, 0.67, 0.06, 0.18, 0, 1e-6), kReinhardTolerance);
 }
 
 TEST(ReinhardGlobal, LuminanceOutputIsWithinZeroOneAndMonotonic) {
@@ -193,7 +189,7 @@ TEST(ReinhardGlobal, AutoParametersOnAKnownImage) {
   EXPECT_NEAR(std::get<double>(tm.parameters.at("reinhard:Lwhite")), white, 1e-5 * white);
   EXPECT_EQ(std::get<std::string>(tm.parameters.at("reinhard:percentiles")), "1,99");
   EXPECT_EQ(std::get<int>(tm.parameters.at("reinhard:auto")), 1);
-  expect_close(tm.image, reference_reinhard(in, 0.27, 0.67, 0.06, key, white, 1e-6), 2e-5);
+  testing::expect_close(tm.image, reference_reinhard(in, 0.27, 0.67, 0.06, key, white, 1e-6), 2e-5);
 
   // An explicit Lwhite still wins over the estimate.
   p.white = 3.0;

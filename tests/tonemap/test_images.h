@@ -2,6 +2,9 @@
 // helpers (deliberately not the library's: the tests must not check the library against itself).
 #pragma once
 
+#include <gtest/gtest.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
@@ -10,6 +13,14 @@
 #include "common/image.h"
 
 namespace darkroom::testing {
+
+// Every sample of `got` within `rel` of `want`, relative, with values under 1e-3 held to 1e-3·rel
+// absolute.
+inline void expect_close(const Image& got, const std::vector<double>& want, double rel) {
+  ASSERT_EQ(got.pixels.size(), want.size());
+  for (std::size_t i = 0; i < want.size(); ++i)
+    EXPECT_NEAR(got.pixels[i], want[i], rel * std::max(1e-3, std::abs(want[i]))) << "sample " << i;
+}
 
 // An RGB image from a list of (R, G, B) triples, row-major.
 inline Image rgb_image(int width, int height, const std::vector<float>& rgb) {

@@ -36,7 +36,7 @@
 
 #include "common/error.h"
 #include "common/image_io.h"
-#include "tonemap/bad_pixels.h"
+#include "tonemap/batch.h"
 #include "tonemap/display_encoding.h"
 #include "tonemap/durand.h"
 #include "tonemap/reinhard_local.h"
@@ -45,25 +45,6 @@ namespace {
 
 using namespace darkroom;
 using Codes = std::vector<std::uint8_t>;  // 8-bit R, G, B samples, row-major
-
-// What the CLI hands an operator: bad pixels fixed (clamp), straight colour, RGB only.
-Image straight_rgb(Image raw) {
-  fix_bad_pixels(raw, BadPixelPolicy::clamp);
-  Image rgb = Image::rgb(raw.width, raw.height);
-  for (std::size_t i = 0; i < raw.pixel_count(); ++i) {
-    const float* p = &raw.pixels[i * raw.channels];
-    const float a = raw.has_alpha() && p[3] > 0 ? p[3] : 1.0f;
-    for (int c = 0; c < 3; ++c) rgb.pixels[i * 3 + c] = p[c] / a;
-  }
-  return rgb;
-}
-
-Image crop(const Image& in, const Window& w) {
-  Image out = Image::rgb(w.width, w.height);
-  for (int y = 0; y < w.height; ++y)
-    std::copy_n(in.pixel(w.x, w.y + y), std::size_t(w.width) * 3, out.pixel(0, y));
-  return out;
-}
 
 // The Durand evaluation crops: the centre, the brightest pixel (Reinhard weights), then the
 // quarter points (1/4,1/4), (3/4,3/4), (3/4,1/4), (1/4,3/4); each clamped inside the image.
@@ -228,7 +209,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    const Image full = straight_rgb(read_image(input));
+    const Image full = operator_input_rgb(read_image(input));
     const std::vector<Window> windows = choose_crops(full, crops, crop_size);
     DurandParams durand_base;
     const double sigma_s = durand_sigma_spatial(durand_base, full.width, full.height);
@@ -357,7 +338,7 @@ int main(int argc, char** argv) {
       const std::vector<std::string> f = split(encoding_check, '|');
       if (f.size() != 2)
         fail("--encoding-check '{}': expected 'linear.exr|peer.png'", encoding_check);
-      const Image linear = straight_rgb(read_image(f[0]));
+      const Image linear = operator_input_rgb(read_image(f[0]));
       ErrorSum e;
       add_error(e, read_codes(f[1], linear.width, linear.height), to_8bit(linear));
       encoding_line =
