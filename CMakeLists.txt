@@ -41,5 +41,6 @@ endif()
 if(DARKROOM_BUILD_TESTS)
   enable_testing()
   find_package(GTest CONFIG REQUIRED)
+  find_package(ZLIB REQUIRED)  # tests look inside written PNGs
   add_subdirectory(tests)
 endif()

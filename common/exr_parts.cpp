@@ -12,8 +12,12 @@
 #include <ImfRgbaFile.h>
 #include <ImfStandardAttributes.h>
 #include <ImfStringAttribute.h>
+#include <ImfFrameBuffer.h>
+#include <ImfInputPart.h>
+#include <ImfThreading.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <map>
 #include <set>
 #include <thread>
@@ -55,6 +59,47 @@ std::optional<std::string> view_prefix(const PartInfo& part, const std::string& 
 std::string part_label(const std::vector<PartInfo>& parts, int index) {
   const std::string& name = parts[std::size_t(index)].name;
   return name.empty() ? fmt::format("part {}", index) : fmt::format("part {} '{}'", index, name);
+}
+
+// The header's scalar attributes, except those describing the encoding (see image_io.h).
+Attributes header_attributes(const Imf::Header& header) {
+  static const std::set<std::string> structural = {
+      "channels",   "compression", "dataWindow", "displayWindow", "lineOrder", "tiles",
+      "chunkCount", "name",        "view",       "type",          "version",   "multiView"};
+  // The standard EXR attributes that OIIO renames on reading get the same names here, so a
+  // file's metadata looks alike whichever reader took it.
+  static const std::map<std::string, std::string> oiio_names = {
+      {"owner", "Copyright"},     {"comments", "ImageDescription"},
+      {"capDate", "DateTime"},    {"expTime", "ExposureTime"},
+      {"aperture", "FNumber"},    {"pixelAspectRatio", "PixelAspectRatio"},
+      {"xDensity", "XResolution"}};
+  Attributes attributes;
+  for (auto it = header.begin(); it != header.end(); ++it) {
+    if (structural.count(it.name())) continue;
+    const auto renamed = oiio_names.find(it.name());
+    const std::string name = renamed == oiio_names.end() ? it.name() : renamed->second;
+    const Imf::Attribute& a = it.attribute();
+    if (auto* i = dynamic_cast<const Imf::IntAttribute*>(&a))
+      attributes[name] = i->value();
+    else if (auto* f = dynamic_cast<const Imf::FloatAttribute*>(&a))
+      attributes[name] = f->value();
+    else if (auto* d = dynamic_cast<const Imf::DoubleAttribute*>(&a))
+      attributes[name] = d->value();
+    else if (auto* t = dynamic_cast<const Imf::StringAttribute*>(&a))
+      attributes[name] = t->value();
+  }
+  return attributes;
+}
+
+Window window_of(const Imath::Box2i& box) {
+  return {box.min.x, box.min.y, box.max.x - box.min.x + 1, box.max.y - box.min.y + 1};
+}
+
+int reader_threads() {
+  const int threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  // The pool is global; a file's own count cannot exceed it.
+  if (Imf::globalThreadCount() < threads) Imf::setGlobalThreadCount(threads);
+  return threads;
 }
 
 }  // namespace
@@ -161,8 +206,7 @@ int select_part(const std::string& path, const std::vector<PartInfo>& parts,
 
 Image read_exr_rgba_file(const std::string& path, const std::string& layer) {
   try {
-    const int threads = int(std::max(1u, std::thread::hardware_concurrency()));
-    Imf::RgbaInputFile file(path.c_str(), layer, threads);
+    Imf::RgbaInputFile file(path.c_str(), layer, reader_threads());
     const Imath::Box2i data = file.dataWindow();
     const Imath::Box2i display = file.displayWindow();
     const int width = data.max.x - data.min.x + 1, height = data.max.y - data.min.y + 1;
@@ -186,36 +230,71 @@ Image read_exr_rgba_file(const std::string& path, const std::string& layer) {
           if (channels == 4) out[3] = p.a;
         }
     });
-    image.data_window = {data.min.x, data.min.y, width, height};
-    image.display_window = {display.min.x, display.min.y, display.max.x - display.min.x + 1,
-                            display.max.y - display.min.y + 1};
+    image.data_window = window_of(data);
+    image.display_window = window_of(display);
 
-    // Only scalar attributes, and not those describing the encoding (see image_io.h).
-    static const std::set<std::string> structural = {
-        "channels",   "compression", "dataWindow", "displayWindow", "lineOrder", "tiles",
-        "chunkCount", "name",        "view",       "type",          "version",   "multiView"};
-    // The standard EXR attributes that OIIO renames on reading get the same names here, so a
-    // file's metadata looks alike whichever reader took it.
-    static const std::map<std::string, std::string> oiio_names = {
-        {"owner", "Copyright"},     {"comments", "ImageDescription"},
-        {"capDate", "DateTime"},    {"expTime", "ExposureTime"},
-        {"aperture", "FNumber"},    {"pixelAspectRatio", "PixelAspectRatio"},
-        {"xDensity", "XResolution"}};
-    const Imf::Header& header = file.header();
-    for (auto it = header.begin(); it != header.end(); ++it) {
-      if (structural.count(it.name())) continue;
-      const auto renamed = oiio_names.find(it.name());
-      const std::string name = renamed == oiio_names.end() ? it.name() : renamed->second;
-      const Imf::Attribute& a = it.attribute();
-      if (auto* i = dynamic_cast<const Imf::IntAttribute*>(&a))
-        image.attributes[name] = i->value();
-      else if (auto* f = dynamic_cast<const Imf::FloatAttribute*>(&a))
-        image.attributes[name] = f->value();
-      else if (auto* d = dynamic_cast<const Imf::DoubleAttribute*>(&a))
-        image.attributes[name] = d->value();
-      else if (auto* s = dynamic_cast<const Imf::StringAttribute*>(&a))
-        image.attributes[name] = s->value();
+    image.attributes = header_attributes(file.header());
+    return image;
+  } catch (const UserError&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    fail("cannot read {}: not enough memory for its pixels", path);
+  } catch (const std::exception& e) {
+    fail("cannot read {}: {}", path, one_line(e.what()));
+  }
+}
+
+Image read_exr_channels(const std::string& path, int part_index,
+                        const std::vector<std::string>& names, bool grey) {
+  try {
+    Imf::MultiPartInputFile file(path.c_str(), reader_threads());
+    Imf::InputPart part(file, part_index);
+    const Imf::Header& header = part.header();
+    const Imath::Box2i data = header.dataWindow();
+    const Window data_window = window_of(data);
+    if (data_window.width <= 0 || data_window.height <= 0) fail("cannot read {}: empty data window", path);
+    // A header claiming gigapixels must be a UserError, not a bad_alloc deep in a vector.
+    std::vector<std::string> out_names = {"R", "G", "B"};
+    if (grey ? names.size() == 2 : names.size() == 4) out_names.push_back("A");
+    const double bytes = double(data_window.width) * data_window.height * double(out_names.size()) * 4;
+    if (bytes > double(PTRDIFF_MAX) / 4)
+      fail("cannot read {}: image too large ({} x {})", path, data_window.width, data_window.height);
+    Image image;
+    try {
+      image = Image(data_window.width, data_window.height, out_names, Image::Unfilled{});
+    } catch (const std::bad_alloc&) {
+      fail("cannot read {}: not enough memory for {} x {} pixels", path, data_window.width,
+           data_window.height);
     }
+
+    // Each file channel straight into its place in the interleaved pixels (OpenEXR converts half
+    // and uint to float). The slices are addressed in data-window coordinates: the base is
+    // shifted so that pixel (min.x, min.y) lands on the first pixel (OpenEXR's idiom).
+    const std::size_t x_stride = std::size_t(image.channels) * sizeof(float);
+    const std::size_t y_stride = x_stride * std::size_t(image.width);
+    char* origin = reinterpret_cast<char*>(image.pixels.data()) -
+                   std::ptrdiff_t(data.min.x) * std::ptrdiff_t(x_stride) -
+                   std::ptrdiff_t(data.min.y) * std::ptrdiff_t(y_stride);
+    Imf::FrameBuffer frame;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      const std::size_t channel = grey && i == 1 ? 3 : i;  // a grey image's alpha goes to A
+      frame.insert(names[i], Imf::Slice(Imf::FLOAT, origin + channel * sizeof(float), x_stride, y_stride));
+    }
+    part.setFrameBuffer(frame);
+    part.readPixels(data.min.y, data.max.y);
+
+    if (grey) {
+      parallel_for_rows(image.height, [&](int y0, int y1) {
+        for (int y = y0; y < y1; ++y)
+          for (int x = 0; x < image.width; ++x) {
+            float* p = image.pixel(x, y);
+            p[1] = p[2] = p[0];
+          }
+      });
+    }
+    image.data_window = data_window;
+    image.display_window = window_of(header.displayWindow());
+    image.attributes = header_attributes(header);
     return image;
   } catch (const UserError&) {
     throw;

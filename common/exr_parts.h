@@ -50,4 +50,14 @@ int select_part(const std::string& path, const std::vector<PartInfo>& parts,
 // with the file's windows and its scalar header attributes under their EXR names.
 Image read_exr_rgba_file(const std::string& path, const std::string& layer);
 
+// Reads `names` (output channel i from file channel names[i]: R,G,B[,A], or with `grey` one
+// channel[,A] copied to R, G and B) of part `part_index` straight through OpenEXR, which converts
+// half and uint to float: an RGB or RGBA image with the part's windows and scalar attributes.
+// Tiled and mipmapped parts give their full-resolution level. The fast path for EXR colour:
+// measured on a 4096² float ZIP file (2 cores), 0.67–0.73 s against 1.06–1.14 s through
+// OpenImageIO 2.4's read_image into the same memory.
+Image read_exr_channels(const std::string& path, int part_index,
+                        const std::vector<std::string>& names, bool grey);
+
 }  // namespace darkroom
+

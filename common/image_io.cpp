@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <limits>
 #include <random>
+#include <map>
 #include <set>
 
 #include "common/error.h"
@@ -257,6 +258,7 @@ Image read_image(const std::string& path, const ReadOptions& options) {
     }
     names = choice.channels;
     grey = choice.source == ColourSource::Grey;
+    if (exr) return read_exr_channels(path, index, names, grey);
   }
   if (!in) in = open_input(path);
   Image image = read_oiio_pixels(path, *in, index, names, grey);
@@ -284,6 +286,15 @@ Format format_of(const std::string& path) {
        ext);
 }
 
+// libpng's PNG_FILTER_* mask for a filter name (what OIIO's "png:filter" passes to
+// png_set_filter), or -1 for an unknown name.
+int png_filter_mask(const std::string& name) {
+  static const std::map<std::string, int> masks = {{"none", 0x08}, {"sub", 0x10},   {"up", 0x20},
+                                                   {"avg", 0x40},  {"paeth", 0x80}, {"adaptive", 0xf8}};
+  const auto it = masks.find(name);
+  return it == masks.end() ? -1 : it->second;
+}
+
 void check_options(const std::string& path, Format format, const WriteOptions& options) {
   if ((format == Format::Png || format == Format::Tiff) && options.bits != 8 && options.bits != 16)
     fail("cannot write {}: {} bits per channel (use 8 or 16)", path, options.bits);
@@ -291,6 +302,9 @@ void check_options(const std::string& path, Format format, const WriteOptions& o
     fail("cannot write {}: JPEG quality {} (use 1..100)", path, options.jpeg_quality);
   if (format == Format::Png && (options.png_level < 0 || options.png_level > 9))
     fail("cannot write {}: PNG compression level {} (use 0..9)", path, options.png_level);
+  if (format == Format::Png && png_filter_mask(options.png_filter) < 0)
+    fail("cannot write {}: unknown PNG filter '{}' (use none, sub, up, avg, paeth or adaptive)", path,
+         options.png_filter);
   const std::string& space = options.colour_space;
   if (!space.empty() && space != "sRGB" && space != "linear" &&
       !(space.rfind("GammaCorrected", 0) == 0 && space.size() > 14 &&
@@ -435,7 +449,10 @@ void write_oiio(const std::string& temp, const std::string& path, const Image& i
   }
   if (!options.colour_space.empty()) spec.attribute("oiio:ColorSpace", options.colour_space);
   if (format == Format::Tiff) spec.attribute("compression", "zip");
-  if (format == Format::Png) spec.attribute("png:compressionLevel", options.png_level);
+  if (format == Format::Png) {
+    spec.attribute("png:compressionLevel", options.png_level);
+    spec.attribute("png:filter", png_filter_mask(options.png_filter));
+  }
   if (format == Format::Jpeg)
     spec.attribute("compression", fmt::format("jpeg:{}", options.jpeg_quality));
   if (spec.alpha_channel >= 0 && (format == Format::Png || format == Format::Tiff))

@@ -64,6 +64,12 @@ struct WriteOptions {
   int jpeg_quality = 95;  // 1..100
   // PNG: zlib level 0 (stored, fastest) .. 9 (smallest); 6 is libpng's own default.
   int png_level = 6;
+  // PNG row filter: none, sub, up, avg, paeth (every row), or adaptive (libpng's default: all
+  // five tried on each row, the smallest sum of |residuals| kept). avg by default: measured on
+  // our 2-core VMs it writes 10-35% faster than adaptive (hdrgen's 4096² sky: 0.36 s against
+  // 0.55 s; a 16.8-Mpx photograph 3.8 against 4.3 s) for files -1 % .. +5 % in size (six
+  // tone-mapped photographs and renders).
+  std::string png_filter = "avg";
   // Tags the display encoding the caller applied (OpenImageIO colour-space names): "sRGB" (PNG
   // sRGB chunk), "linear" or "GammaCorrected<g>", e.g. "GammaCorrected2.2" (PNG gAMA chunk).
   // Empty: no tag. The pixels are never converted here.

@@ -23,6 +23,10 @@ target_link_libraries(darkroom_tonemap PUBLIC darkroom_common PRIVATE darkroom_w
 target_compile_options(darkroom_tonemap PRIVATE -fno-trapping-math -ffp-contract=off)
 # The 8-lane vectors of luminance.h cross only always-inline functions: no ABI is involved.
 target_compile_options(darkroom_tonemap PUBLIC -Wno-psabi)
+# Drago's table lookup is a gather; GCC 12's generic tuning emulates gathers with scalar loads
+# (and inserts), which cost more than the arithmetic the table saves. This lets the AVX2 and
+# AVX-512 clones use vgatherdps.
+set_source_files_properties(drago.cpp PROPERTIES COMPILE_OPTIONS -mtune-ctrl=use_gather)
 
 add_executable(tonemap tonemap_main.cpp)
 target_link_libraries(tonemap PRIVATE darkroom_tonemap CLI11::CLI11 darkroom_warnings)

@@ -15,10 +15,19 @@ struct DragoParams {
   double ld_max = 100.0;                     // Ld_max, display maximum luminance in cd/m²
   double exposure = 1.0;                     // multiplies Lw/Lwa and Lwmax/Lwa; sect. 3.3
   double delta = kLogAverageDelta;           // δ of the log-average Lwa (see luminance.h)
+  bool exact = false;  // true: eq. 4 evaluated at every pixel (the reference path), not tabulated
 };
 
+// Fast path: eq. 4's ratio Ld/Lw depends on Lw alone, so it is evaluated at 1024 nodes per
+// octave between the image's smallest positive and largest luminance and interpolated linearly
+// (drago.cpp); images whose range does not suit a table (denormal luminances, > 128 stops) and
+// `exact` evaluate eq. 4 at every pixel. Measured, table against direct (drago_test.cpp): largest
+// relative difference of the output 6.3e-7 over a 60-stop ramp (biases 0.5, 0.85, 1; tested at
+// 1e-6). Cost in place on hdrgen's 4096² sky (2 cores): 19.4 ms with the table, 28.1 ms direct,
+// against 4.65 ms for a parallel copy of the image.
+//
 // Applies the operator. Parameters reported (keys "drago:..."): lumWeights, bias, Ldmax, exposure,
-// logAverage (Lwa), Lwmax (largest world luminance), delta. Throws UserError on a non-RGB(A) image
+// logAverage (Lwa), Lwmax (largest world luminance), delta, evaluation ("table" or "direct"). Throws UserError on a non-RGB(A) image
 // or a parameter out of range.
 ToneMapped drago(const Image& image, const DragoParams& params = {});
 // Destination form (see operator.h): writes into `out`, which may be `image` itself.

@@ -40,8 +40,9 @@ void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
       ->capture_default_str();
   app.add_option("--op", t.op, "operator: reinhard, reinhard-local, durand, drago, or all")
       ->capture_default_str();
-  app.add_flag("--exact", t.exact, "local operators: the exact reference path (direct convolution, "
-               "brute-force bilateral filter) instead of the fast one; slow by design");
+  app.add_flag("--exact", t.exact, "the reference path of each operator that has a fast one: direct "
+               "convolution (reinhard-local), brute-force bilateral filter (durand, slow by design), "
+               "eq. 4 at every pixel instead of its table (drago)");
   app.add_option("--threads", t.threads, "worker threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("-v,--verbose", o.verbose,
@@ -74,6 +75,11 @@ void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
                  "PNG zlib compression level: 0 (stored, fastest) .. 9 (smallest); lower is much "
                  "faster on photographs at a few percent more size")
       ->capture_default_str()->check(CLI::Range(0, 9))->group(out);
+  app.add_option("--png-filter", o.write.png_filter,
+                 "PNG row filter: none, sub, up, avg, paeth, or adaptive (libpng's default, each "
+                 "row's best of the five: a few percent smaller, 10-35% slower to write)")
+      ->capture_default_str()->check(CLI::IsMember({"none", "sub", "up", "avg", "paeth", "adaptive"}))
+      ->group(out);
 
   app.add_option("--lum-weights", t.lum_weights, std::string(kLuminanceWeightsHelp) +
                  " (default: reinhard for reinhard, reinhard-local and durand (the report's), "
@@ -143,7 +149,7 @@ void resolve(darkroom::BatchOptions& o, const TextOptions& t) {
   s.reinhard_local.white = t.white;
   s.reinhard_local.key = s.reinhard.key;
   s.reinhard_local.delta = s.drago.delta = s.reinhard.delta;
-  s.reinhard_local.exact = s.durand.exact = t.exact;
+  s.reinhard_local.exact = s.durand.exact = s.drago.exact = t.exact;
   if (!t.lum_weights.empty()) {
     const LuminanceWeights w = parse_luminance_weights(t.lum_weights);
     s.reinhard.weights = s.reinhard_local.weights = s.durand.weights = s.drago.weights = w;

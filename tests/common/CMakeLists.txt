@@ -1,6 +1,6 @@
 # tests of common/: see tests/CMakeLists.txt for the helpers. OpenImageIO and OpenEXR are linked
 # directly only to build test fixtures (multiview, mipmapped, luminance/chroma files) and to check
-# read_image against OpenEXR's own reader.
+# read_image against OpenEXR's own reader; zlib to look inside written PNGs.
 darkroom_add_gtest(common_unit_test LABELS unit
   SOURCES
     image_io_read_test.cpp
@@ -8,4 +8,4 @@ darkroom_add_gtest(common_unit_test LABELS unit
     image_io_write_test.cpp
     image_io_errors_test.cpp
     partial_render_test.cpp
-  LIBS darkroom_common PkgConfig::OIIO OpenEXR::OpenEXR Imath::Imath)
+  LIBS darkroom_common PkgConfig::OIIO OpenEXR::OpenEXR Imath::Imath ZLIB::ZLIB)

@@ -4,9 +4,12 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <set>
 
 #include "common/image_io.h"
 #include "tests/common/io_test_util.h"
@@ -171,6 +174,62 @@ TEST_F(WriteTest, PngCompressionLevel) {
   EXPECT_GT(fs::file_size(path("stored.png")), 64u * 64u * 3u);
   EXPECT_LT(fs::file_size(path("smallest.png")), fs::file_size(path("stored.png")) / 2);
   EXPECT_EQ(read_image(path("stored.png")).pixels, read_image(path("smallest.png")).pixels);
+  testing::expect_user_error([&] { write_image(path("bad.png"), image, bad); }, path("bad.png"));
+  EXPECT_FALSE(fs::exists(path("bad.png")));
+}
+
+// The filter type byte of each row of an 8-bit PNG (PNG spec. sect. 9: 0 none, 1 sub, 2 up,
+// 3 average, 4 Paeth), from its IDAT stream inflated by zlib.
+std::vector<int> png_row_filters(const std::string& file, int width, int height, int channels) {
+  const std::string bytes = testing::read_bytes(file);
+  std::string idat;
+  for (std::size_t at = 8; at + 12 <= bytes.size();) {  // after the 8-byte signature
+    const auto u8 = [&](std::size_t i) { return std::uint32_t(std::uint8_t(bytes[i])); };
+    const std::uint32_t length = u8(at) << 24 | u8(at + 1) << 16 | u8(at + 2) << 8 | u8(at + 3);
+    if (bytes.compare(at + 4, 4, "IDAT") == 0) idat += bytes.substr(at + 8, length);
+    at += 12 + length;
+  }
+  const std::size_t row = 1 + std::size_t(width) * channels;
+  std::vector<unsigned char> raw(row * height);
+  uLongf raw_size = raw.size();
+  EXPECT_EQ(uncompress(raw.data(), &raw_size, reinterpret_cast<const Bytef*>(idat.data()), idat.size()), Z_OK);
+  EXPECT_EQ(raw_size, raw.size());
+  std::vector<int> filters;
+  for (int y = 0; y < height; ++y) filters.push_back(raw[std::size_t(y) * row]);
+  return filters;
+}
+
+// --png-filter reaches libpng: every row carries the chosen filter, adaptive mixes them on an
+// image where different rows favour different filters, all decode to the same codes, and an
+// unknown name is a user error naming the file.
+TEST_F(WriteTest, PngRowFilter) {
+  const int w = 96, h = 48;
+  Image image = Image::rgb(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c)  // flat bands, horizontal and vertical ramps, noise
+        image.at(x, y, c) = y < 12 ? 0.5f : y < 24 ? float(x) / w : y < 36 ? float(y) / h : float((x * 37 + y * 91 + c * 13) % 101) / 100.0f;
+  const std::vector<std::pair<std::string, int>> fixed = {{"none", 0}, {"sub", 1}, {"up", 2}, {"avg", 3}, {"paeth", 4}};
+  PlaneVector<float> decoded;
+  for (const auto& [name, type] : fixed) {
+    SCOPED_TRACE(name);
+    WriteOptions options;
+    options.png_filter = name;
+    write_image(path(name + ".png"), image, options);
+    for (int t : png_row_filters(path(name + ".png"), w, h, 3)) EXPECT_EQ(t, type);
+    const Image back = read_image(path(name + ".png"));
+    if (decoded.empty()) decoded = back.pixels;
+    EXPECT_EQ(back.pixels, decoded);
+  }
+  WriteOptions adaptive, defaults, bad;
+  adaptive.png_filter = "adaptive";
+  write_image(path("adaptive.png"), image, adaptive);
+  const std::vector<int> mixed = png_row_filters(path("adaptive.png"), w, h, 3);
+  EXPECT_GT(std::set<int>(mixed.begin(), mixed.end()).size(), 1u);
+  EXPECT_EQ(read_image(path("adaptive.png")).pixels, decoded);
+  write_image(path("default.png"), image, defaults);
+  for (int t : png_row_filters(path("default.png"), w, h, 3)) EXPECT_EQ(t, 3);  // avg
+  bad.png_filter = "best";
   testing::expect_user_error([&] { write_image(path("bad.png"), image, bad); }, path("bad.png"));
   EXPECT_FALSE(fs::exists(path("bad.png")));
 }

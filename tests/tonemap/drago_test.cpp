@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "common/error.h"
 #include "tests/tonemap/test_images.h"
@@ -58,14 +59,67 @@ TEST(Drago, MatchesEquationFourWithDefaults) {
 
 TEST(Drago, MatchesEquationFourWithOtherParameters) {
   const Image in = hand_built();
-  for (double b : {0.5, 0.7, 1.0}) {
+  for (bool exact : {false, true}) {
+    for (double b : {0.5, 0.7, 1.0}) {
+      DragoParams p;
+      p.bias = b;
+      p.ld_max = 180;
+      p.exposure = 2.5;
+      p.weights = kReinhardWeights;
+      p.exact = exact;
+      testing::expect_close(drago(in, p).image, reference_drago(in, 0.27, 0.67, 0.06, b, 180, 2.5),
+                            kDragoTolerance);
+    }
+  }
+}
+
+// A grey ramp over `stops` stops from 2^low, with a coloured tint, every pixel a different
+// luminance (most between the table's nodes).
+Image ramp(int n, double low, double stops) {
+  Image in = Image::rgb(n, 1);
+  for (int x = 0; x < n; ++x) {
+    const float v = float(std::exp2(low + stops * x / (n - 1)));
+    in.at(x, 0, 0) = 1.1f * v, in.at(x, 0, 1) = v, in.at(x, 0, 2) = 0.8f * v;
+  }
+  return in;
+}
+
+TEST(Drago, TableMatchesEquationFourAcrossSixtyStops) {
+  // The table's whole point is that it is indistinguishable from eq. 4: against the double
+  // reference it must meet the same tolerance as the direct evaluation, over a range wider than
+  // any photograph and for biases that bend the curve most.
+  const Image in = ramp(20011, -30.0, 60.0);
+  for (double b : {0.5, 0.85, 1.0}) {
     DragoParams p;
     p.bias = b;
-    p.ld_max = 180;
-    p.exposure = 2.5;
-    p.weights = kReinhardWeights;
-    testing::expect_close(drago(in, p).image, reference_drago(in, 0.27, 0.67, 0.06, b, 180, 2.5), kDragoTolerance);
+    const ToneMapped tm = drago(in, p);
+    EXPECT_EQ(std::get<std::string>(tm.parameters.at("drago:evaluation")), "table");
+    testing::expect_close(tm.image, reference_drago(in, 20.0 / 61, 40.0 / 61, 1.0 / 61, b, 100, 1),
+                          kDragoTolerance);
+    // And against the direct path, which shares the table's float arithmetic at the nodes.
+    p.exact = true;
+    const ToneMapped direct = drago(in, p);
+    EXPECT_EQ(std::get<std::string>(direct.parameters.at("drago:evaluation")), "direct");
+    double worst = 0;
+    for (std::size_t i = 0; i < tm.image.pixels.size(); ++i)
+      worst = std::max(worst, std::abs(double(tm.image.pixels[i]) - direct.image.pixels[i]) /
+                                  std::max(1e-30, double(direct.image.pixels[i])));
+    std::printf("[ measured ] bias %.2f: table against direct, largest relative difference %.3g\n", b, worst);
+    EXPECT_LE(worst, 1e-6) << "bias " << b;
   }
+}
+
+TEST(Drago, RangesATableCannotCoverAreEvaluatedDirectly) {
+  // Denormal luminances (segments of the float bits are no longer relatively narrow there) and
+  // ranges beyond 128 stops fall back to eq. 4 at every pixel, and still match it.
+  for (const Image& in : {ramp(64, -140.0, 20.0), ramp(64, -60.0, 140.0)}) {
+    const ToneMapped tm = drago(in);
+    EXPECT_EQ(std::get<std::string>(tm.parameters.at("drago:evaluation")), "direct");
+    for (float v : tm.image.pixels) EXPECT_TRUE(std::isfinite(v));
+  }
+  const Image in = ramp(64, -60.0, 140.0);
+  testing::expect_close(drago(in).image, reference_drago(in, 20.0 / 61, 40.0 / 61, 1.0 / 61, 0.85, 100, 1),
+                        kDragoTolerance);
 }
 
 TEST(Drago, OutputLuminanceWithinZeroOneAndMonotonic) {

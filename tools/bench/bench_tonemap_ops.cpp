@@ -176,6 +176,12 @@ int main(int argc, char** argv) {
     if (wanted("drago_inplace"))
       print_timing("drago_inplace", time_runs_after(runs, restore, [&] { keep(drago(work, drago_params, work)); }),
                    "drago(image, params, image): in place, as tonemap runs it");
+    if (wanted("drago_exact_inplace")) {
+      DragoParams exact = drago_params;
+      exact.exact = true;
+      print_timing("drago_exact_inplace", time_runs_after(runs, restore, [&] { keep(drago(work, exact, work)); }),
+                   "the same with --exact: eq. 4 at every pixel instead of its table");
+    }
 
     OperatorSettings settings;
     const DisplayEncodingParams srgb;  // what tonemap uses for a PNG
