@@ -23,9 +23,11 @@
 #  - same display encoding where the tool offers it: sRGB for tonemap (its PNG default) and pfsout
 #    (--srgb; without it pfsoutimgmagick writes linear values, whatever its man page says);
 #    luminance-hdr-cli offers a plain gamma only (-G 2.2), the closest to sRGB.
-#  - same PNG compression: zlib level 6 everywhere (OpenImageIO's default for tonemap; pfsout
-#    --quality=65 = ImageMagick zlib level 6, adaptive filter; luminance-hdr -q 33 = level 6 — its
-#    default -q 100 writes uncompressed PNGs ten times larger).
+#  - same PNG compression: zlib level 6 everywhere (tonemap's default; pfsout --quality=65 =
+#    ImageMagick zlib level 6, adaptive filter; luminance-hdr -q 33 = level 6 — its default -q 100
+#    writes uncompressed PNGs ten times larger). Row filters differ: tonemap's default is avg
+#    (README, --png-filter), the peers use libpng's adaptive choice; tonemap with
+#    --png-filter adaptive is timed too, and the file sizes are printed.
 #  - every command reads the same EXR from the page cache and writes into the same folder.
 set -euo pipefail
 
@@ -94,6 +96,10 @@ e2e tonemap_reinhard_4 "$tm sky4.exr --op reinhard -o tm_reinhard_4.png"
 e2e lhdr_reinhard_4    "$lhdr -l sky4.exr --tmo reinhard02 --tmoR02Key 0.18 --tmoR02Scales false -G 2.2 -q 33 -o lhdr_reinhard_4.png"
 e2e tonemap_drago_4    "$tm sky4.exr --op drago -o tm_drago_4.png"
 e2e lhdr_drago_4       "$lhdr -l sky4.exr --tmo drago --tmoDrgBias 0.85 -G 2.2 -q 33 -o lhdr_drago_4.png"
+# Information: tonemap with libpng's own (adaptive) row filter, as pfsout and luminance-hdr use,
+# and the process start alone (Debian's OpenImageIO loads 262 shared libraries).
+e2e tonemap_drago_adaptive "$tm sky16.exr --op drago --png-filter adaptive -o tm_drago_adaptive.png"
+e2e tonemap_start      "$tm --version"
 load_e2e_end=$(load)
 
 # The outputs: 8-bit RGB PNGs of the right size, and how far the peers' pictures are from ours.
@@ -109,7 +115,12 @@ done
 
 # Where tonemap's own time goes (its -v stage times, one run).
 "$tm" sky16.exr --op reinhard -o stages.png -v 2>&1 | sed -n 's/^.*: time /  tonemap -v stages (reinhard): /p'
-"$tm" sky16.exr --op drago -o stages.png -v 2>&1 | sed -n 's/^.*: time /  tonemap -v stages (drago):    /p'
+stages=$("$tm" sky16.exr --op drago -o stages.png -v 2>&1 | sed -n 's/^.*: time //p')
+echo "  tonemap -v stages (drago):    $stages"
+stage() { sed -n "s/.*$1 \([0-9.]*\) s.*/\1/p" <<<"$stages"; }
+# The codecs' and the loader's share, which no operator can shorten: process start + EXR read
+# (OpenEXR's ZIP decode) + PNG write (libpng's deflate).
+codec_floor=$(awk -v a="${wall[tonemap_start]}" -v b="$(stage read)" -v c="$(stage write)" 'BEGIN { printf "%.3f", a + b + c }')
 
 # ---- 3. peak memory ------------------------------------------------------------------------------
 echo
@@ -159,6 +170,11 @@ done
 for op in reinhard drago; do
   e2e_row "e2e $op 4 Mpx: tonemap vs luminance-hdr" tonemap_${op}_4 lhdr_${op}_4 1.5
 done
+r=$(ratio "${wall[pfs_drago]}" "${wall[tonemap_drago_adaptive]}")
+row "e2e drago, --png-filter adaptive, vs pfstools" "${wall[tonemap_drago_adaptive]} s" "info" "${r}x" "info"
+row "tonemap process start (--version)" "${wall[tonemap_start]} s" "info" "-" "info"
+r=$(ratio "${wall[pfs_drago]}" "$codec_floor")
+row "start+read+write (no operator): pfs drago /" "$codec_floor s" "info" "${r}x at most" "info"
 for op in reinhard drago; do
   r=$(ratio "${rss[$op]}" "$in_mb")
   row "peak RSS, tonemap --op $op" "${rss[$op]} MB" "<= 3x $in_mb MB" "${r}x" "$(verdict "$r" le 3)"
