@@ -23,7 +23,9 @@ void validate(const ReinhardLocalParams& p) {
   if (!std::isfinite(p.phi) || std::abs(p.phi) > 100)
     fail("reinhard-local: phi must be in [-100, 100] (got {})", p.phi);
   if (!positive(p.epsilon)) fail("reinhard-local: epsilon must be > 0 (got {})", p.epsilon);
-  // 64 scales is already 1.6^63 ≈ 7e12 px; the cap keeps the chosen index in a byte.
+  if (!(p.epsilon_band >= 0 && p.epsilon_band < 1))  // also rejects NaN
+    fail("reinhard-local: --epsilon-band must be in [0, 1) (got {})", p.epsilon_band);
+  // 64 scales is already 1.6^63 ≈ 7e12 px; the cap keeps the chosen index in 6 bits.
   if (p.scales < 1 || p.scales > 64)
     fail("reinhard-local: scales must be in 1 … 64 (got {})", p.scales);
   if (!positive(p.first_scale))
@@ -39,35 +41,74 @@ void validate(const ReinhardLocalParams& p) {
 // Two σ that differ only by rounding of s·ratio name the same Gaussian (V2(s_i) = V1(s_i+1)).
 bool same_sigma(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(a, b); }
 
-// Bit 7 of a pixel's scale index marks a pixel whose scan has stopped (eq. 8: a scale with
-// |V| >= ε was met).
-constexpr std::uint8_t kScanStopped = 0x80;
+// Eq. 8 with a transition band (reinhard_local.h). Derivation. With pass indicators P_i =
+// [|V_i| < ε], i = 1 … N, the paper's V1(s_m) is V1 of the last scale before the first failure,
+// s_1 when s_1 or s_2 fails, s_N when none fails. Unrolled from the top as a Horner scheme,
+//   Y_N = V1_N,  Y_j = (1 − P_(j+1)) V1_j + P_(j+1) Y_(j+1)  (j = N−1 … 1),
+//   V1(s_m) = (1 − P_1) V1_1 + P_1 Y_1 = (1 − P_1 P_2) V1_1 + P_1 P_2 Y_2,
+// Y_j being "V1(s_m) given that the scan reached s_j". Replacing P_i by the pass weights p_i in
+// [0, 1] as independent coins makes every step an expectation, so the same recurrence on the p_i
+// gives E[V1(s_m)] = Σ_j (o_j − o_(j+1)) V1_j with o_j = p_1 ⋯ p_j (o_1 = 1, o_(N+1) = 0): each
+// V1_j weighted by the chance that the scan stops right after s_j. Scanning downwards, each step
+// needs only Y_(j+1) and p_(j+1) from the step before and V1_j, V2_j of its own: two planes of
+// state (Y in the V1 plane, p in 10 bits), where the upward form x_k = x_(k−1) + o_k (V1_k −
+// V1_(k−1)) would need V1_(k−1) next to the three blur planes (one of them the recursive
+// filter's scratch): a fourth float plane, +67 MB on 16.8 Mpx. With every p in {0, 1} the
+// blends are selections, (1 − 0)·a + 0·b = a and 0·a + 1·b = b: the hard rule bit for bit.
+//
+// State per pixel between the scans, 16 bits: p of the scale above, q = round(1023 p) in bits
+// 0–9 (0 and 1023 exact, so β = 0 stays exact; the rounding moves Y by at most 2^-11 of |V1_j −
+// Y_(j+1)|), and the index m of the hard rule (|V| < ε: the paper's s_m) in bits 10–15.
+// Downwards, m is "last write wins": a failing s_i sets m = i − 1 (0 for s_1), and the smallest
+// failing scale writes last. No pixel can stop the scan early, so all N scales are always scanned.
+constexpr int kPassBits = 10;
+constexpr std::uint16_t kPassMask = (1u << kPassBits) - 1;
+constexpr float kPassOne = float(kPassMask);  // q of p = 1
+constexpr float kPassUnit = 1.0f / kPassOne;  // 1023 · kPassUnit rounds to exactly 1 in float
 
-// Eqs. 7–8 at scale `index` for n pixels still scanning: where |V| < ε, V1 and the index move up
-// to this scale; elsewhere the scan stops. Branch-free so it vectorises; |V| < ε is tested as
-// |V1 − V2| < ε (2^φ a/s² + V1), the same inequality without a division (the bracket is > 0).
-// At the first scale (kFirst) every pixel is scanning and V1 is taken whatever V says (s_m >=
-// s_1), so v1_m and scale are written without being read: they need no initialising pass.
-// Returns how many pixels are still scanning.
-template <bool kFirst>
-DARKROOM_PIXEL_KERNEL std::size_t scan_scale(const float* __restrict centre,
-                                             const float* __restrict surround,
-                                             float* __restrict v1_m, std::uint8_t* __restrict scale,
-                                             std::size_t n, float bias, float eps,
-                                             std::uint8_t index) {
-  std::size_t open = 0;
+// Which step of the downward scan: the top scale (no scale above it), one in between, the bottom
+// s_1 (which also applies eq. 8's "s_1 whatever it says"), or s_1 alone (N = 1).
+enum class ScanStep { top, middle, bottom, only };
+
+// Eqs. 7–8 at scale i (0-based) for n pixels. Branch-free so it vectorises; |V| is never formed:
+// |V| < ε is tested as |V1 − V2| < ε (2^φ a/s² + V1) (the bracket b is > 0), and the band's
+//   p = clamp((ε(1+β) − |V|) / (2βε), 0, 1) = clamp((ε(1+β)·b − |V1 − V2|) / (2βε·b), 0, 1).
+// kBand false is β = 0: the hard comparison, no division. At the top step y and state are
+// written without being read: they need no initialising pass.
+template <ScanStep kStep, bool kBand>
+DARKROOM_PIXEL_KERNEL void scan_scale(const float* __restrict centre,
+                                      const float* __restrict surround, float* __restrict y,
+                                      std::uint16_t* __restrict state, std::size_t n, float bias,
+                                      float eps, float eps_high, float band_width, int index) {
+  const auto stop_here = std::uint16_t(std::max(index - 1, 0) << kPassBits);  // m if s_i fails
   for (std::size_t k = 0; k < n; ++k) {
     // V1 of a recursive filter may undershoot 0 by rounding next to huge contrasts.
     const float v1 = std::max(centre[k], 0.0f), v2 = std::max(surround[k], 0.0f);
-    const std::uint8_t was = kFirst ? std::uint8_t(0) : scale[k];
-    const bool scanning = (was & kScanStopped) == 0;
-    const bool uniform = std::abs(v1 - v2) < eps * (bias + v1);  // eq. 7, eq. 8
-    const bool pass = scanning && uniform;
-    v1_m[k] = (kFirst || pass) ? v1 : v1_m[k];
-    scale[k] = pass ? index : (scanning ? std::uint8_t(was | kScanStopped) : was);
-    open += pass ? 1 : 0;
+    const float b = bias + v1, d = std::abs(v1 - v2);  // eq. 7: V = (V1 − V2) / b
+    const bool pass = d < eps * b;                     // eq. 8, the paper's test
+    float p;                                           // this scale's pass weight
+    if constexpr (kBand) {
+      p = std::min(std::max((eps_high * b - d) / (band_width * b), 0.0f), 1.0f);
+    } else {
+      p = pass ? 1.0f : 0.0f;
+    }
+    const std::uint16_t was =
+        kStep == ScanStep::top || kStep == ScanStep::only ? std::uint16_t(0) : state[k];
+    const float above = float(was & kPassMask) * kPassUnit;  // p_(i+1)
+    const std::uint16_t m = kStep == ScanStep::top || kStep == ScanStep::only
+                                ? std::uint16_t(index << kPassBits)
+                                : std::uint16_t(was & ~kPassMask);
+    if constexpr (kStep == ScanStep::top || kStep == ScanStep::only) {
+      y[k] = v1;  // Y_N = V1_N
+    } else if constexpr (kStep == ScanStep::middle) {
+      y[k] = (1.0f - above) * v1 + above * y[k];  // Y_i = (1 − p_(i+1)) V1_i + p_(i+1) Y_(i+1)
+    } else {
+      const float reach = p * above;  // p_1 p_2: s_1 is taken unless the scan goes past s_2
+      y[k] = (1.0f - reach) * v1 + reach * y[k];
+    }
+    const auto q = std::uint16_t(std::int32_t(p * kPassOne + 0.5f));  // p for the scale below
+    state[k] = std::uint16_t((pass ? m : stop_here) | q);
   }
-  return open;
 }
 
 // Eq. 9 and the colour step for rows [y0, y1): out.RGB = in.RGB · Ld/Lw, with Ld/Lw =
@@ -108,10 +149,28 @@ void scale_luminance(float* __restrict lum, std::size_t n, float sc) {
   }
 }
 
+using ScanKernel = void (*)(const float*, const float*, float*, std::uint16_t*, std::size_t, float,
+                            float, float, float, int);
+template <bool kBand>
+ScanKernel scan_kernel(ScanStep step) {
+  switch (step) {
+    case ScanStep::top:
+      return scan_scale<ScanStep::top, kBand>;
+    case ScanStep::middle:
+      return scan_scale<ScanStep::middle, kBand>;
+    case ScanStep::bottom:
+      return scan_scale<ScanStep::bottom, kBand>;
+    case ScanStep::only:
+      break;
+  }
+  return scan_scale<ScanStep::only, kBand>;
+}
+
 // Eqs. 6–8 into caller-provided planes (see reinhard_local_adaptation): `work` holds three planes
-// of n floats for the blurs, v1 and scale n values each; everything is written before it is read.
+// of n floats for the blurs, v1 and state n values each; everything is written before it is read.
+// On return state holds each pixel's scale index m in bits 10–15.
 void adapt(std::span<const float> lum, int width, int height, const ReinhardLocalParams& params,
-           std::span<float> work, std::span<float> v1_m, std::span<std::uint8_t> scale) {
+           std::span<float> work, std::span<float> v1_m, std::span<std::uint16_t> state) {
   const std::size_t n = lum.size();
   assert(n == std::size_t(width) * std::size_t(height) && work.size() >= 3 * n);
   GaussianBlurSettings blur = params.fast;
@@ -122,41 +181,53 @@ void adapt(std::span<const float> lum, int width, int height, const ReinhardLoca
     gaussian_blur(lum, dst, width, height, sigma, blur, scratch);
   };
 
-  const float eps = float(params.epsilon);
+  // The scales and their Gaussians, as the paper scans them (s_(i+1) = s_i · ratio). Where α2 =
+  // ratio · α1, V1 at s_i is the plane of V2 at s_(i−1): one blur serves both.
+  const int scales = params.scales;
+  std::vector<double> s(std::size_t(scales), params.first_scale);
+  for (std::size_t i = 1; i < s.size(); ++i) s[i] = s[i - 1] * params.scale_ratio;
+  auto sigma_c = [&](int i) { return reinhard_sigma(params.alpha1, s[std::size_t(i)]); };
+  auto sigma_s = [&](int i) { return reinhard_sigma(params.alpha2, s[std::size_t(i)]); };
+  auto centre_is_last_surround = [&](int i) {
+    return i > 0 && !same_sigma(sigma_c(i - 1), sigma_s(i - 1)) &&
+           same_sigma(sigma_c(i), sigma_s(i - 1));
+  };
+  auto sigma_v1 = [&](int i) { return centre_is_last_surround(i) ? sigma_s(i - 1) : sigma_c(i); };
+
+  const double beta = params.epsilon_band;
+  const float eps = float(params.epsilon), eps_high = float(params.epsilon * (1 + beta)),
+              band_width = float(2 * beta * params.epsilon);
   const double two_phi_a = std::exp2(params.phi) * params.key;
 
-  blur_into(reinhard_sigma(params.alpha1, params.first_scale), centre);
-  double s = params.first_scale;
-  for (int i = 0; i < params.scales; ++i, s *= params.scale_ratio) {
-    const double sigma_c = reinhard_sigma(params.alpha1, s),
-                 sigma_s = reinhard_sigma(params.alpha2, s);
-    const bool surround_is_centre = same_sigma(sigma_c, sigma_s);
-    if (!surround_is_centre) blur_into(sigma_s, surround);
+  blur_into(sigma_v1(scales - 1), centre);
+  for (int i = scales - 1; i >= 0; --i) {  // downwards: see the derivation above scan_scale
+    const bool surround_is_centre = same_sigma(sigma_c(i), sigma_s(i));
+    if (i == scales - 1 && !surround_is_centre) blur_into(sigma_s(i), surround);
     const float* c1 = centre.data();
     const float* c2 = surround_is_centre ? centre.data() : surround.data();
-    const float bias = float(two_phi_a / (s * s));  // eq. 7's 2^φ a / s²
-    const auto index = std::uint8_t(i);
-    const std::size_t still_open = parallel_reduce_rows(
-        height, std::size_t(0),
-        [&](int y0, int y1) {
-          const std::size_t b = std::size_t(y0) * width, e = std::size_t(y1) * width;
-          return (i == 0 ? scan_scale<true> : scan_scale<false>)(
-              c1 + b, c2 + b, v1_m.data() + b, scale.data() + b, e - b, bias, eps, index);
-        },
-        [](std::size_t a, std::size_t b) { return a + b; });
-    if (still_open == 0 || i + 1 == params.scales) break;
-    const double next_c = reinhard_sigma(params.alpha1, s * params.scale_ratio);
-    if (!surround_is_centre && same_sigma(next_c, sigma_s)) {
-      std::swap(centre, surround);  // V1 at s_(i+1) is V2 at s_i (α2 = ratio · α1)
-    } else {
-      blur_into(next_c, centre);
+    const float bias = float(two_phi_a / (s[std::size_t(i)] * s[std::size_t(i)]));  // eq. 7
+    const ScanStep step = scales == 1       ? ScanStep::only
+                          : i == scales - 1 ? ScanStep::top
+                          : i == 0          ? ScanStep::bottom
+                                            : ScanStep::middle;
+    const ScanKernel kernel = beta > 0 ? scan_kernel<true>(step) : scan_kernel<false>(step);
+    parallel_for_rows(height, [&](int y0, int y1) {
+      const std::size_t b = std::size_t(y0) * width, e = std::size_t(y1) * width;
+      kernel(c1 + b, c2 + b, v1_m.data() + b, state.data() + b, e - b, bias, eps, eps_high,
+             band_width, i);
+    });
+    if (i == 0) break;
+    if (centre_is_last_surround(i)) {
+      std::swap(centre, surround);  // V2 at s_(i−1) is V1 at s_i (α2 = ratio · α1)
+    } else if (!same_sigma(sigma_c(i - 1), sigma_s(i - 1))) {
+      blur_into(sigma_s(i - 1), surround);
     }
+    blur_into(sigma_v1(i - 1), centre);
   }
-  parallel_for_rows(height, [&](int y0, int y1) {
-    const std::size_t b = std::size_t(y0) * width, e = std::size_t(y1) * width;
-    for (std::size_t k = b; k < e; ++k) scale[k] &= std::uint8_t(~kScanStopped);
-  });
 }
+
+// Bits 10–15 of the state: the scale index m.
+constexpr std::uint8_t scale_index(std::uint16_t state) { return std::uint8_t(state >> kPassBits); }
 
 }  // namespace
 
@@ -166,10 +237,12 @@ ReinhardLocalAdaptation reinhard_local_adaptation(std::span<const float> lum, in
   const std::size_t n = lum.size();
   assert(n == std::size_t(width) * std::size_t(height));
   PlaneVector<float> work(3 * n);  // uninitialised: each plane is written before it is read
+  PlaneVector<std::uint16_t> state(n);
   ReinhardLocalAdaptation out;
   out.v1.resize(n);
   out.scale.resize(n);
-  adapt(lum, width, height, params, work, out.v1, out.scale);
+  adapt(lum, width, height, params, work, out.v1, state);
+  for (std::size_t k = 0; k < n; ++k) out.scale[k] = scale_index(state[k]);
   return out;
 }
 
@@ -179,8 +252,8 @@ ToneMapped reinhard_local(const Image& image, const ReinhardLocalParams& params)
 
   // THE SCHEDULE. Fresh memory is slow to fault in (operator.h), so the output image, whose
   // pages are needed anyway, holds the three blur planes (it has 3 or 4 floats per pixel) until
-  // the last pass overwrites it with the result; L, V1 and the scale index are the only planes
-  // of their own.
+  // the last pass overwrites it with the result; L, V1 and the scan state (16 bits) are the only
+  // planes of their own.
   const std::size_t n = image.pixel_count();
   const int width = image.width;
   PlaneVector<float> lum(n);
@@ -198,18 +271,17 @@ ToneMapped reinhard_local(const Image& image, const ReinhardLocalParams& params)
 
   ToneMapped result;
   prepare_output(image, result.image);
-  ReinhardLocalAdaptation adaptation;
-  adaptation.v1.resize(n);
-  adaptation.scale.resize(n);
-  adapt(lum, image.width, image.height, params,
-        std::span<float>(result.image.pixels).first(3 * n), adaptation.v1, adaptation.scale);
+  PlaneVector<float> v1(n);
+  PlaneVector<std::uint16_t> state(n);
+  adapt(lum, image.width, image.height, params, std::span<float>(result.image.pixels).first(3 * n),
+        v1, state);
 
   // Eq. 9 (or the white-point variant) and the colour step, one pass over the output.
   const double inv_white2 = params.white ? 1.0 / (*params.white * *params.white) : 0.0;
   const float w2 = float(inv_white2);
   parallel_for_rows(image.height, [&](int y0, int y1) {
     std::vector<float> ratio(static_cast<std::size_t>(width));
-    tone_map_rows(image, lum.data(), adaptation.v1.data(), sc, w2, y0, y1, ratio.data(), result.image);
+    tone_map_rows(image, lum.data(), v1.data(), sc, w2, y0, y1, ratio.data(), result.image);
   });
 
   using Histogram = std::vector<std::size_t>;
@@ -218,7 +290,7 @@ ToneMapped reinhard_local(const Image& image, const ReinhardLocalParams& params)
       [&](int y0, int y1) {
         Histogram h(std::size_t(params.scales), 0);
         const std::size_t b = std::size_t(y0) * width, e = std::size_t(y1) * width;
-        for (std::size_t k = b; k < e; ++k) ++h[adaptation.scale[k]];
+        for (std::size_t k = b; k < e; ++k) ++h[scale_index(state[k])];
         return h;
       },
       [](Histogram a, const Histogram& b) {
@@ -237,6 +309,7 @@ ToneMapped reinhard_local(const Image& image, const ReinhardLocalParams& params)
   out["reinhard-local:key"] = params.key;
   out["reinhard-local:phi"] = params.phi;
   out["reinhard-local:epsilon"] = params.epsilon;
+  out["reinhard-local:epsilonBand"] = params.epsilon_band;
   out["reinhard-local:scales"] = params.scales;
   out["reinhard-local:firstScale"] = params.first_scale;
   out["reinhard-local:scaleRatio"] = params.scale_ratio;

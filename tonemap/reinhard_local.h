@@ -2,14 +2,36 @@
 // sect. 3.2, the local operator ("automatic dodging-and-burning", eqs. 5–9), on the luminance,
 // log-average, key and scaling of the global operator (eqs. 1–2, see reinhard_global.h).
 //
-//   L = a / L̄w · Lw                                                  eq. 2
-//   R_i(x, y, s) = 1 / (π (α_i s)²) · exp(−(x² + y²) / (α_i s)²)       eq. 5 (a Gaussian, σ = α_i s
-//   / √2) V_i(x, y, s) = L ⊗ R_i                                            eq. 6 V(x, y, s) = (V1
-//   − V2) / (2^φ a / s² + V1)                        eq. 7 s_m: scanning s_1 < s_2 < … upwards, the
-//   last scale before the first with |V| >= ε (s_1 when
-//        even s_1 fails, the largest when none fails)                 eq. 8
-//   Ld = L / (1 + V1(x, y, s_m))                                      eq. 9
+//   L = a / L̄w · Lw                                                 eq. 2
+//   R_i(x, y, s) = 1 / (π (α_i s)²) · exp(−(x² + y²) / (α_i s)²)     eq. 5 (σ = α_i s / √2)
+//   V_i(x, y, s) = L ⊗ R_i                                           eq. 6
+//   V(x, y, s) = (V1 − V2) / (2^φ a / s² + V1)                       eq. 7
+//   s_m: scanning s_1 < s_2 < … upwards, the last scale before the first with |V| >= ε (s_1
+//        when even s_1 fails, the largest when none fails)          eq. 8
+//   Ld = L / (1 + V1(x, y, s_m))                                     eq. 9
 // With `white` set, the report's variant Ld = L (1 + L / Lwhite²) / (1 + V1(x, y, s_m)).
+//
+// Eq. 8 with a band (ours; `epsilon_band` β = 0 is the paper's rule, bit for bit). The hard
+// step makes Ld discontinuous in the input: where |V| is within a rounding of ε, ×10 of the image
+// moves the pixel to another scale, and Ld jumps by the difference of two V1 (up to 17 8-bit
+// codes on the shared photographs). Instead each scale has a pass weight
+//   p_i = clamp((ε(1 + β) − |V_i|) / (2βε), 0, 1)   (1 below ε(1 − β), 0 above ε(1 + β)),
+// and V1(s_m) is the hard rule's expectation when each scale passes with probability p_i:
+//   Σ_j (o_j − o_(j+1)) V1(s_j),  o_1 = 1, o_j = p_1 ⋯ p_j, o_(N+1) = 0
+// (the chance of stopping right after s_j; derivation and the downward scan that computes it with
+// one 16-bit state plane in reinhard_local.cpp). Pixels with every |V_i| outside the band get the
+// paper's V1 exactly. The scale index m reported (ReinhardLocalAdaptation, scaleHistogram) stays
+// the paper's hard s_m. Default β = 0.01, measured on 11 shared photographs as plain RGB (alpha
+// dropped; scaling RGBA scales alpha too and hardly perturbs the straight colour), ×2 … ×1000:
+// largest 8-bit change with β = 0: 17 codes (Garden), 15 (MtTamNorth), 8, 7, 5, 4 (Desk), 2;
+// with β = 0.001, the smallest that keeps all within 1 code, and above: 1. β = 0.01 keeps them
+// within 1 code under ±1e-4 relative noise on every sample too (β = 0.001: only ±1e-5), and
+// holds the fast path within 1 code of the exact one on the 24-stop ramp (0.005 does not).
+// (CandleGlass fails at any β < 0.9, for another reason: eq. 1's δ = 1e-6 is not small against
+// its darkest pixels, so ×10 moves L̄w/10 by 0.65% and L itself changes.) What β = 0.01 changes
+// against the paper, oei_Desk.exr: 1.3% of the pixels have a fractional weight; 0.45% of the
+// 8-bit colour samples differ from β = 0 (0.19% by more than 1 code, at most 20 codes: pixels on
+// the threshold, where the paper's choice itself jumps between scales far apart).
 //
 // Scales s_i = first_scale · scale_ratio^(i−1), i = 1 … scales: 1, 1.6, …, 26.8 px by default;
 // α2 = 1.6 α1 makes V2 at s_i the same Gaussian as V1 at s_(i+1), so 8 scales take 9 blurs
@@ -26,7 +48,8 @@
 //   1:1000 step edge: 8.1e-2 (tested 0.1), on the dark side 3–6σ from the edge where V1 is mostly
 //   the Gaussian's tail; what it does to Ld there, |ΔV1| / (1 + V1), is <= 8.0e-4 (tested 2e-3).
 // Where V1's error moves |V| across ε the two paths pick different scales (0.5% of the ramp's
-// pixels): 18 of 49152 8-bit sRGB samples then differ by more than 1 code (largest 4).
+// pixels): with β = 0, 18 of 49152 8-bit sRGB samples then differ by more than 1 code (largest
+// 4); with the band none (largest 1; tested <= 5).
 // Halo on a 1:1000 step (σ = the widest Gaussian, 10.7 px; overshoot = relative excursion of Ld
 // beyond its plateau 5σ+ away, within 5σ of the edge): 18.6% darker on the dark side and 3.6%
 // brighter on the bright side, both only at the pixel next to the edge; nothing beyond 2 px is off
@@ -36,7 +59,10 @@
 // operator 0.21 s (0.44 s before the blur planes moved into the output image, the luminance
 // plane onto huge pages and the FIR got register-blocked kernels); of it about 0.08 s for the
 // four recursive blurs, 0.03 s the five FIR blurs, 0.02 s the eight scans, 0.03 s the kernel
-// zeroing the fresh pages of the output, L, V1 and scale planes. Exact path ~7.5 s wall on 4096².
+// zeroing the fresh pages of the output, L, V1 and state planes. Exact path ~7.5 s wall on 4096².
+// The band's downward scan against the hard upward one it replaced (same 16.8 Mpx, shared VM, min
+// of 30 runs): 0.170 s against 0.173 s (β = 0: 0.168 s), i.e. no change within the noise; peak
+// RSS of tonemap --op reinhard-local 714 MB against 697 MB (the 16-bit state for the 8-bit index).
 // pfstmo_reinhard02 -s: 8.9 s user for 14.2 Mpx (its pyramid, with pfsin/pfsout).
 #pragma once
 
@@ -56,11 +82,12 @@ namespace darkroom {
 struct ReinhardLocalParams {
   LuminanceWeights weights = kReinhardWeights;  // Lw = 0.27 R + 0.67 G + 0.06 B (the report's)
   double key = 0.18;                            // a, eq. 2 (and eq. 7's 2^φ a / s²)
-  double phi = 8.0;          // φ, eq. 7 sharpening (pfstmo's default 1 is not the paper's)
-  double epsilon = 0.05;     // ε, eq. 8 threshold on |V|
-  int scales = 8;            // number of centre scales scanned (eq. 8)
-  double first_scale = 1.0;  // s_1 in pixels
-  double scale_ratio = 1.6;  // s_(i+1) / s_i
+  double phi = 8.0;            // φ, eq. 7 sharpening (pfstmo's default 1 is not the paper's)
+  double epsilon = 0.05;       // ε, eq. 8 threshold on |V|
+  double epsilon_band = 0.01;  // β, ours: eq. 8's step as a band |V| in ε(1 ± β); 0: the paper's
+  int scales = 8;              // number of centre scales scanned (eq. 8)
+  double first_scale = 1.0;    // s_1 in pixels
+  double scale_ratio = 1.6;    // s_(i+1) / s_i
   double alpha1 = 0.35355339059327373;        // α1 = 1 / (2√2), centre (eq. 5)
   double alpha2 = 1.6 * 0.35355339059327373;  // α2 = 1.6 α1, surround (eq. 5)
   std::optional<double> white;  // Lwhite (scaled units) of the white-point variant; unset: eq. 9
@@ -74,8 +101,9 @@ inline double reinhard_sigma(double alpha, double s) { return alpha * s * 0.7071
 
 // The scale selection of eqs. 6–8 on a plane of scaled luminance L (eq. 2; >= 0, finite):
 // V1(x, y, s_m) and the index m (0-based) of s_m per pixel. Exposed for tests and the benchmark.
+// With a band, V1 is eq. 8's expectation (above) and m still the paper's hard s_m (|V| < ε).
 struct ReinhardLocalAdaptation {
-  PlaneVector<float> v1;            // V1 at the chosen scale
+  PlaneVector<float> v1;            // V1 at the chosen scale (with a band: the expectation)
   PlaneVector<std::uint8_t> scale;  // m, 0 … scales−1
 };
 ReinhardLocalAdaptation reinhard_local_adaptation(std::span<const float> scaled_luminance,
@@ -97,9 +125,10 @@ struct ReinhardLocalSetting {
 std::vector<ReinhardLocalSetting> reinhard_local_sweep(const ReinhardLocalParams& base = {});
 
 // Applies the operator (contract: operator.h). Parameters reported (keys "reinhard-local:..."):
-// lumWeights, key, phi, epsilon, scales, firstScale, scaleRatio, alpha1, alpha2, Lwhite ("off"
-// unless set), logAverage, delta, exact (0/1), gaussian (direct/deriche), directBelowSigma,
-// scaleHistogram (pixels per chosen scale, "n1,n2,…"). Throws UserError on a non-RGB(A) image or a
+// lumWeights, key, phi, epsilon, epsilonBand, scales, firstScale, scaleRatio, alpha1, alpha2,
+// Lwhite ("off" unless set), logAverage, delta, exact (0/1), gaussian (direct/deriche),
+// directBelowSigma, scaleHistogram (pixels per chosen scale m as in ReinhardLocalAdaptation,
+// "n1,n2,…"). Throws UserError on a non-RGB(A) image or a
 // parameter out of range, naming the parameter ("reinhard-local: phi must be finite ...").
 ToneMapped reinhard_local(const Image& image, const ReinhardLocalParams& params = {});
 

@@ -105,6 +105,9 @@ void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
   app.add_option("--phi", local.phi, "sharpening phi, eq. 7")->capture_default_str()->group(rl);
   app.add_option("--epsilon", local.epsilon, "threshold epsilon on |V|, eq. 8")
       ->capture_default_str()->group(rl);
+  app.add_option("--epsilon-band", local.epsilon_band, "relative half-width beta in [0, 1) of the "
+                 "band |V| in epsilon(1 +- beta) over which a scale's pass weight falls from 1 to 0 "
+                 "(0: the paper's hard threshold)")->capture_default_str()->group(rl);
   app.add_option("--scales", local.scales, "number of scales s = first * ratio^k")
       ->capture_default_str()->group(rl);
   app.add_option("--first-scale", local.first_scale, "smallest scale s_1 in pixels")

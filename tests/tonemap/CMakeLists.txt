@@ -19,7 +19,7 @@ add_dependencies(tonemap_cli_test tonemap)
 
 # Reinhard 2002 local operator and the Gaussian blur it runs on (exact and fast paths).
 darkroom_add_gtest(tonemap_local_reinhard_test LABELS unit
-  SOURCES reinhard_local_test.cpp gaussian_blur_test.cpp
+  SOURCES reinhard_local_test.cpp reinhard_local_selection_test.cpp gaussian_blur_test.cpp
   LIBS darkroom_tonemap)
 
 # Durand & Dorsey 2002 and its bilateral filters (exact and grid). The slow binary holds the fast

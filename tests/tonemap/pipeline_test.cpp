@@ -60,31 +60,17 @@ TEST(PipelineOnSharedImages, LosslessCompressionsGiveIdenticalOutputs) {
   }
 }
 
-struct CodeDifference {
-  int largest = 0;                // in 8-bit code values
-  double fraction_above_one = 0;  // of the samples
-};
-
-// How the 8-bit outputs for `raw` and for raw·scale differ.
-CodeDifference code_difference(const Image& raw, float scale, ToneOperator op,
-                               const OperatorSettings& settings) {
+// The largest difference, in 8-bit code values, between the outputs for `raw` and raw·scale.
+int max_code_difference(const Image& raw, float scale, ToneOperator op,
+                        const OperatorSettings& settings) {
   Image scaled = raw;
   for (float& v : scaled.pixels) v *= scale;
   const Image a = tonemap_file(raw, op, settings), b = tonemap_file(scaled, op, settings);
-  CodeDifference d;
-  std::size_t above_one = 0;
-  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
-    const int diff = std::abs(int(quantize_8bit(a.pixels[i])) - int(quantize_8bit(b.pixels[i])));
-    d.largest = std::max(d.largest, diff);
-    above_one += diff > 1;
-  }
-  d.fraction_above_one = double(above_one) / double(a.pixels.size());
-  return d;
-}
-
-int max_code_difference(const Image& raw, float scale, ToneOperator op,
-                        const OperatorSettings& settings) {
-  return code_difference(raw, scale, op, settings).largest;
+  int largest = 0;
+  for (std::size_t i = 0; i < a.pixels.size(); ++i)
+    largest = std::max(largest,
+                       std::abs(int(quantize_8bit(a.pixels[i])) - int(quantize_8bit(b.pixels[i]))));
+  return largest;
 }
 
 // The report lit its bathroom at radiance 30, 300, 1000, 3000 and found the displayed images
@@ -106,20 +92,24 @@ TEST(PipelineOnSharedImages, ScalingTheRadianceChangesNoCodeValueByMoreThanOne) 
   }
 }
 
-// Reinhard's local operator picks each pixel's scale by a hard threshold (|V| < ε, eq. 8). A
-// float rounding of the scaled input can move |V| across ε and switch the pixel to the next
-// scale, a jump of a few code values, so the 1-code bound holds for all but a handful of
-// samples (measured: at most 3 of 2.25 million on Desk x1000, 2 of 1.57 million on venice).
-TEST(PipelineOnSharedImages, ReinhardLocalScaleChangesAtMostAFewThresholdSamples) {
+// Reinhard's local operator, whose eq. 8 the band makes continuous (reinhard_local.h): read as
+// they are and as plain RGB. As read, Desk and comp_none are RGBA, and scaling colour and alpha
+// together leaves the straight colour the operator sees unchanged to an ulp; their RGB forms
+// are what a brighter exposure really looks like. With the paper's hard threshold (β = 0) those
+// changed up to 10 samples by 2 to 4 codes (Desk) and 6 by up to 7 (comp_none): a float rounding
+// moved |V| across ε and the pixel to another scale. Measured with the band: at most 1.
+TEST(PipelineOnSharedImages, ReinhardLocalScalingChangesNoCodeValueByMoreThanOne) {
   DARKROOM_REQUIRE_SHARED(hdr, "hdr");
   for (const char* name : {"oei_Desk.exr", "ph_venice_sunset_1k.hdr", "exr_comp_none.exr"}) {
     SCOPED_TRACE(name);
     const Image raw = read_image((hdr / name).string());
-    for (float scale : {10.0f, 100.0f, 1000.0f}) {
-      SCOPED_TRACE(scale);
-      const CodeDifference d = code_difference(raw, scale, ToneOperator::reinhard_local, {});
-      EXPECT_LE(d.fraction_above_one, 1e-5);
-      EXPECT_LE(d.largest, 8);
+    for (bool rgb : {false, true}) {
+      SCOPED_TRACE(rgb ? "plain RGB" : "as read");
+      const Image in = rgb ? operator_input_rgb(raw) : raw;
+      for (float scale : {10.0f, 100.0f, 1000.0f}) {
+        SCOPED_TRACE(scale);
+        EXPECT_LE(max_code_difference(in, scale, ToneOperator::reinhard_local, {}), 1);
+      }
     }
   }
 }

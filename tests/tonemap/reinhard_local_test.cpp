@@ -1,6 +1,6 @@
-// Reinhard et al. 2002 local operator: against eqs. 5–9 evaluated here in double with direct 2-D
-// sums, its limiting cases, the anchors' known failures (pfstmo's pyramid and φ = 1, Luminance
-// HDR's FFT ghost, wrap-around), and the stability figures of issue 3 sect. 3.
+// Reinhard et al. 2002 local operator: against eqs. 5–9 evaluated in double with direct 2-D sums
+// (reinhard_local_reference.h), its limiting cases, the anchors' known failures (pfstmo's pyramid
+// and φ = 1, Luminance HDR's FFT ghost, wrap-around), and the stability figures of issue 3 sect. 3.
 #include "tonemap/reinhard_local.h"
 
 #include <gtest/gtest.h>
@@ -11,6 +11,7 @@
 #include <random>
 
 #include "common/error.h"
+#include "tests/tonemap/reinhard_local_reference.h"
 #include "tests/tonemap/test_images.h"
 #include "tonemap/display_encoding.h"
 #include "tonemap/noise_gain.h"
@@ -19,69 +20,9 @@
 namespace darkroom {
 namespace {
 
-ReinhardLocalParams exact_params() {
-  ReinhardLocalParams p;
-  p.exact = true;
-  return p;
-}
-
-// Eqs. 1, 2, 5–9 written out: Ld/Lw per pixel and the chosen scale index. R_i is sampled at
-// pixel offsets and renormalised over the pixels inside the image (its 1/(π(αs)²) cancels).
-struct Reference {
-  std::vector<double> ratio;  // Ld / Lw
-  std::vector<int> scale;
-};
-Reference reference_local(const Image& in, const ReinhardLocalParams& p) {
-  const int w = in.width, h = in.height;
-  const std::size_t n = in.pixel_count();
-  std::vector<double> lw(n), l(n);
-  double log_sum = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    lw[i] = testing::lum_of(&in.pixels[i * in.channels], p.weights.r, p.weights.g, p.weights.b);
-    log_sum += std::log(p.delta + std::max(lw[i], 0.0));  // eq. 1
-  }
-  const double lw_bar = std::exp(log_sum / double(n));
-  for (std::size_t i = 0; i < n; ++i) l[i] = lw[i] > 0 ? p.key / lw_bar * lw[i] : 0.0;  // eq. 2
-  auto blur = [&](double alpha, double s, int x, int y) {                               // eqs. 5, 6
-    double num = 0, den = 0;
-    for (int j = 0; j < h; ++j)
-      for (int i = 0; i < w; ++i) {
-        const double r2 = double(x - i) * (x - i) + double(y - j) * (y - j);
-        const double g = std::exp(-r2 / ((alpha * s) * (alpha * s)));
-        num += g * l[std::size_t(j) * w + i];
-        den += g;
-      }
-    return num / den;
-  };
-  Reference ref{std::vector<double>(n), std::vector<int>(n)};
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const std::size_t k = std::size_t(y) * w + x;
-      double s = p.first_scale, v1_m = blur(p.alpha1, s, x, y);
-      int m = 0;
-      for (int i = 0; i < p.scales; ++i, s *= p.scale_ratio) {
-        const double v1 = blur(p.alpha1, s, x, y), v2 = blur(p.alpha2, s, x, y);
-        const double v = (v1 - v2) / (std::exp2(p.phi) * p.key / (s * s) + v1);  // eq. 7
-        if (!(std::abs(v) < p.epsilon)) break;                                   // eq. 8
-        v1_m = v1, m = i;
-      }
-      const double white2 = p.white ? *p.white * *p.white : INFINITY;
-      ref.ratio[k] = l[k] > 0 ? p.key / lw_bar * (1 + l[k] / white2) / (1 + v1_m) : 0.0;  // eq. 9
-      ref.scale[k] = m;
-    }
-  return ref;
-}
-
-void expect_matches_reference(const Image& in, const ReinhardLocalParams& p, double rel) {
-  const ToneMapped tm = reinhard_local(in, p);
-  const Reference ref = reference_local(in, p);
-  for (std::size_t i = 0; i < in.pixel_count(); ++i)
-    for (int c = 0; c < 3; ++c) {
-      const double want = in.pixels[i * 3 + c] * ref.ratio[i];
-      ASSERT_NEAR(tm.image.pixels[i * 3 + c], want, rel * std::max(1e-6, want))
-          << "pixel " << i << " scale " << ref.scale[i];
-    }
-}
+using testing::exact_params;
+using testing::expect_matches_reference;
+using testing::hard;
 
 // Per-pixel Ld / Lw of an output (grey or not: channel G over input G).
 std::vector<double> ratios(const Image& in, const Image& out) {
@@ -116,12 +57,19 @@ std::vector<std::uint8_t> to_8bit_srgb(Image image) {
 
 TEST(ReinhardLocal, ExactPathMatchesEquationsFiveToNine) {
   const Image in = testing::synthetic_hdr(14, 10, -6.0, 14.0);
-  expect_matches_reference(in, exact_params(), 2e-5);
+  std::size_t band = 0, wide = 0;
+  expect_matches_reference(in, hard(exact_params()), 2e-5, &band);
+  EXPECT_EQ(band, 0u);
+  expect_matches_reference(in, exact_params(), 2e-5, &band);
   ReinhardLocalParams p = exact_params();
   p.white = 1.5;
   p.phi = 4.0;
   p.key = 0.3;
-  expect_matches_reference(in, p, 2e-5);
+  p.epsilon_band = 0.2;
+  expect_matches_reference(in, p, 2e-5, &wide);
+  std::printf("[ measured ] pixels with a fractional weight: %zu (default band), %zu (0.2)\n", band,
+              wide);
+  EXPECT_GT(wide, 0u);  // the band's arithmetic is exercised
 }
 
 TEST(ReinhardLocal, DefaultsAreThePapersEightScalesAndPhiEight) {
@@ -132,6 +80,7 @@ TEST(ReinhardLocal, DefaultsAreThePapersEightScalesAndPhiEight) {
   EXPECT_EQ(p.first_scale, 1.0);
   EXPECT_EQ(p.scale_ratio, 1.6);
   EXPECT_EQ(p.epsilon, 0.05);
+  EXPECT_EQ(p.epsilon_band, 0.01);  // ours: eq. 8's threshold softened (reinhard_local.h)
   EXPECT_EQ(p.key, 0.18);
   EXPECT_NEAR(p.alpha1, 1 / (2 * std::sqrt(2.0)), 1e-15);
   EXPECT_NEAR(p.alpha2, 1.6 * p.alpha1, 1e-15);
@@ -225,7 +174,8 @@ TEST(ReinhardLocal, NoWrapAroundAtImageBorders) {
 }
 
 TEST(ReinhardLocal, FastAdaptationMatchesExact) {
-  // V1(x, y, s_m) of the fast path against the exact path, where both chose the same scale.
+  // V1(x, y, s_m) of the fast path against the exact path, where both chose the same scale (with
+  // the paper's hard rule: a band would add its own, continuous, difference to the blurs').
   struct Case {
     const char* name;
     std::vector<float> lum;
@@ -243,9 +193,9 @@ TEST(ReinhardLocal, FastAdaptationMatchesExact) {
   for (const Case& c :
        {Case{"24-stop ramp", ramp, 256, 64, 2e-3}, Case{"1:1000 edge", edge, 256, 32, 0.1}}) {
     const ReinhardLocalAdaptation fast =
-        reinhard_local_adaptation(c.lum, c.w, c.h, ReinhardLocalParams{});
+        reinhard_local_adaptation(c.lum, c.w, c.h, hard(ReinhardLocalParams{}));
     const ReinhardLocalAdaptation exact =
-        reinhard_local_adaptation(c.lum, c.w, c.h, exact_params());
+        reinhard_local_adaptation(c.lum, c.w, c.h, hard(exact_params()));
     double worst = 0, worst_denominator = 0;
     std::size_t other_scale = 0;
     for (std::size_t i = 0; i < c.lum.size(); ++i) {
@@ -281,7 +231,10 @@ TEST(ReinhardLocal, FastOutputWithinOneCodeOfExactAlmostEverywhere) {
   std::printf(
       "[ measured ] fast vs exact 8-bit: %zu of %zu samples differ by > 1 code (largest %d)\n", off,
       a.size(), worst);
-  EXPECT_LE(double(off), 0.005 * double(a.size()));
+  // Measured 0 (largest 1); with the paper's hard threshold 18 (largest 4), where V1's error
+  // moves |V| across ε and the two paths pick different scales.
+  EXPECT_LE(off, 5u);
+  EXPECT_LE(worst, 2);
 }
 
 TEST(ReinhardLocal, FastOutputNearASmallBrightLamp) {
@@ -437,8 +390,9 @@ TEST(ReinhardLocal, SweepSettingsRunAndMoreFirIsCloserToExact) {
   const Image in = testing::synthetic_hdr(128, 48, -8.0, 24.0);
   std::vector<float> lum(in.pixel_count());
   for (std::size_t i = 0; i < lum.size(); ++i) lum[i] = in.pixels[3 * i + 1];
-  const ReinhardLocalAdaptation exact = reinhard_local_adaptation(lum, 128, 48, exact_params());
-  for (const ReinhardLocalSetting& setting : reinhard_local_sweep()) {
+  const ReinhardLocalAdaptation exact =
+      reinhard_local_adaptation(lum, 128, 48, hard(exact_params()));
+  for (const ReinhardLocalSetting& setting : reinhard_local_sweep(hard({}))) {
     const ToneMapped tm = reinhard_local(in, setting.params);
     for (float v : tm.image.pixels) ASSERT_TRUE(std::isfinite(v) && v >= 0) << setting.name;
     if (setting.params.scales != 8) continue;
@@ -472,9 +426,9 @@ TEST(ReinhardLocal, AlphaPassesAndParametersAreReported) {
   const ToneMapped tm = reinhard_local(in);
   for (std::size_t i = 0; i < in.pixel_count(); ++i)
     EXPECT_EQ(tm.image.pixels[4 * i + 3], in.pixels[4 * i + 3]);
-  for (const char* key : {"lumWeights", "key", "phi", "epsilon", "scales", "firstScale",
-                          "scaleRatio", "alpha1", "alpha2", "Lwhite", "logAverage", "delta",
-                          "exact", "gaussian", "directBelowSigma", "scaleHistogram"})
+  for (const char* key : {"lumWeights", "key", "phi", "epsilon", "epsilonBand", "scales",
+                          "firstScale", "scaleRatio", "alpha1", "alpha2", "Lwhite", "logAverage",
+                          "delta", "exact", "gaussian", "directBelowSigma", "scaleHistogram"})
     EXPECT_TRUE(tm.parameters.count(std::string("reinhard-local:") + key)) << key;
 }
 
@@ -487,6 +441,8 @@ TEST(ReinhardLocal, RejectsBadParameters) {
   };
   EXPECT_THROW(reinhard_local(in, with([](auto& p) { p.key = 0; })), UserError);
   EXPECT_THROW(reinhard_local(in, with([](auto& p) { p.epsilon = -1; })), UserError);
+  for (double band : {-0.01, 1.0, double(NAN), double(INFINITY)})
+    EXPECT_THROW(reinhard_local(in, with([&](auto& p) { p.epsilon_band = band; })), UserError);
   EXPECT_THROW(reinhard_local(in, with([](auto& p) { p.scales = 0; })), UserError);
   EXPECT_THROW(reinhard_local(in, with([](auto& p) { p.scale_ratio = 1; })), UserError);
   EXPECT_THROW(reinhard_local(in, with([](auto& p) { p.phi = NAN; })), UserError);
