@@ -12,6 +12,7 @@ add_library(darkroom_tonemap
   bilateral_grid.cpp
   gaussian_blur.cpp
   gaussian_fir.cpp
+  gaussian_decimated.cpp
   reinhard_local.cpp
   noise_gain.cpp
 )

@@ -24,6 +24,8 @@ std::string_view to_string(GaussianMethod method) {
       return "direct";
     case GaussianMethod::deriche:
       return "deriche";
+    case GaussianMethod::decimated:
+      return "decimated";
   }
   return "?";
 }
@@ -31,7 +33,8 @@ std::string_view to_string(GaussianMethod method) {
 GaussianMethod parse_gaussian_method(std::string_view text, std::string_view option) {
   if (text == "direct") return GaussianMethod::direct;
   if (text == "deriche") return GaussianMethod::deriche;
-  fail("{}: unknown Gaussian method '{}' (direct or deriche)", option, text);
+  if (text == "decimated") return GaussianMethod::decimated;
+  fail("{}: unknown Gaussian method '{}' (direct, deriche or decimated)", option, text);
 }
 
 int gaussian_radius(double sigma, double truncation) {
@@ -404,23 +407,52 @@ void deriche_blur(std::span<const float> in, std::span<float> out, int width, in
 
 }  // namespace
 
-void gaussian_blur(std::span<const float> in, std::span<float> out, int width, int height,
-                   double sigma, const GaussianBlurSettings& settings, std::span<float> scratch) {
+GaussianBlurSet::GaussianBlurSet(std::span<const float> in, int width, int height,
+                                 const GaussianBlurSettings& settings, std::span<float> scratch)
+    : in_(in), width_(width), height_(height), settings_(settings), scratch_(scratch) {
   assert(width >= 0 && height >= 0);
-  assert(in.size() == std::size_t(width) * std::size_t(height) && out.size() == in.size());
-  if (in.empty()) return;
+  assert(in.size() == std::size_t(width) * std::size_t(height));
+}
+
+void GaussianBlurSet::blur(double sigma, std::span<float> out) {
+  assert(out.size() == in_.size());
+  if (in_.empty()) return;
   if (!(sigma > 0)) {
-    std::copy(in.begin(), in.end(), out.begin());
+    std::copy(in_.begin(), in_.end(), out.begin());
     return;
   }
   if (!std::isfinite(sigma)) fail("gaussian blur: sigma must be finite (got {})", sigma);
-  if (settings.method == GaussianMethod::direct) {
-    direct_blur(in, out, width, height, sigma, 5.0);
-  } else if (sigma < settings.direct_below_sigma) {
-    fir_blur(in, out, width, height, sigma);
-  } else {
-    deriche_blur(in, out, width, height, sigma, scratch);
+  if (settings_.method == GaussianMethod::direct) {
+    direct_blur(in_, out, width_, height_, sigma, 5.0);
+    return;
   }
+  if (settings_.method == GaussianMethod::decimated && !(settings_.min_coarse_sigma >= 1))
+    fail("gaussian blur: min coarse sigma must be >= 1 (got {})", settings_.min_coarse_sigma);
+  const int levels = settings_.method == GaussianMethod::decimated
+                         ? decimation_levels(sigma, settings_.min_coarse_sigma)
+                         : 0;
+  if (sigma < settings_.direct_below_sigma ||
+      (settings_.method == GaussianMethod::decimated && levels == 0)) {
+    fir_blur(in_, out, width_, height_, sigma);
+  } else if (settings_.method == GaussianMethod::deriche) {
+    deriche_blur(in_, out, width_, height_, sigma, scratch_);
+  } else {
+    if (planes_.empty()) {
+      const std::size_t need = decimated_planes_size(width_, height_);
+      if (scratch_.size() >= need) {
+        planes_ = scratch_.first(need);
+      } else {
+        own_.resize(need);  // uninitialised: every cell is written before it is read
+        planes_ = own_;
+      }
+    }
+    decimated_blur(in_, out, width_, height_, sigma, levels, planes_, levels_built_);
+  }
+}
+
+void gaussian_blur(std::span<const float> in, std::span<float> out, int width, int height,
+                   double sigma, const GaussianBlurSettings& settings, std::span<float> scratch) {
+  GaussianBlurSet(in, width, height, settings, scratch).blur(sigma, out);
 }
 
 std::vector<float> gaussian_blur(std::span<const float> in, int width, int height, double sigma,

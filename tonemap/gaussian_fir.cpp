@@ -1,4 +1,5 @@
-// The fast path's small-σ FIR of gaussian_blur (see gaussian_blur.h for its accuracy and cost).
+// The fast paths' direct float FIR of gaussian_blur (see gaussian_blur.h for its accuracy and
+// cost), also the decimated method's blur of its small planes.
 #include "tonemap/gaussian_fir.h"
 
 #include <algorithm>
@@ -18,7 +19,8 @@ namespace {
 constexpr int kFirStrip = 64;
 
 // The FIR's two passes for a radius known at compile time (every radius the default settings
-// use: ceil(4σ) <= 8 below σ 2): the taps unrolled, each output accumulated in a register in
+// use: ceil(4σ) <= 10 below σ 2.5, and the decimated method's small planes' ceil(4.5 s) <= 12 for
+// s < 2.5): the taps unrolled, each output accumulated in a register in
 // one pass — the same sums in the same order as the generic loops below, which make one pass
 // over the output row per tap. Measured on 16.8 Mpx, σ 1.02 (radius 5): 22 ms → 8 ms a blur.
 template <int kRadius>
@@ -76,7 +78,7 @@ void fir_column_row_any(const float* const* rows, float* __restrict dst, std::si
 }
 
 // Radius r → its fixed-radius kernels (index r − 1), 1 … kFixedFirRadii.
-constexpr int kFixedFirRadii = 8;
+constexpr int kFixedFirRadii = 12;
 template <int... R>
 constexpr auto fir_tables(std::integer_sequence<int, R...>) {
   return std::pair{std::array{&fir_row_fixed<R + 1>...}, std::array{&fir_column_row_fixed<R + 1>...}};
@@ -97,13 +99,10 @@ void fir_column_row(const float* const* rows, float* dst, std::size_t w, const f
 
 }  // namespace
 
-void fir_blur(std::span<const float> in, std::span<float> out, int width, int height,
-              double sigma) {
-  const int radius = std::min(gaussian_radius(sigma, 4.0), std::max(width, height));
-  const std::vector<double> taps_d = gaussian_taps(sigma, radius);
-  const std::vector<float> taps(taps_d.begin(), taps_d.end());
-  const std::vector<double> nx = inside_norm(width, taps_d), ny = inside_norm(height, taps_d);
-  const std::vector<float> norm_x(nx.begin(), nx.end());
+void fir_convolve(std::span<const float> in, std::span<float> out, int width, int height,
+                  std::span<const float> taps, std::span<const float> norm_x,
+                  std::span<const float> norm_y) {
+  const int radius = int(taps.size()) - 1;
   const std::size_t w = std::size_t(width), r = std::size_t(radius);
   const int strips = (height + kFirStrip - 1) / kFirStrip;
   const std::size_t ring_rows = 2 * r + 1;
@@ -122,6 +121,8 @@ void fir_blur(std::span<const float> in, std::span<float> out, int width, int he
           int next = std::max(0, y0 - radius);  // the next row for the horizontal pass
           for (int y = y0; y < y1; ++y) {
             for (; next <= std::min(height - 1, y + radius); ++next) {
+              // (Filtering the interior straight from `in`, padding only the ends, measured
+              // 0.5–1 ms slower a blur: the copy streams the row into L1 for the 2r + 1 loads.)
               std::copy_n(in.data() + std::size_t(next) * w, w, padded + r);
               fir_row(padded + r, ring_row(next), w, taps.data(), radius, norm_x.data());
             }
@@ -131,11 +132,21 @@ void fir_blur(std::span<const float> in, std::span<float> out, int width, int he
               window[std::size_t(k + radius)] =
                   (y + k >= 0 && y + k < height) ? ring_row(y + k) : zeros;
             fir_column_row(window.data(), out.data() + std::size_t(y) * w, w, taps.data(), radius,
-                           float(ny[std::size_t(y)]));
+                           norm_y[std::size_t(y)]);
           }
         }
       },
       /*grain=*/1);
+}
+
+void fir_blur(std::span<const float> in, std::span<float> out, int width, int height,
+              double sigma) {
+  const int radius = std::min(gaussian_radius(sigma, 4.0), std::max(width, height));
+  const std::vector<double> taps_d = gaussian_taps(sigma, radius);
+  const std::vector<float> taps(taps_d.begin(), taps_d.end());
+  const std::vector<double> nx = inside_norm(width, taps_d), ny = inside_norm(height, taps_d);
+  const std::vector<float> norm_x(nx.begin(), nx.end()), norm_y(ny.begin(), ny.end());
+  fir_convolve(in, out, width, height, taps, norm_x, norm_y);
 }
 
 }  // namespace darkroom::gaussian_detail

@@ -1,6 +1,7 @@
-// What gaussian_blur.cpp and gaussian_fir.cpp share: the sampled taps, the border
-// renormalisation (gaussian_blur.cpp), per-thread scratch, and the fast path's small-σ FIR
-// (gaussian_fir.cpp). Internal to the blur; callers use gaussian_blur.h.
+// What gaussian_blur.cpp, gaussian_fir.cpp and gaussian_decimated.cpp share: the sampled taps,
+// the border renormalisation (gaussian_blur.cpp), per-thread scratch, the direct float FIR
+// (gaussian_fir.cpp) and the blur at reduced resolution (gaussian_decimated.cpp). Internal to
+// the blur; callers use gaussian_blur.h.
 #pragma once
 
 #include <cstddef>
@@ -15,12 +16,32 @@ namespace darkroom::gaussian_detail {
 std::vector<double> gaussian_taps(double sigma, int radius);
 // 1 / Σ of the taps that fall inside [0, n) around each position: the renormalised border.
 std::vector<double> inside_norm(int n, const std::vector<double>& taps);
-// Scratch buffer `which` (0, 1, 2) of this thread (common/parallel.h), the blur's own.
+// Scratch buffer `which` (0 … 3) of this thread (common/parallel.h), the blur's own.
 struct BlurScratch {};
 inline std::span<float> thread_buffer(int which, std::size_t n) { return thread_scratch<BlurScratch>(which, n); }
 
-// The fast path below settings.direct_below_sigma: the direct float FIR (radius ceil(4σ)),
-// renormalised at the borders, horizontal and vertical passes fused per strip of rows.
+// The separable FIR with the symmetric taps t(0 … r) (r = taps.size() − 1), zero outside the
+// plane, each output scaled by norm_x[x] · norm_y[y] — horizontal and vertical passes fused per
+// strip of rows, in float. Uses thread buffers 0 … 2.
+void fir_convolve(std::span<const float> in, std::span<float> out, int width, int height,
+                  std::span<const float> taps, std::span<const float> norm_x,
+                  std::span<const float> norm_y);
+
+// The fast paths' small-σ blur: fir_convolve with the sampled Gaussian to radius ceil(4σ),
+// renormalised at the borders.
 void fir_blur(std::span<const float> in, std::span<float> out, int width, int height, double sigma);
+
+// How many times (0 … 3) the decimated method halves the plane for σ: the most with
+// σ / 2^levels >= min_coarse_sigma. 0 means the full-resolution FIR.
+int decimation_levels(double sigma, double min_coarse_sigma);
+
+// The decimated method's blur for levels >= 1 (see gaussian_blur.h): halve the plane `levels` times
+// (binomial [1 4 6 4 1] / 16 per halving), blur the small plane, upsample (quartic B-spline),
+// renormalise. `planes` (decimated_planes_size floats, about 0.58 of the image) holds the
+// decimated levels, of which the first `built` are already there from an earlier call on the
+// same `in` (GaussianBlurSet); `built` is updated.
+std::size_t decimated_planes_size(int width, int height);
+void decimated_blur(std::span<const float> in, std::span<float> out, int width, int height,
+                    double sigma, int levels, std::span<float> planes, int& built);
 
 }  // namespace darkroom::gaussian_detail

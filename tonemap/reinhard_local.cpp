@@ -28,6 +28,8 @@ void validate(const ReinhardLocalParams& p) {
   // 64 scales is already 1.6^63 ≈ 7e12 px; the cap keeps the chosen index in 6 bits.
   if (p.scales < 1 || p.scales > 64)
     fail("reinhard-local: scales must be in 1 … 64 (got {})", p.scales);
+  if (!(p.fast.min_coarse_sigma >= 1 && std::isfinite(p.fast.min_coarse_sigma)))
+    fail("reinhard-local: the blur's min_coarse_sigma must be >= 1 (got {})", p.fast.min_coarse_sigma);
   if (!positive(p.first_scale))
     fail("reinhard-local: first scale must be > 0 px (got {})", p.first_scale);
   if (!(p.scale_ratio > 1) || !std::isfinite(p.scale_ratio))
@@ -177,9 +179,10 @@ void adapt(std::span<const float> lum, int width, int height, const ReinhardLoca
   if (params.exact) blur.method = GaussianMethod::direct;
   std::span<float> centre = work.subspan(0, n), surround = work.subspan(n, n),
                    scratch = work.subspan(2 * n, n);
-  auto blur_into = [&](double sigma, std::span<float> dst) {
-    gaussian_blur(lum, dst, width, height, sigma, blur, scratch);
-  };
+  // One set for the nine blurs: the decimated method's reduced planes are made once (bit for bit
+  // the same as separate gaussian_blur calls).
+  GaussianBlurSet blurs(lum, width, height, blur, scratch);
+  auto blur_into = [&](double sigma, std::span<float> dst) { blurs.blur(sigma, dst); };
 
   // The scales and their Gaussians, as the paper scans them (s_(i+1) = s_i · ratio). Where α2 =
   // ratio · α1, V1 at s_i is the plane of V2 at s_(i−1): one blur serves both.
@@ -326,6 +329,7 @@ ToneMapped reinhard_local(const Image& image, const ReinhardLocalParams& params)
   out["reinhard-local:gaussian"] =
       std::string(to_string(params.exact ? GaussianMethod::direct : params.fast.method));
   out["reinhard-local:directBelowSigma"] = params.fast.direct_below_sigma;
+  out["reinhard-local:minCoarseSigma"] = params.fast.min_coarse_sigma;
   out["reinhard-local:scaleHistogram"] = hist;
   return result;
 }
@@ -340,7 +344,13 @@ std::vector<ReinhardLocalSetting> reinhard_local_sweep(const ReinhardLocalParams
   return {
       with("exact", [](ReinhardLocalParams& p) { p.exact = true; }),
       with("default", [](ReinhardLocalParams&) {}),
-      with("deriche-all", [](ReinhardLocalParams& p) { p.fast.direct_below_sigma = 0; }),
+      with("coarse>=2", [](ReinhardLocalParams& p) { p.fast.min_coarse_sigma = 2; }),
+      with("coarse>=1", [](ReinhardLocalParams& p) { p.fast.min_coarse_sigma = 1; }),
+      with("deriche", [](ReinhardLocalParams& p) { p.fast.method = GaussianMethod::deriche; }),
+      with("deriche-all", [](ReinhardLocalParams& p) {
+        p.fast.method = GaussianMethod::deriche;
+        p.fast.direct_below_sigma = 0;
+      }),
       with("fir<3", [](ReinhardLocalParams& p) { p.fast.direct_below_sigma = 3; }),
       with("fir<5", [](ReinhardLocalParams& p) { p.fast.direct_below_sigma = 5; }),
       with("fir-all", [](ReinhardLocalParams& p) { p.fast.direct_below_sigma = kAll; }),

@@ -42,11 +42,13 @@
 // (ratio 0) and enter the blurs as 0, so one bad pixel cannot spread.
 //
 // Exact path (`exact`): direct separable convolution (double, ±5σ). Fast path: gaussian_blur's
-// deriche method (direct float FIR below σ 2 px). Measured fast against exact
-// (reinhard_local_test.cpp), largest relative error of V1(s_m) where both chose the same s_m:
-//   synthetic 24-stop ramps with ±0.25-stop pixel noise: 1.3e-3 … 2.4e-3 (tested 2e-3 / 3e-3);
-//   1:1000 step edge: 8.1e-2 (tested 0.1), on the dark side 3–6σ from the edge where V1 is mostly
-//   the Gaussian's tail; what it does to Ld there, |ΔV1| / (1 + V1), is <= 8.0e-4 (tested 2e-3).
+// decimated method (direct float FIR below σ 2 px; σ 2.62 … 10.7 blurred at 1/2, 1/2, 1/4, 1/8
+// resolution and brought back, through one GaussianBlurSet so the reduced planes are made once).
+// Measured fast against exact (reinhard_local_test.cpp), largest relative error of V1(s_m) where
+// both chose the same s_m: synthetic 24-stop ramps with ±0.25-stop pixel noise: ≈2.8e-4 (tested
+// 2e-3 / 3e-3; Deriche, the previous default: 1.3e-3 … 2.4e-3); 1:1000 step edge: ≈1.7e-3 (tested
+// 0.1; Deriche 8.1e-2, on the dark side 3–6σ from the edge where V1 is mostly the Gaussian's
+// tail); what it does to Ld there, |ΔV1| / (1 + V1), is tested at 2e-3.
 // Where V1's error moves |V| across ε the two paths pick different scales (0.5% of the ramp's
 // pixels): with β = 0, 18 of 49152 8-bit sRGB samples then differ by more than 1 code (largest
 // 4); with the band none (largest 1; tested <= 5).
@@ -55,11 +57,11 @@
 // brighter on the bright side, both only at the pixel next to the edge; nothing beyond 2 px is off
 // by more than 1%. Noise gain (noise_gain.h): 0.999 (relative noise passes through unchanged;
 // the global operator's curve compresses it to 0.756).
-// Cost, 4960 × 3380 = 16.8 Mpx (GoldenGate upscaled; 2 cores, wall, quiet machine): the whole
-// operator 0.21 s (0.44 s before the blur planes moved into the output image, the luminance
-// plane onto huge pages and the FIR got register-blocked kernels); of it about 0.08 s for the
-// four recursive blurs, 0.03 s the five FIR blurs, 0.02 s the eight scans, 0.03 s the kernel
-// zeroing the fresh pages of the output, L, V1 and state planes. Exact path ~7.5 s wall on 4096².
+// Cost, 4960 × 3380 = 16.8 Mpx (GoldenGate upscaled; 2 cores, wall): the whole operator about
+// 0.11 s (0.16 s with the Deriche blurs, 0.21 s before the FIR kernels were register-blocked,
+// 0.44 s before the blur planes moved into the output image): the nine blurs ≈ 0.05 s (the five
+// FIRs 31 ms of it), the rest the eight scans, the luminance and tone-mapping passes and the
+// kernel zeroing the fresh pages of the output, L, V1 and state planes. Exact ~7.5 s on 4096².
 // The band's downward scan against the hard upward one it replaced (same 16.8 Mpx, shared VM, min
 // of 30 runs): 0.170 s against 0.173 s (β = 0: 0.168 s), i.e. no change within the noise; peak
 // RSS of tonemap --op reinhard-local 714 MB against 697 MB (the 16-bit state for the 8-bit index).
@@ -112,9 +114,12 @@ ReinhardLocalAdaptation reinhard_local_adaptation(std::span<const float> scaled_
 
 // The settings the speed/accuracy chart sweeps (issue 3 sect. 4), each `base` with one change:
 //   exact        the reference path
-//   default      the fast path as configured in `base` (FIR below σ 2 px, Deriche above)
-//   deriche-all  recursive filter at every σ (fastest; largest error at small σ)
-//   fir<3, fir<5 the direct float FIR up to σ 3 / 5 px, recursive above (slower, closer)
+//   default      the fast path as configured in `base` (FIR below σ 2 px, decimated above)
+//   coarse>=2    decimated blurs only where σ/F >= 2 (fewer, closer to exact, slower)
+//   coarse>=1    decimated where σ/F >= 1 (faster; outside the blur's tested bound for other σ)
+//   deriche      Deriche's recursive filter above σ 2 px (the previous default)
+//   deriche-all  the recursive filter at every σ (largest error at small σ)
+//   fir<3, fir<5 the direct float FIR up to σ 3 / 5 px, decimated above (slower, closer)
 //   fir-all      the direct float FIR at every σ (near-exact, slowest fast setting)
 //   scales=6, scales=4  fewer scales (s_max 10.5 / 4.1 px instead of 26.8): fewer blurs, but a
 //                different operator, so the error against the 8-scale exact path grows
@@ -126,8 +131,8 @@ std::vector<ReinhardLocalSetting> reinhard_local_sweep(const ReinhardLocalParams
 
 // Applies the operator (contract: operator.h). Parameters reported (keys "reinhard-local:..."):
 // lumWeights, key, phi, epsilon, epsilonBand, scales, firstScale, scaleRatio, alpha1, alpha2,
-// Lwhite ("off" unless set), logAverage, delta, exact (0/1), gaussian (direct/deriche),
-// directBelowSigma, scaleHistogram (pixels per chosen scale m as in ReinhardLocalAdaptation,
+// Lwhite ("off" unless set), logAverage, delta, exact (0/1), gaussian (direct/deriche/decimated),
+// directBelowSigma, minCoarseSigma, scaleHistogram (pixels per chosen scale m as in ReinhardLocalAdaptation,
 // "n1,n2,…"). Throws UserError on a non-RGB(A) image or a
 // parameter out of range, naming the parameter ("reinhard-local: phi must be finite ...").
 ToneMapped reinhard_local(const Image& image, const ReinhardLocalParams& params = {});

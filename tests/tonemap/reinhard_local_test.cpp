@@ -188,10 +188,11 @@ TEST(ReinhardLocal, FastAdaptationMatchesExact) {
     ramp[i] =
         0.27f * hdr.pixels[3 * i] + 0.67f * hdr.pixels[3 * i + 1] + 0.06f * hdr.pixels[3 * i + 2];
   for (std::size_t i = 0; i < edge.size(); ++i) edge[i] = (i % 256) < 128 ? 0.01f : 10.0f;
-  // Bounds: measured 1.25e-3 (ramp) and 8.1e-2 (edge, dark side, where V1 is the Gaussian's tail);
-  // the error of eq. 9's denominator, |ΔV1| / (1 + V1), measured 2.1e-4 and 8.0e-4.
+  // Bounds: measured 2.8e-4 (ramp) and 1.7e-3 (edge, dark side, where V1 is the Gaussian's tail)
+  // with the decimated blurs (Deriche's: 1.25e-3 and 8.1e-2); the error of eq. 9's denominator,
+  // |ΔV1| / (1 + V1), measured 2.8e-4 and 3.1e-5.
   for (const Case& c :
-       {Case{"24-stop ramp", ramp, 256, 64, 2e-3}, Case{"1:1000 edge", edge, 256, 32, 0.1}}) {
+       {Case{"24-stop ramp", ramp, 256, 64, 1e-3}, Case{"1:1000 edge", edge, 256, 32, 5e-3}}) {
     const ReinhardLocalAdaptation fast =
         reinhard_local_adaptation(c.lum, c.w, c.h, hard(ReinhardLocalParams{}));
     const ReinhardLocalAdaptation exact =
@@ -212,7 +213,7 @@ TEST(ReinhardLocal, FastAdaptationMatchesExact) {
         "pixels chose another scale\n",
         c.name, worst, worst_denominator, other_scale, c.lum.size());
     EXPECT_LE(worst, c.bound) << c.name;
-    EXPECT_LE(worst_denominator, 2e-3) << c.name;
+    EXPECT_LE(worst_denominator, 1e-3) << c.name;
     EXPECT_LE(double(other_scale), 0.01 * double(c.lum.size())) << c.name;
   }
 }
@@ -403,13 +404,14 @@ TEST(ReinhardLocal, SweepSettingsRunAndMoreFirIsCloserToExact) {
         worst = std::max(worst, std::abs(double(a.v1[i]) - exact.v1[i]) / exact.v1[i]);
     std::printf("[ measured ] sweep %-12s V1 max relative error against exact %.3g\n", setting.name,
                 worst);
-    // Measured: 0 (exact), 2.4e-3 (default, deriche-all, fir<3), 2.1e-4 (fir<5), 2.2e-4 (fir-all:
-    // the FIR's ±4σ truncation against the reference's ±5σ).
+    // Measured: 0 (exact), 4.9e-4 (default), 6.3e-5 (coarse>=2), 2.6e-3 (coarse>=1), 2.4e-3
+    // (deriche, deriche-all), 1.3e-4 (fir<3), 2.2e-4 (fir<5, fir-all: the FIR's ±4σ truncation
+    // against the reference's ±5σ).
     const std::string name = setting.name;
     if (name == "exact") {
       EXPECT_EQ(worst, 0.0);
-    } else if (name == "fir-all") {
-      EXPECT_LE(worst, 5e-4);
+    } else if (name == "fir-all" || name == "default" || name == "coarse>=2") {
+      EXPECT_LE(worst, 1e-3) << name;
     } else {
       EXPECT_LE(worst, 3e-3) << name;
     }

@@ -254,8 +254,10 @@ int main(int argc, char** argv) {
       r.time = time_runs(s.params.exact ? 1 : runs, !s.params.exact,
                          [&] { (void)reinhard_local(full, s.params); });
       add_error(r.error, to_8bit(reinhard_local(full, s.params).image), reinhard_exact);
-      r.parameters = fmt::format("scales {}; direct FIR below sigma {}; exact {}", s.params.scales,
-                                 s.params.fast.direct_below_sigma, int(s.params.exact));
+      r.parameters = fmt::format("scales {}; {} blur, direct FIR below sigma {}, coarse sigma >= {}; exact {}",
+                                 s.params.scales, to_string(s.params.fast.method),
+                                 s.params.fast.direct_below_sigma, s.params.fast.min_coarse_sigma,
+                                 int(s.params.exact));
       print_row(r);
       rows.push_back(r);
     }
