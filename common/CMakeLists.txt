@@ -1,6 +1,7 @@
 configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/common/version.h @ONLY)
 
 add_library(darkroom_common
+  allocator.cpp
   image.cpp
   image_io.cpp
   exr_parts.cpp

@@ -14,6 +14,7 @@
 #include <ImfStringAttribute.h>
 #include <ImfFrameBuffer.h>
 #include <ImfInputPart.h>
+#include <ImfTiledInputPart.h>
 #include <ImfThreading.h>
 
 #include <algorithm>
@@ -248,8 +249,7 @@ Image read_exr_channels(const std::string& path, int part_index,
                         const std::vector<std::string>& names, bool grey) {
   try {
     Imf::MultiPartInputFile file(path.c_str(), reader_threads());
-    Imf::InputPart part(file, part_index);
-    const Imf::Header& header = part.header();
+    const Imf::Header& header = file.header(part_index);
     const Imath::Box2i data = header.dataWindow();
     const Window data_window = window_of(data);
     if (data_window.width <= 0 || data_window.height <= 0) fail("cannot read {}: empty data window", path);
@@ -280,8 +280,18 @@ Image read_exr_channels(const std::string& path, int part_index,
       const std::size_t channel = grey && i == 1 ? 3 : i;  // a grey image's alpha goes to A
       frame.insert(names[i], Imf::Slice(Imf::FLOAT, origin + channel * sizeof(float), x_stride, y_stride));
     }
-    part.setFrameBuffer(frame);
-    part.readPixels(data.min.y, data.max.y);
+    if (header.hasTileDescription()) {
+      // Tile by tile, full-resolution level: OpenEXR decodes the tiles on its threads. (Read as
+      // scanlines, a tiled part is converted a strip at a time: a 16.8-Mpx PIZ-tiled file took
+      // 2.1–2.7 s so, against 1.6–2.0 s by tiles, both with glibc's default malloc policy.)
+      Imf::TiledInputPart part(file, part_index);
+      part.setFrameBuffer(frame);
+      part.readTiles(0, part.numXTiles(0) - 1, 0, part.numYTiles(0) - 1, 0, 0);
+    } else {
+      Imf::InputPart part(file, part_index);
+      part.setFrameBuffer(frame);
+      part.readPixels(data.min.y, data.max.y);
+    }
 
     if (grey) {
       parallel_for_rows(image.height, [&](int y0, int y1) {

@@ -55,7 +55,8 @@ Image read_exr_rgba_file(const std::string& path, const std::string& layer);
 // half and uint to float: an RGB or RGBA image with the part's windows and scalar attributes.
 // Tiled and mipmapped parts give their full-resolution level. The fast path for EXR colour:
 // measured on a 4096² float ZIP file (2 cores), 0.67–0.73 s against 1.06–1.14 s through
-// OpenImageIO 2.4's read_image into the same memory.
+// OpenImageIO 2.4's read_image into the same memory; in tonemap on a 16.8-Mpx PIZ-tiled file
+// (with keep_freed_memory, common/allocator.h) 0.91–0.96 s against 1.12–1.38 s.
 Image read_exr_channels(const std::string& path, int part_index,
                         const std::vector<std::string>& names, bool grey);
 

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 
+#include "common/allocator.h"
 #include "common/error.h"
 #include "common/image_io.h"
 #include "renderer/bench_embree.h"
@@ -176,6 +177,7 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  darkroom::keep_freed_memory();
   try {
     return run(argc, argv);
   } catch (const std::exception& e) {

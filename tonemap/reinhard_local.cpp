@@ -249,9 +249,11 @@ ReinhardLocalAdaptation reinhard_local_adaptation(std::span<const float> lum, in
   return out;
 }
 
-ToneMapped reinhard_local(const Image& image, const ReinhardLocalParams& params) {
+Attributes reinhard_local(const Image& image, const ReinhardLocalParams& params, Image& result_image,
+                          ReinhardLocalWorkspace& workspace) {
   require_colour_image(image, "reinhard-local");
   validate(params);
+  assert(&result_image != &image);
 
   // THE SCHEDULE. Fresh memory is slow to fault in (operator.h), so the output image, whose
   // pages are needed anyway, holds the three blur planes (it has 3 or 4 floats per pixel) until
@@ -259,7 +261,8 @@ ToneMapped reinhard_local(const Image& image, const ReinhardLocalParams& params)
   // planes of their own.
   const std::size_t n = image.pixel_count();
   const int width = image.width;
-  PlaneVector<float> lum(n);
+  PlaneVector<float>& lum = workspace.lum;
+  lum.resize(n);  // kept when the workspace already has the size: no fresh pages
   parallel_for_rows(image.height, [&](int y0, int y1) {
     luminance_rows(image, params.weights, y0, y1, lum.data());
   });
@@ -272,11 +275,12 @@ ToneMapped reinhard_local(const Image& image, const ReinhardLocalParams& params)
     scale_luminance(lum.data() + b, e - b, sc);
   });
 
-  ToneMapped result;
-  prepare_output(image, result.image);
-  PlaneVector<float> v1(n);
-  PlaneVector<std::uint16_t> state(n);
-  adapt(lum, image.width, image.height, params, std::span<float>(result.image.pixels).first(3 * n),
+  prepare_output(image, result_image);
+  PlaneVector<float>& v1 = workspace.v1;
+  PlaneVector<std::uint16_t>& state = workspace.state;
+  v1.resize(n);
+  state.resize(n);
+  adapt(lum, image.width, image.height, params, std::span<float>(result_image.pixels).first(3 * n),
         v1, state);
 
   // Eq. 9 (or the white-point variant) and the colour step, one pass over the output.
@@ -284,7 +288,7 @@ ToneMapped reinhard_local(const Image& image, const ReinhardLocalParams& params)
   const float w2 = float(inv_white2);
   parallel_for_rows(image.height, [&](int y0, int y1) {
     std::vector<float> ratio(static_cast<std::size_t>(width));
-    tone_map_rows(image, lum.data(), v1.data(), sc, w2, y0, y1, ratio.data(), result.image);
+    tone_map_rows(image, lum.data(), v1.data(), sc, w2, y0, y1, ratio.data(), result_image);
   });
 
   using Histogram = std::vector<std::size_t>;
@@ -307,7 +311,7 @@ ToneMapped reinhard_local(const Image& image, const ReinhardLocalParams& params)
     hist += std::to_string(c);
   }
 
-  Attributes& out = result.parameters;
+  Attributes out;
   out["reinhard-local:lumWeights"] = format_luminance_weights(params.weights);
   out["reinhard-local:key"] = params.key;
   out["reinhard-local:phi"] = params.phi;
@@ -331,6 +335,13 @@ ToneMapped reinhard_local(const Image& image, const ReinhardLocalParams& params)
   out["reinhard-local:directBelowSigma"] = params.fast.direct_below_sigma;
   out["reinhard-local:minCoarseSigma"] = params.fast.min_coarse_sigma;
   out["reinhard-local:scaleHistogram"] = hist;
+  return out;
+}
+
+ToneMapped reinhard_local(const Image& image, const ReinhardLocalParams& params) {
+  ToneMapped result;
+  ReinhardLocalWorkspace workspace;
+  result.parameters = reinhard_local(image, params, result.image, workspace);
   return result;
 }
 

@@ -137,4 +137,15 @@ std::vector<ReinhardLocalSetting> reinhard_local_sweep(const ReinhardLocalParams
 // parameter out of range, naming the parameter ("reinhard-local: phi must be finite ...").
 ToneMapped reinhard_local(const Image& image, const ReinhardLocalParams& params = {});
 
+// The operator's own planes (L, V1 and the scan state; its blur planes live in the output image).
+// Kept between calls, on images of one size, it spares the kernel's zeroing of fresh pages.
+struct ReinhardLocalWorkspace {
+  PlaneVector<float> lum, v1;
+  PlaneVector<std::uint16_t> state;
+};
+// Destination form: writes into `out` (reusing its buffer when it has the right size; it must not
+// be `image`: the blur planes live in it until the last pass) with the planes of `workspace`.
+Attributes reinhard_local(const Image& image, const ReinhardLocalParams& params, Image& out,
+                          ReinhardLocalWorkspace& workspace);
+
 }  // namespace darkroom

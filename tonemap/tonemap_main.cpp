@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 
+#include "common/allocator.h"
 #include "common/error.h"
 #include "common/version.h"
 #include "tonemap/batch.h"
@@ -173,6 +174,7 @@ void resolve(darkroom::BatchOptions& o, const TextOptions& t) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  darkroom::keep_freed_memory();
   CLI::App app{"tonemap: HDR images to display images with the operators of Reinhard et al. 2002 "
                "(global and local), Durand & Dorsey 2002 and Drago et al. 2003. Output: -o OUTPUT (one input) or --outdir DIR."};
   app.footer("Examples:\n  tonemap beauty.exr -o beauty.png\n"

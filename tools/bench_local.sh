@@ -22,7 +22,8 @@
 # lobes (oiiotool's default) makes negative pixels, which luminance-hdr turns into a black
 # picture. Figures, in one run:
 #  1. in memory (tools/bench/bench_tonemap_ops.cpp --only ...): reinhard-local and durand (result
-#     form, paper defaults, fast paths) against the streaming-copy floor (target <= 20x);
+#     form, and into memory reused from the call before; paper defaults, fast paths) against the
+#     streaming-copy floor (target <= 20x);
 #  2. against pfstmo: ours in memory vs `pfstmo_* < image.pfs > out.pfs` (the peer's operator plus
 #     reading and writing the raw pfs stream; hyperfine median wall; pfstmo_durand02 one run).
 #     durand vs pfstmo_durand02 target >= 200x, reinhard-local vs pfstmo_reinhard02 -s >= 20x;
@@ -94,7 +95,7 @@ echo "image: $image_name (shared photograph) upscaled to ${width}x${height} = $(
      "($mpx16); as float RGB $in_mb MB; durand sigma_s $sigma16 px (half-size copy ${w4}x${h4}, $mpx4: $sigma4 px)"
 
 # ---- 1. in memory --------------------------------------------------------------------------------
-only=floor,floor_new,reinhard-local,durand,durand_into,pipeline_reinhard-local,pipeline_durand
+only=floor,floor_new,reinhard-local,reinhard-local_into,durand,durand_into,pipeline_reinhard-local,pipeline_durand
 echo
 echo "== 1. in memory, $mpx16 ($runs runs each, medians; load $(load))"
 "$bin/bench_tonemap_ops" img16.exr --runs "$runs" --only "$only" > ops16.tsv
@@ -162,10 +163,15 @@ rows=()
 row() { rows+=("$1|$2|$3|$4|$5"); }  # figure|value|target|ratio|result
 floor=$(op16 floor)
 row "copy floor (parallel copy, in memory)" "$floor s" "-" "-" "-"
+row "copy into new memory (info)" "$(op16 floor_new) s" "-" "$(ratio "$(op16 floor_new)" "$floor")x floor" "info"
 for op in reinhard-local durand; do
   r=$(ratio "$(op16 $op)" "$floor")
   row "$op in memory (result form)" "$(op16 $op) s" "<= 20x floor" "${r}x" "$(verdict "$r" le 20)"
 done
+# Into reused memory: the floor's own terms (it copies into a buffer already mapped); the result
+# form above also pays the kernel's zeroing of fresh pages (floor_new against floor).
+r=$(ratio "$(op16 reinhard-local_into)" "$floor")
+row "reinhard-local in memory (into reused planes)" "$(op16 reinhard-local_into) s" "<= 20x floor" "${r}x" "$(verdict "$r" le 20)"
 r=$(ratio "$(op16 durand_into)" "$floor")
 row "durand in memory (into reused image)" "$(op16 durand_into) s" "<= 20x floor" "${r}x" "$(verdict "$r" le 20)"
 for op in reinhard-local durand; do

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/allocator.h"
 #include "common/error.h"
 #include "common/image_io.h"
 #include "renderer/merge/merge.h"
@@ -106,6 +107,7 @@ void run(const Args& args) {
 }  // namespace darkroom
 
 int main(int argc, char** argv) {
+  darkroom::keep_freed_memory();
   using namespace darkroom;
   Args args;
   CLI::App app{"Merges partial-sample EXR renders into one, weighted by each part's sample count."};

@@ -418,6 +418,20 @@ TEST(ReinhardLocal, SweepSettingsRunAndMoreFirIsCloserToExact) {
   }
 }
 
+// The destination form with a kept workspace and output gives the result form's pixels and
+// parameters exactly, also when the same workspace and output served another image before.
+TEST(ReinhardLocal, ReusedWorkspaceGivesTheResultFormExactly) {
+  const Image first = testing::synthetic_hdr(96, 40, -6.0, 20.0), second = testing::synthetic_hdr(96, 40, 2.0, 8.0);
+  ReinhardLocalWorkspace workspace;
+  Image out;
+  for (const Image* in : {&first, &second, &first}) {
+    const Attributes used = reinhard_local(*in, ReinhardLocalParams{}, out, workspace);
+    const ToneMapped fresh = reinhard_local(*in);
+    EXPECT_EQ(out.pixels, fresh.image.pixels);
+    EXPECT_EQ(used, fresh.parameters);
+  }
+}
+
 TEST(ReinhardLocal, AlphaPassesAndParametersAreReported) {
   Image in = Image::rgba(5, 4);
   for (std::size_t i = 0; i < in.pixel_count(); ++i) {

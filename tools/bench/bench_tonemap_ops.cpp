@@ -9,8 +9,8 @@
 // Output, one figure per line, tab-separated (the script parses it; a person can read it):
 //   <name> TAB <median s> TAB <min s> TAB <max s> TAB <description>
 // Names starting with "stage:" break an operator into the library's public steps (informative).
-// The local operators' figures (reinhard-local, durand, durand_into, pipeline_reinhard-local,
-// pipeline_durand; tools/bench_local.sh) run only when --only names them, so that
+// The local operators' figures (reinhard-local, reinhard-local_into, durand, durand_into,
+// pipeline_reinhard-local, pipeline_durand; tools/bench_local.sh) run only when --only names them, so that
 // tools/bench_tonemap.sh keeps timing what it always did.
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
@@ -219,6 +219,10 @@ int main(int argc, char** argv) {
     const DurandParams durand_params;        // sigma_s 2% of the larger side, grid cells 0.5 sigma
     report_named("reinhard-local", [&] { keep(reinhard_local(image, local_params)); },
                  "reinhard_local(image): result form, returns a new image");
+    ReinhardLocalWorkspace workspace;
+    Image local_out;
+    report_named("reinhard-local_into", [&] { keep(reinhard_local(image, local_params, local_out, workspace)); },
+                 "reinhard_local(image, params, out, workspace): destination form, out and planes reused");
     report_named("durand", [&] { keep(durand(image, durand_params)); },
                  "durand(image): result form, bilateral grid");
     report_named("durand_into", [&] { keep(durand(image, durand_params, out)); },
