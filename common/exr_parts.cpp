@@ -103,6 +103,21 @@ int reader_threads() {
   return threads;
 }
 
+// Runs `read`, turning OpenEXR's exceptions and allocation failures into one-line user errors
+// naming `path`.
+template <typename Read>
+Image translating_errors(const std::string& path, Read&& read) {
+  try {
+    return read();
+  } catch (const UserError&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    fail("cannot read {}: not enough memory for its pixels", path);
+  } catch (const std::exception& e) {
+    fail("cannot read {}: {}", path, one_line(e.what()));
+  }
+}
+
 }  // namespace
 
 std::vector<PartInfo> exr_parts(const std::string& path) {
@@ -206,7 +221,7 @@ int select_part(const std::string& path, const std::vector<PartInfo>& parts,
 }
 
 Image read_exr_rgba_file(const std::string& path, const std::string& layer) {
-  try {
+  return translating_errors(path, [&] {
     Imf::RgbaInputFile file(path.c_str(), layer, reader_threads());
     const Imath::Box2i data = file.dataWindow();
     const Imath::Box2i display = file.displayWindow();
@@ -236,18 +251,12 @@ Image read_exr_rgba_file(const std::string& path, const std::string& layer) {
 
     image.attributes = header_attributes(file.header());
     return image;
-  } catch (const UserError&) {
-    throw;
-  } catch (const std::bad_alloc&) {
-    fail("cannot read {}: not enough memory for its pixels", path);
-  } catch (const std::exception& e) {
-    fail("cannot read {}: {}", path, one_line(e.what()));
-  }
+  });
 }
 
 Image read_exr_channels(const std::string& path, int part_index,
                         const std::vector<std::string>& names, bool grey) {
-  try {
+  return translating_errors(path, [&] {
     Imf::MultiPartInputFile file(path.c_str(), reader_threads());
     const Imf::Header& header = file.header(part_index);
     const Imath::Box2i data = header.dataWindow();
@@ -306,13 +315,7 @@ Image read_exr_channels(const std::string& path, int part_index,
     image.display_window = window_of(header.displayWindow());
     image.attributes = header_attributes(header);
     return image;
-  } catch (const UserError&) {
-    throw;
-  } catch (const std::bad_alloc&) {
-    fail("cannot read {}: not enough memory for its pixels", path);
-  } catch (const std::exception& e) {
-    fail("cannot read {}: {}", path, one_line(e.what()));
-  }
+  });
 }
 
 }  // namespace darkroom
