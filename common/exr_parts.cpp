@@ -254,6 +254,24 @@ Image read_exr_rgba_file(const std::string& path, const std::string& layer) {
   });
 }
 
+std::vector<std::string> colour_channel_names(const std::vector<std::string>& names, bool grey) {
+  std::vector<std::string> out = {"R", "G", "B"};
+  if (grey ? names.size() == 2 : names.size() == 4) out.push_back("A");
+  return out;
+}
+
+Image unfilled_image(const std::string& path, int width, int height,
+                     const std::vector<std::string>& channels) {
+  // A header claiming gigapixels must be a UserError, not a bad_alloc deep in a vector.
+  const double bytes = double(width) * height * double(channels.size()) * sizeof(float);
+  if (bytes > double(PTRDIFF_MAX) / 4) fail("cannot read {}: image too large ({} x {})", path, width, height);
+  try {
+    return Image(width, height, channels, Image::Unfilled{});
+  } catch (const std::bad_alloc&) {
+    fail("cannot read {}: not enough memory for {} x {} pixels", path, width, height);
+  }
+}
+
 Image read_exr_channels(const std::string& path, int part_index,
                         const std::vector<std::string>& names, bool grey) {
   return translating_errors(path, [&] {
@@ -262,19 +280,8 @@ Image read_exr_channels(const std::string& path, int part_index,
     const Imath::Box2i data = header.dataWindow();
     const Window data_window = window_of(data);
     if (data_window.width <= 0 || data_window.height <= 0) fail("cannot read {}: empty data window", path);
-    // A header claiming gigapixels must be a UserError, not a bad_alloc deep in a vector.
-    std::vector<std::string> out_names = {"R", "G", "B"};
-    if (grey ? names.size() == 2 : names.size() == 4) out_names.push_back("A");
-    const double bytes = double(data_window.width) * data_window.height * double(out_names.size()) * 4;
-    if (bytes > double(PTRDIFF_MAX) / 4)
-      fail("cannot read {}: image too large ({} x {})", path, data_window.width, data_window.height);
-    Image image;
-    try {
-      image = Image(data_window.width, data_window.height, out_names, Image::Unfilled{});
-    } catch (const std::bad_alloc&) {
-      fail("cannot read {}: not enough memory for {} x {} pixels", path, data_window.width,
-           data_window.height);
-    }
+    Image image = unfilled_image(path, data_window.width, data_window.height,
+                                 colour_channel_names(names, grey));
 
     // Each file channel straight into its place in the interleaved pixels (OpenEXR converts half
     // and uint to float). The slices are addressed in data-window coordinates: the base is

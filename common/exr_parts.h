@@ -1,5 +1,6 @@
 // Which part of a file a read takes, and which of its channels: EXR parts and views, and the
-// OpenEXR-only reading path for luminance/chroma files (OpenImageIO 2.4 cannot open those).
+// OpenEXR-only reading paths: luminance/chroma files (OpenImageIO 2.4 cannot open those) and
+// EXR colour in general (faster than through OpenImageIO).
 // Internal to image_io.cpp; nothing here is part of the public I/O interface.
 #pragma once
 
@@ -49,6 +50,14 @@ int select_part(const std::string& path, const std::vector<PartInfo>& parts,
 // (subsampled or not) and luminance-only data to RGB: an RGB or RGBA image (if the file has A),
 // with the file's windows and its scalar header attributes under their EXR names.
 Image read_exr_rgba_file(const std::string& path, const std::string& layer);
+
+// Shared by both readers. The output channels of a colour read of file channels `names`:
+// R,G,B, and A when names has one more than the colour channels (1 with `grey`, else 3).
+std::vector<std::string> colour_channel_names(const std::vector<std::string>& names, bool grey);
+// An uninitialised image for the pixels of `path`; a UserError naming it, not a bad_alloc, when
+// its header claims more pixels than memory holds.
+Image unfilled_image(const std::string& path, int width, int height,
+                     const std::vector<std::string>& channels);
 
 // Reads `names` (output channel i from file channel names[i]: R,G,B[,A], or with `grey` one
 // channel[,A] copied to R, G and B) of part `part_index` straight through OpenEXR, which converts

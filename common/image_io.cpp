@@ -157,20 +157,10 @@ Image read_oiio_pixels(const std::string& path, OIIO::ImageInput& in, int subima
       if (c < 0) fail("cannot read {}: channel {} is missing", path, name);
       source.push_back(c);
     }
-    out_names = {"R", "G", "B"};
-    if (grey ? names.size() == 2 : names.size() == 4) out_names.push_back("A");
+    out_names = colour_channel_names(names, grey);
   }
 
-  // A header claiming gigapixels must be a UserError, not a bad_alloc deep in a vector.
-  const double bytes = double(spec.width) * spec.height * double(out_names.size()) * sizeof(float);
-  if (bytes > double(PTRDIFF_MAX) / 4)
-    fail("cannot read {}: image too large ({} x {})", path, spec.width, spec.height);
-  Image image;
-  try {
-    image = Image(spec.width, spec.height, out_names, Image::Unfilled{});  // read_image writes all
-  } catch (const std::bad_alloc&) {
-    fail("cannot read {}: not enough memory for {} x {} pixels", path, spec.width, spec.height);
-  }
+  Image image = unfilled_image(path, spec.width, spec.height, out_names);  // read_image writes all
 
   const int lo = *std::min_element(source.begin(), source.end());
   const int hi = *std::max_element(source.begin(), source.end()) + 1;

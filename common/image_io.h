@@ -66,8 +66,8 @@ struct WriteOptions {
   int png_level = 6;
   // PNG row filter: none, sub, up, avg, paeth (every row), or adaptive (libpng's default: all
   // five tried on each row, the smallest sum of |residuals| kept). avg by default: measured on
-  // our 2-core VMs it writes 10-35% faster than adaptive (hdrgen's 4096² sky: 0.36 s against
-  // 0.55 s; a 16.8-Mpx photograph 3.8 against 4.3 s) for files -1 % .. +5 % in size (six
+  // our 2-core VMs it writes 9-35% faster than adaptive (hdrgen's 4096² sky: 0.35 s against
+  // 0.54 s; a 16.8-Mpx photograph 3.7 against 4.2 s) for files -1 % .. +5 % in size (seven
   // tone-mapped photographs and renders).
   std::string png_filter = "avg";
   // Tags the display encoding the caller applied (OpenImageIO colour-space names): "sRGB" (PNG

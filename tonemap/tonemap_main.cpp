@@ -78,7 +78,7 @@ void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
       ->capture_default_str()->check(CLI::Range(0, 9))->group(out);
   app.add_option("--png-filter", o.write.png_filter,
                  "PNG row filter: none, sub, up, avg, paeth, or adaptive (libpng's default, each "
-                 "row's best of the five: a few percent smaller, 10-35% slower to write)")
+                 "row's best of the five: up to 5% smaller, 10-55% slower to write)")
       ->capture_default_str()->check(CLI::IsMember({"none", "sub", "up", "avg", "paeth", "adaptive"}))
       ->group(out);
 
