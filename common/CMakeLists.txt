@@ -4,13 +4,27 @@ add_library(darkroom_common
   allocator.cpp
   image.cpp
   image_io.cpp
+  image_codecs.cpp
   exr_parts.cpp
+  exr_writer.cpp
+  png_writer.cpp
   partial_render.cpp
   synthetic_sky.cpp
 )
 target_include_directories(darkroom_common PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(darkroom_common
   PUBLIC TBB::tbb fmt::fmt
-  PRIVATE darkroom_warnings PkgConfig::OIIO OpenEXR::OpenEXR Imath::Imath)
+  PRIVATE darkroom_warnings OpenEXR::OpenEXR Imath::Imath PNG::PNG ${CMAKE_DL_LIBS})
 # Bit-identical results from every clone of a pixel kernel (common/simd.h): no FMA contraction.
 target_compile_options(darkroom_common PRIVATE -ffp-contract=off)
+# Linked into the OpenImageIO module below as well as into the programs.
+set_target_properties(darkroom_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# OpenImageIO, loaded by image_codecs.cpp only when a file needs it (image_codecs.h says why).
+# It lands in build/lib/, which every program and test finds through its build RUNPATH (top-level
+# CMakeLists.txt). Only the entry point is exported; its copy of darkroom_common stays private.
+add_library(darkroom_oiio MODULE oiio_codec.cpp)
+target_link_libraries(darkroom_oiio PRIVATE darkroom_common darkroom_warnings PkgConfig::OIIO)
+target_compile_options(darkroom_oiio PRIVATE -ffp-contract=off)
+set_target_properties(darkroom_oiio PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_link_options(darkroom_oiio PRIVATE -Wl,--exclude-libs,ALL)

@@ -21,6 +21,8 @@
 #include <cstdint>
 #include <map>
 #include <set>
+#include <tuple>
+#include <cassert>
 #include <thread>
 
 #include "common/error.h"
@@ -254,10 +256,48 @@ Image read_exr_rgba_file(const std::string& path, const std::string& layer) {
   });
 }
 
-std::vector<std::string> colour_channel_names(const std::vector<std::string>& names, bool grey) {
-  std::vector<std::string> out = {"R", "G", "B"};
-  if (grey ? names.size() == 2 : names.size() == 4) out.push_back("A");
-  return out;
+namespace {
+
+// Every channel, colour first (see plan_read).
+std::vector<std::string> colour_first(std::vector<std::string> names) {
+  const auto layer = [](const std::string& name) {
+    const std::size_t dot = name.rfind('.');
+    return dot == std::string::npos ? std::string() : name.substr(0, dot);
+  };
+  const auto rank = [](const std::string& name) {
+    static const std::vector<std::string> colour = {"R", "G", "B", "Y", "A"};
+    const std::size_t dot = name.rfind('.');
+    const std::string base = dot == std::string::npos ? name : name.substr(dot + 1);
+    return std::find(colour.begin(), colour.end(), base) - colour.begin();
+  };
+  std::sort(names.begin(), names.end(), [&](const std::string& a, const std::string& b) {
+    return std::make_tuple(layer(a), rank(a), a) < std::make_tuple(layer(b), rank(b), b);
+  });
+  return names;
+}
+
+}  // namespace
+
+ReadPlan plan_read(const std::string& path, const std::vector<PartInfo>& parts,
+                   const ReadOptions& options) {
+  ReadPlan plan;
+  plan.part = select_part(path, parts, options.part, options.view, !options.all_channels);
+  const PartInfo& part = parts[std::size_t(plan.part)];
+  if (part.deep) fail("cannot read {}: deep images are not supported", path);
+  if (options.all_channels) {
+    if (part.subsampled)
+      fail("cannot read {}: subsampled channels cannot be read unconverted (all channels)", path);
+    plan.file_channels = plan.image_channels = colour_first(part.channels);
+    return plan;
+  }
+  const ChannelChoice choice = *choose_colour_channels(part, options.view);
+  plan.source = choice.source;
+  plan.layer = choice.layer;
+  plan.file_channels = choice.channels;
+  const bool grey = choice.source == ColourSource::Grey;
+  plan.image_channels = {"R", "G", "B"};
+  if (grey ? choice.channels.size() == 2 : choice.channels.size() == 4) plan.image_channels.push_back("A");
+  return plan;
 }
 
 Image unfilled_image(const std::string& path, int width, int height,
@@ -272,16 +312,18 @@ Image unfilled_image(const std::string& path, int width, int height,
   }
 }
 
-Image read_exr_channels(const std::string& path, int part_index,
-                        const std::vector<std::string>& names, bool grey) {
+Image read_exr_channels(const std::string& path, const ReadPlan& plan) {
+  assert(plan.source != ColourSource::ExrRgbaFile);
+  const int part_index = plan.part;
+  const std::vector<std::string>& names = plan.file_channels;
+  const bool grey = plan.source == ColourSource::Grey;
   return translating_errors(path, [&] {
     Imf::MultiPartInputFile file(path.c_str(), reader_threads());
     const Imf::Header& header = file.header(part_index);
     const Imath::Box2i data = header.dataWindow();
     const Window data_window = window_of(data);
     if (data_window.width <= 0 || data_window.height <= 0) fail("cannot read {}: empty data window", path);
-    Image image = unfilled_image(path, data_window.width, data_window.height,
-                                 colour_channel_names(names, grey));
+    Image image = unfilled_image(path, data_window.width, data_window.height, plan.image_channels);
 
     // Each file channel straight into its place in the interleaved pixels (OpenEXR converts half
     // and uint to float). The slices are addressed in data-window coordinates: the base is

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/image.h"
+#include "common/image_io.h"
 
 namespace darkroom {
 
@@ -46,28 +47,37 @@ std::optional<ChannelChoice> choose_colour_channels(const PartInfo& part, const 
 int select_part(const std::string& path, const std::vector<PartInfo>& parts,
                 const std::string& part, const std::string& view, bool require_colour);
 
+// What one read_image takes from a file, decided from its parts alone (both readers use it).
+struct ReadPlan {
+  int part = 0;
+  ColourSource source = ColourSource::Rgb;
+  std::vector<std::string> file_channels;   // read these...
+  std::vector<std::string> image_channels;  // ...into these (Grey: R,G,B[,A] from Y[,A])
+  std::string layer;                        // ExrRgbaFile: the view's channel prefix
+};
+// The plan for `options`: the part (select_part), and either its colour channels or, with
+// all_channels, every channel under its own name, colour first: per layer (the unprefixed one
+// first, then by name), R, G, B, Y, A, then the others by name (OpenImageIO's order, too).
+ReadPlan plan_read(const std::string& path, const std::vector<PartInfo>& parts,
+                   const ReadOptions& options);
+
 // Reads the first part's `layer` through Imf::RgbaInputFile, which converts luminance/chroma
 // (subsampled or not) and luminance-only data to RGB: an RGB or RGBA image (if the file has A),
 // with the file's windows and its scalar header attributes under their EXR names.
 Image read_exr_rgba_file(const std::string& path, const std::string& layer);
 
-// Shared by both readers. The output channels of a colour read of file channels `names`:
-// R,G,B, and A when names has one more than the colour channels (1 with `grey`, else 3).
-std::vector<std::string> colour_channel_names(const std::vector<std::string>& names, bool grey);
-// An uninitialised image for the pixels of `path`; a UserError naming it, not a bad_alloc, when
-// its header claims more pixels than memory holds.
+// Shared by both readers. An uninitialised image for the pixels of `path`; a UserError naming
+// it, not a bad_alloc, when its header claims more pixels than memory holds.
 Image unfilled_image(const std::string& path, int width, int height,
                      const std::vector<std::string>& channels);
 
-// Reads `names` (output channel i from file channel names[i]: R,G,B[,A], or with `grey` one
-// channel[,A] copied to R, G and B) of part `part_index` straight through OpenEXR, which converts
-// half and uint to float: an RGB or RGBA image with the part's windows and scalar attributes.
-// Tiled and mipmapped parts give their full-resolution level. The fast path for EXR colour:
-// measured on a 4096² float ZIP file (2 cores), 0.67–0.73 s against 1.06–1.14 s through
+// Reads the plan's channels (Rgb, Grey, or all of them) of its part straight through OpenEXR,
+// which converts half and uint to float: an image with the part's windows and scalar attributes.
+// Tiled and mipmapped parts give their full-resolution level. Faster than OpenImageIO for EXR
+// colour: measured on a 4096² float ZIP file (2 cores), 0.67–0.73 s against 1.06–1.14 s through
 // OpenImageIO 2.4's read_image into the same memory; in tonemap on a 16.8-Mpx PIZ-tiled file
 // (with keep_freed_memory, common/allocator.h) 0.91–0.96 s against 1.12–1.38 s.
-Image read_exr_channels(const std::string& path, int part_index,
-                        const std::vector<std::string>& names, bool grey);
+Image read_exr_channels(const std::string& path, const ReadPlan& plan);
 
 }  // namespace darkroom
 

@@ -1,13 +1,14 @@
-// Reading and writing images through OpenImageIO (OpenEXR's RgbaInputFile where OIIO 2.4 cannot).
-// Every failure is a UserError naming the file and the reason, on one line.
+// Reading and writing images: EXR through OpenEXR, PNG output through libpng, every other format
+// through OpenImageIO, loaded only when a file needs it (image_codecs.h says who does what, and
+// why). Every failure is a UserError naming the file and the reason, on one line.
 //
 // Alpha convention: an Image holds colour associated (premultiplied) with A, as EXR does.
 //   - read_image returns associated colour for every format: EXR as stored; PNG/TIFF files with
 //     unassociated alpha are premultiplied by OpenImageIO on reading (its default).
 //   - write_image stores float formats (EXR; .hdr/.pfm carry no alpha) as given, i.e. associated.
 //     Integer formats (PNG, TIFF; JPEG has no alpha) take *straight* (unassociated) colour: the
-//     caller un-premultiplies before display encoding, and we tell OpenImageIO
-//     ("oiio:UnassociatedAlpha" = 1) not to divide by alpha a second time.
+//     caller un-premultiplies before display encoding; PNG stores it as given, and for TIFF we
+//     tell OpenImageIO ("oiio:UnassociatedAlpha" = 1) not to divide by alpha a second time.
 //
 // Metadata (Image::attributes): reading keeps scalar int, float, double and string header
 // attributes (8/16-bit and unsigned ints become int, half becomes float, unsigned ints above
@@ -17,10 +18,12 @@
 // encoding rather than the picture (they would fight WriteOptions on writing): names starting
 // with oiio:, openexr:, tiff:, png:, jpeg:, pnm:, hdr:, and compression, planarconfig, name,
 // view, chunkCount, tiles, lineOrder. Names are OpenImageIO's (e.g. EXR "owner" reads as
-// "Copyright"); luminance/chroma EXRs, which OIIO cannot open, get the same renaming for the
-// common standard attributes (owner, comments, capDate, expTime, aperture, pixelAspectRatio).
-// Writing: EXR gets every attribute with its type (int, float, double, string). PNG gets every
-// attribute as a text chunk (numbers printed in shortest round-trip form). TIFF and JPEG have no
+// "Copyright"): EXRs, read through OpenEXR, get the same renaming for the common standard
+// attributes (owner, comments, capDate, expTime, aperture, pixelAspectRatio, xDensity).
+// Writing: EXR gets every attribute with its type (int, float, double, string; EXR's standard
+// attributes under their own names and types). PNG gets every attribute as a text chunk (numbers
+// printed in shortest round-trip form; iTXt for non-ASCII text; keywords PNG cannot hold, over
+// 79 characters or not printable ASCII, are left out). TIFF and JPEG have no
 // free-form fields, so OIIO writes the ones it knows (Software, Artist, Exif:...) and every
 // attribute is also listed as "name=value" lines in ImageDescription (after any description the
 // image already had). Radiance .hdr and .pfm hold no metadata.
@@ -42,9 +45,9 @@ struct ReadOptions {
   std::string view;
   // false: the image comes back as RGB or RGBA (Y-only files are expanded to grey RGB, Y/RY/BY
   // files converted to RGB, G-only files likewise grey). true: every channel of the part, with the
-  // file's names (what exrmerge needs), in OpenImageIO's order: R, G, B, A first, then the rest
-  // (EXR headers themselves store channels sorted by name). Parts with subsampled channels cannot
-  // be read this way (UserError).
+  // file's names (what exrmerge needs), colour first: per layer (unprefixed first, then by name)
+  // R, G, B, Y, A, then the rest by name (EXR headers themselves store channels sorted by name).
+  // Parts with subsampled channels cannot be read this way (UserError).
   bool all_channels = false;
 };
 

@@ -36,6 +36,7 @@ target_include_directories(darkroom_renderer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(darkroom_renderer
   PUBLIC darkroom_common Imath::Imath TBB::tbb fmt::fmt
   PRIVATE darkroom_warnings embree pugixml::pugixml tinyobjloader::tinyobjloader PkgConfig::OIIO)
+add_dependencies(darkroom_renderer darkroom_oiio)  # loaded at run time by image_io, not linked
 
 add_executable(render render_main.cpp)
 target_link_libraries(render PRIVATE darkroom_renderer darkroom_common CLI11::CLI11 darkroom_warnings)

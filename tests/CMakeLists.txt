@@ -7,6 +7,7 @@ target_compile_definitions(darkroom_test_support PUBLIC
   DARKROOM_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   DARKROOM_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 target_link_libraries(darkroom_test_support PUBLIC darkroom_common GTest::gtest fmt::fmt PRIVATE darkroom_warnings)
+add_dependencies(darkroom_test_support darkroom_oiio)  # loaded at run time, not linked
 
 # darkroom_add_gtest(NAME LABELS unit|cli|slow... SOURCES a.cpp... LIBS lib...)
 # One binary per library; every test case becomes a ctest test carrying the labels.

@@ -17,6 +17,7 @@ add_library(darkroom_tonemap
   noise_gain.cpp
 )
 target_link_libraries(darkroom_tonemap PUBLIC darkroom_common PRIVATE darkroom_warnings)
+add_dependencies(darkroom_tonemap darkroom_oiio)  # loaded at run time, not linked
 # -fno-trapping-math lets GCC vectorise the selects in the pixel loops (fast_math.h); it changes
 # no result: we never read floating-point exception flags, and IEEE arithmetic and its order are
 # kept. -ffp-contract=off keeps a*b+c two roundings in the AVX2+FMA clones too (common/simd.h),

@@ -8,7 +8,7 @@ packages=(
   g++ cmake ninja-build pkg-config
   libopenimageio-dev libopenexr-dev libimath-dev libtbb-dev
   libcli11-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libembree-dev libpugixml-dev libtinyobjloader-dev zlib1g-dev
+  libembree-dev libpugixml-dev libtinyobjloader-dev zlib1g-dev libpng-dev
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(pfstools pfstmo luminance-hdr gnuplot-nox time hyperfine openimageio-tools)

@@ -5,6 +5,7 @@ add_library(darkroom_merge
   merge_load.cpp
 )
 target_link_libraries(darkroom_merge PUBLIC darkroom_common fmt::fmt PRIVATE darkroom_warnings)
+add_dependencies(darkroom_merge darkroom_oiio)  # loaded at run time, not linked
 
 add_executable(exrmerge exrmerge_main.cpp)
 target_link_libraries(exrmerge PRIVATE darkroom_merge darkroom_common CLI11::CLI11 fmt::fmt darkroom_warnings)

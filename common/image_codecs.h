@@ -1,0 +1,74 @@
+// The pieces of image_io's implementation that its writers share, and the door to OpenImageIO.
+// Internal to common/: nothing here is part of the public I/O interface (image_io.h).
+//
+// Who handles what. EXR is read and written through OpenEXR (exr_parts.cpp, exr_writer.cpp), PNG
+// written through libpng (png_writer.cpp), PFM written by image_io.cpp. Everything else (reading
+// PNG, TIFF, JPEG, .hdr, PFM; writing TIFF, JPEG, .hdr) goes through OpenImageIO, which lives in
+// its own shared library, libdarkroom_oiio.so (oiio_codec.cpp), loaded on first use. Why: Debian's
+// OpenImageIO pulls 262 libraries into a process (OpenCV, GDAL, OpenVDB, ffmpeg, OpenBLAS with its
+// thread pool, ...), and loading them costs 0.36 s of every run on our VMs, more than tone-mapping
+// a 16-Mpx image. EXR in, PNG or EXR out, which is the pipeline, never pays it.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "common/image.h"
+#include "common/image_io.h"
+
+namespace darkroom {
+
+enum class Format { Exr, Png, Tiff, Jpeg, Hdr, Pfm };
+
+// The format of an output path, from its extension; UserError for an unknown one.
+Format format_of(const std::string& path);
+
+// UserError naming `path` for options the format cannot take (bits, levels, filter, compression).
+void check_write_options(const std::string& path, Format format, const WriteOptions& options);
+
+// libpng's PNG_FILTER_* mask for a filter name (none, sub, up, avg, paeth, adaptive), or -1.
+int png_filter_mask(const std::string& name);
+
+// Attributes that describe the encoding rather than the picture (see image_io.h): never written.
+bool encoding_attribute(const std::string& name);
+
+// An attribute as text; numbers in the shortest form that reads back to the same value.
+std::string attribute_text(const AttributeValue& value);
+
+// The channels a format stores: EXR all of them; the others R, G, B and, where the format holds
+// alpha (PNG, TIFF), A. UserError when R, G or B is missing.
+std::vector<int> channels_to_write(const std::string& path, const Image& image, Format format);
+
+// The integer codes of `channels` (8 or 16 `bits`), computed in parallel a strip of rows at a
+// time and handed to emit(first row, rows, codes) in order, packed row after row; stops early when
+// emit returns false (and then returns false). Codes are round(v · max) clamped to [0, max], ties
+// away from zero, NaN to 0 (OpenImageIO's rule). Strips, not the whole image: codes for 16 Mpx
+// would be 48 MB of fresh memory, ~70 ms to fault in on our VMs, and the encoder can start early.
+using CodeStripSink = std::function<bool(int first_row, int rows, const void* codes)>;
+bool emit_code_strips(const Image& image, const std::vector<int>& channels, int bits,
+                      const CodeStripSink& emit);
+
+// The native writers: write `image` to the temporary file `temp` (renamed into place by the
+// caller); UserErrors name `path`.
+void write_exr(const std::string& temp, const std::string& path, const Image& image,
+               const WriteOptions& options);
+void write_png(const std::string& temp, const std::string& path, const Image& image,
+               const WriteOptions& options);
+
+// What libdarkroom_oiio.so offers: read_image for the formats OpenEXR does not read, and
+// writing TIFF, JPEG and .hdr (to `temp`, errors naming `path`).
+struct OiioCodec {
+  Image (*read)(const std::string& path, const ReadOptions& options);
+  void (*write)(const std::string& temp, const std::string& path, const Image& image,
+                Format format, const WriteOptions& options);
+};
+
+// The module's entry point (oiio_codec.cpp), looked up by name after dlopen.
+extern "C" const OiioCodec* darkroom_oiio_codec();
+
+// The loaded module, loading it on first use: a UserError naming `path` when it cannot be loaded.
+const OiioCodec& oiio_codec(const std::string& path);
+
+}  // namespace darkroom
