@@ -25,6 +25,7 @@ find_package(TBB CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(fmt CONFIG REQUIRED)
 find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
 
 # Warnings for our own targets only (never directory-wide).
 add_library(darkroom_warnings INTERFACE)
@@ -45,6 +46,5 @@ endif()
 if(DARKROOM_BUILD_TESTS)
   enable_testing()
   find_package(GTest CONFIG REQUIRED)
-  find_package(ZLIB REQUIRED)  # tests look inside written PNGs
   add_subdirectory(tests)
 endif()

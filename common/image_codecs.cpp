@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <cassert>
 #include <array>
 #include <cctype>
 #include <cstdlib>
@@ -116,18 +117,16 @@ std::vector<int> channels_to_write(const std::string& path, const Image& image, 
 
 namespace {
 
-// Codes of rows [y0, y1) of `channels`, row y at codes + (y − first)·width·n (see
-// emit_code_strips for the rounding rule).
 template <typename Code>
-DARKROOM_PIXEL_KERNEL void quantize_rows(const Image& image, const std::vector<int>& channels, int first, int y0,
-                                         int y1, Code* codes) {
+DARKROOM_PIXEL_KERNEL void quantize_rows_of(const Image& image, const std::vector<int>& channels, int y0, int y1,
+                                            Code* codes) {
   constexpr float kMax = float(std::numeric_limits<Code>::max());
   const std::size_t n = channels.size(), width = std::size_t(image.width);
   const std::size_t stride = std::size_t(image.channels);
   const bool rgb = n == 3 && stride == 3 && channels[0] == 0 && channels[1] == 1 && channels[2] == 2;
   for (int y = y0; y < y1; ++y) {
     const float* src = image.pixels.data() + std::size_t(y) * width * stride;
-    Code* dst = codes + std::size_t(y - first) * width * n;
+    Code* dst = codes + std::size_t(y - y0) * width * n;
     const auto code = [](float v) {
       const float scaled = v * kMax + 0.5f;  // v >= 0 here; NaN fails both tests below
       const float clamped = scaled > 0.0f ? (scaled < kMax ? scaled : kMax) : 0.0f;
@@ -145,11 +144,13 @@ DARKROOM_PIXEL_KERNEL void quantize_rows(const Image& image, const std::vector<i
 template <typename Code>
 bool emit_strips_of(const Image& image, const std::vector<int>& channels, const CodeStripSink& emit) {
   constexpr int kStripRows = 64;
-  std::vector<Code> codes(std::size_t(kStripRows) * std::size_t(image.width) * channels.size());
+  const int bits = int(sizeof(Code)) * 8;
+  const std::size_t row_samples = std::size_t(image.width) * channels.size();
+  std::vector<Code> codes(std::size_t(kStripRows) * row_samples);
   for (int y0 = 0; y0 < image.height; y0 += kStripRows) {
     const int rows = std::min(kStripRows, image.height - y0);
     parallel_for_rows(rows, [&](int r0, int r1) {
-      quantize_rows(image, channels, y0, y0 + r0, y0 + r1, codes.data());
+      quantize_rows(image, channels, bits, y0 + r0, y0 + r1, codes.data() + std::size_t(r0) * row_samples);
     }, /*grain=*/4);
     if (!emit(y0, rows, codes.data())) return false;
   }
@@ -157,6 +158,15 @@ bool emit_strips_of(const Image& image, const std::vector<int>& channels, const 
 }
 
 }  // namespace
+
+void quantize_rows(const Image& image, const std::vector<int>& channels, int bits, int y0, int y1,
+                   void* codes) {
+  assert(bits == 8 || bits == 16);
+  if (bits == 16)
+    quantize_rows_of(image, channels, y0, y1, static_cast<std::uint16_t*>(codes));
+  else
+    quantize_rows_of(image, channels, y0, y1, static_cast<std::uint8_t*>(codes));
+}
 
 bool emit_code_strips(const Image& image, const std::vector<int>& channels, int bits,
                       const CodeStripSink& emit) {

@@ -41,11 +41,16 @@ std::string attribute_text(const AttributeValue& value);
 // alpha (PNG, TIFF), A. UserError when R, G or B is missing.
 std::vector<int> channels_to_write(const std::string& path, const Image& image, Format format);
 
-// The integer codes of `channels` (8 or 16 `bits`), computed in parallel a strip of rows at a
-// time and handed to emit(first row, rows, codes) in order, packed row after row; stops early when
-// emit returns false (and then returns false). Codes are round(v · max) clamped to [0, max], ties
-// away from zero, NaN to 0 (OpenImageIO's rule). Strips, not the whole image: codes for 16 Mpx
-// would be 48 MB of fresh memory, ~70 ms to fault in on our VMs, and the encoder can start early.
+// The integer codes (8 or 16 `bits`, native byte order) of `channels` of rows [y0, y1), packed
+// row after row at `codes`: round(v · max) clamped to [0, max], ties away from zero, NaN to 0
+// (OpenImageIO's rule). One thread; vectorised.
+void quantize_rows(const Image& image, const std::vector<int>& channels, int bits, int y0, int y1,
+                   void* codes);
+
+// The same codes computed in parallel a strip of rows at a time and handed to emit(first row,
+// rows, codes) in order; stops early when emit returns false (and then returns false). Strips,
+// not the whole image: codes for 16 Mpx would be 48 MB of fresh memory, ~70 ms to fault in on our
+// VMs, and the encoder can start early.
 using CodeStripSink = std::function<bool(int first_row, int rows, const void* codes)>;
 bool emit_code_strips(const Image& image, const std::vector<int>& channels, int bits,
                       const CodeStripSink& emit);
@@ -54,8 +59,12 @@ bool emit_code_strips(const Image& image, const std::vector<int>& channels, int 
 // caller); UserErrors name `path`.
 void write_exr(const std::string& temp, const std::string& path, const Image& image,
                const WriteOptions& options);
+// PNG's image data: filtered and deflated on every core (png_idat.h), or by libpng itself on one
+// thread, the reference the tests hold the other to. segment_rows: see PngIdatSettings.
+enum class PngEncoder { parallel, libpng };
 void write_png(const std::string& temp, const std::string& path, const Image& image,
-               const WriteOptions& options);
+               const WriteOptions& options, PngEncoder encoder = PngEncoder::parallel,
+               int segment_rows = 0);
 
 // What libdarkroom_oiio.so offers: read_image for the formats OpenEXR does not read, and
 // writing TIFF, JPEG and .hdr (to `temp`, errors naming `path`).

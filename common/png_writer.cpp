@@ -1,4 +1,6 @@
 // PNG output straight through libpng (see image_codecs.h for why not through OpenImageIO).
+// The image data is filtered and deflated on every core (png_idat.h); libpng writes the other
+// chunks, and, with PngEncoder::libpng, the image data too, on one thread: the reference.
 // What it writes, matching what OpenImageIO's PNG writer wrote before it: 8- or 16-bit RGB or RGBA
 // (straight alpha), the chosen zlib level and row filter, an sRGB chunk (with its gAMA and cHRM
 // fallbacks) or a gAMA chunk for the colour-space tag, and one text chunk per attribute (tEXt;
@@ -15,6 +17,7 @@
 
 #include "common/error.h"
 #include "common/image_codecs.h"
+#include "common/png_idat.h"
 
 namespace darkroom {
 
@@ -96,7 +99,7 @@ class PngFile {
 }  // namespace
 
 void write_png(const std::string& temp, const std::string& path, const Image& image,
-               const WriteOptions& options) {
+               const WriteOptions& options, PngEncoder encoder, int segment_rows) {
   const std::vector<int> channels = channels_to_write(path, image, Format::Png);
   const int n = int(channels.size());
   PngFile out(temp, path);
@@ -138,20 +141,40 @@ void write_png(const std::string& temp, const std::string& path, const Image& im
       png_set_gAMA(out.png(), out.info(), 1.0 / std::strtod(space.c_str() + 14, nullptr));
     if (!chunks.empty()) png_set_text(out.png(), out.info(), chunks.data(), int(chunks.size()));
     png_write_info(out.png(), out.info());
-    if (bits == 16) png_set_swap(out.png());  // PNG stores 16-bit samples big-endian
   });
   if (!header_ok) out.fail_with_error();
 
-  const std::size_t row_bytes = std::size_t(image.width) * std::size_t(n) * std::size_t(bits / 8);
-  std::vector<png_bytep> rows;
-  const bool rows_ok = emit_code_strips(image, channels, bits, [&](int, int count, const void* codes) {
-    rows.resize(std::size_t(count));
-    auto* bytes = static_cast<png_bytep>(const_cast<void*>(codes));  // libpng only reads rows
-    for (int r = 0; r < count; ++r) rows[std::size_t(r)] = bytes + std::size_t(r) * row_bytes;
-    return png_step(out.png(), [&] { png_write_rows(out.png(), rows.data(), png_uint_32(count)); });
-  });
-  if (!rows_ok || !png_step(out.png(), [&] { png_write_end(out.png(), nullptr); }))
-    out.fail_with_error();
+  bool ok;
+  if (encoder == PngEncoder::parallel) {
+    PngIdatSettings settings;
+    settings.bits = bits;
+    settings.level = options.png_level;
+    settings.filter_mask = png_filter_mask(options.png_filter);
+    settings.segment_rows = segment_rows;
+    // Our zlib stream, one IDAT chunk per segment; then IEND. (png_write_end would refuse: libpng
+    // did not write the IDATs itself, and there is nothing else to put after them.)
+    const auto chunk = [&](const char* name, const unsigned char* bytes, std::size_t size) {
+      return png_step(out.png(), [&] {
+        png_write_chunk(out.png(), reinterpret_cast<png_const_bytep>(name), bytes, size);
+      });
+    };
+    ok = encode_png_idat(image, channels, settings, [&](const unsigned char* bytes, std::size_t size) {
+      return chunk("IDAT", bytes, size);
+    });
+    ok = ok && chunk("IEND", nullptr, 0);
+  } else {
+    if (bits == 16) png_set_swap(out.png());  // PNG stores 16-bit samples big-endian
+    const std::size_t row_bytes = std::size_t(image.width) * std::size_t(n) * std::size_t(bits / 8);
+    std::vector<png_bytep> rows;
+    ok = emit_code_strips(image, channels, bits, [&](int, int count, const void* codes) {
+      rows.resize(std::size_t(count));
+      auto* bytes = static_cast<png_bytep>(const_cast<void*>(codes));  // libpng only reads rows
+      for (int r = 0; r < count; ++r) rows[std::size_t(r)] = bytes + std::size_t(r) * row_bytes;
+      return png_step(out.png(), [&] { png_write_rows(out.png(), rows.data(), png_uint_32(count)); });
+    });
+    ok = ok && png_step(out.png(), [&] { png_write_end(out.png(), nullptr); });
+  }
+  if (!ok) out.fail_with_error();
   out.close();
 }
 

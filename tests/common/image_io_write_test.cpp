@@ -4,7 +4,6 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include <cmath>
 #include <cstdint>
@@ -181,21 +180,10 @@ TEST_F(WriteTest, PngCompressionLevel) {
 // The filter type byte of each row of an 8-bit PNG (PNG spec. sect. 9: 0 none, 1 sub, 2 up,
 // 3 average, 4 Paeth), from its IDAT stream inflated by zlib.
 std::vector<int> png_row_filters(const std::string& file, int width, int height, int channels) {
-  const std::string bytes = testing::read_bytes(file);
-  std::string idat;
-  for (std::size_t at = 8; at + 12 <= bytes.size();) {  // after the 8-byte signature
-    const auto u8 = [&](std::size_t i) { return std::uint32_t(std::uint8_t(bytes[i])); };
-    const std::uint32_t length = u8(at) << 24 | u8(at + 1) << 16 | u8(at + 2) << 8 | u8(at + 3);
-    if (bytes.compare(at + 4, 4, "IDAT") == 0) idat += bytes.substr(at + 8, length);
-    at += 12 + length;
-  }
   const std::size_t row = 1 + std::size_t(width) * channels;
-  std::vector<unsigned char> raw(row * height);
-  uLongf raw_size = raw.size();
-  EXPECT_EQ(uncompress(raw.data(), &raw_size, reinterpret_cast<const Bytef*>(idat.data()), idat.size()), Z_OK);
-  EXPECT_EQ(raw_size, raw.size());
+  const std::string raw = testing::png_filtered_rows(file, row * height);
   std::vector<int> filters;
-  for (int y = 0; y < height; ++y) filters.push_back(raw[std::size_t(y) * row]);
+  for (int y = 0; y < height; ++y) filters.push_back(std::uint8_t(raw[std::size_t(y) * row]));
   return filters;
 }
 

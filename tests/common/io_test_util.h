@@ -4,7 +4,10 @@
 
 #include <ImfRgbaFile.h>
 #include <gtest/gtest.h>
+#include <zlib.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -120,6 +123,26 @@ inline void write_bytes(const std::string& path, const std::string& bytes) {
 inline std::string read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// The filtered rows of a PNG (each a filter type byte and the filtered samples): its IDAT chunks
+// joined and inflated by zlib; `size` bytes expected (a test failure otherwise).
+inline std::string png_filtered_rows(const std::string& file, std::size_t size) {
+  const std::string bytes = read_bytes(file);
+  std::string idat;
+  for (std::size_t at = 8; at + 12 <= bytes.size();) {  // after the 8-byte signature
+    const auto u8 = [&](std::size_t i) { return std::uint32_t(std::uint8_t(bytes[i])); };
+    const std::uint32_t length = u8(at) << 24 | u8(at + 1) << 16 | u8(at + 2) << 8 | u8(at + 3);
+    if (bytes.compare(at + 4, 4, "IDAT") == 0) idat += bytes.substr(at + 8, length);
+    at += 12 + length;
+  }
+  std::string raw(size + 1, '\0');  // one spare byte: a longer stream shows as a size mismatch
+  uLongf raw_size = raw.size();
+  EXPECT_EQ(uncompress(reinterpret_cast<Bytef*>(raw.data()), &raw_size,
+                       reinterpret_cast<const Bytef*>(idat.data()), idat.size()), Z_OK) << file;
+  EXPECT_EQ(raw_size, size) << file;
+  raw.resize(std::min<std::size_t>(raw_size, size));
+  return raw;
 }
 
 }  // namespace darkroom::testing

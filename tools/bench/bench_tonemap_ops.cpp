@@ -20,11 +20,15 @@
 #include <algorithm>
 #include <chrono>
 #include <exception>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "common/error.h"
+#include "common/image_codecs.h"
 #include "common/image_io.h"
 #include "common/parallel.h"
 #include "tonemap/bad_pixels.h"
@@ -235,6 +239,20 @@ int main(int argc, char** argv) {
                    keep(tonemap_image(image, ToneOperator::durand, settings, srgb, false));
                  },
                  "tonemap_image(durand): un-premultiply, operator in place, sRGB encode");
+
+    // PNG encoding of the drago pipeline's output: our encoder, filtering and deflating on every
+    // core, and libpng's serial path, its reference (opt-in: they write a temporary file).
+    if (named("png_write") || named("png_write_libpng")) {
+      const Image display = tonemap_image(image, ToneOperator::drago, settings, srgb, false);
+      const std::string file = (std::filesystem::temp_directory_path() /
+                                fmt::format("darkroom-bench-{}.png", ::getpid())).string();
+      const WriteOptions png;  // 8 bits, avg filter, zlib level 6: tonemap's defaults
+      report_named("png_write", [&] { write_png(file, file, display, png); },
+                   "write_png(drago's sRGB output): 8-bit, avg filter, level 6, on every core");
+      report_named("png_write_libpng", [&] { write_png(file, file, display, png, PngEncoder::libpng); },
+                   "the same through libpng's serial filter and deflate (the reference)");
+      std::filesystem::remove(file);
+    }
     return 0;
   } catch (const std::exception& e) {
     fmt::print(stderr, "bench_tonemap_ops: {}\n", e.what());

@@ -1,0 +1,230 @@
+#include "common/png_idat.h"
+
+#include <tbb/task_arena.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <array>
+#include <memory>
+#include <cassert>
+#include <cstdint>
+#include <cstdlib>
+
+#include "common/error.h"
+#include "common/image_codecs.h"
+#include "common/parallel.h"
+
+namespace darkroom {
+
+namespace {
+
+constexpr std::size_t kWindow = 32768;              // deflate's window: the dictionary we prime
+constexpr std::size_t kSegmentBytes = 2u << 20;     // filtered bytes per segment by default
+
+enum FilterType : std::uint8_t { kNone = 0, kSub = 1, kUp = 2, kAvg = 3, kPaeth = 4 };
+constexpr int kMaskOf[5] = {0x08, 0x10, 0x20, 0x40, 0x80};  // PNG_FILTER_NONE .. PNG_FILTER_PAETH
+
+// PNG spec. sect. 9.4: the Paeth predictor.
+inline int paeth(int a, int b, int c) {
+  const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+  return pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+}
+
+// PNG spec. sect. 9.2: `row` (n bytes) filtered by `type` against `prior` (the row above, zeros
+// for the first row), `bpp` bytes per pixel; out[0] is the type byte.
+void filter_row(FilterType type, const std::uint8_t* row, const std::uint8_t* prior, std::size_t n,
+                std::size_t bpp, std::uint8_t* out) {
+  out[0] = type;
+  std::uint8_t* f = out + 1;
+  switch (type) {
+    case kNone:
+      std::copy(row, row + n, f);
+      break;
+    case kSub:
+      for (std::size_t i = 0; i < n; ++i) f[i] = std::uint8_t(row[i] - (i >= bpp ? row[i - bpp] : 0));
+      break;
+    case kUp:
+      for (std::size_t i = 0; i < n; ++i) f[i] = std::uint8_t(row[i] - prior[i]);
+      break;
+    case kAvg:
+      for (std::size_t i = 0; i < n; ++i)
+        f[i] = std::uint8_t(row[i] - ((i >= bpp ? row[i - bpp] : 0) + prior[i]) / 2);
+      break;
+    case kPaeth:
+      for (std::size_t i = 0; i < n; ++i)
+        f[i] = std::uint8_t(row[i] - (i >= bpp ? paeth(row[i - bpp], prior[i], prior[i - bpp])
+                                               : paeth(0, prior[i], 0)));
+      break;
+  }
+}
+
+// libpng's heuristic when several filters are allowed: the one whose residuals, read as signed
+// bytes, have the smallest sum of magnitudes (the earliest on ties).
+void filter_row_adaptive(int mask, const std::uint8_t* row, const std::uint8_t* prior,
+                         std::size_t n, std::size_t bpp, std::uint8_t* out, std::uint8_t* trial) {
+  std::uint64_t best = UINT64_MAX;
+  for (int t = kNone; t <= kPaeth; ++t) {
+    if (!(mask & kMaskOf[t])) continue;
+    filter_row(FilterType(t), row, prior, n, bpp, trial);
+    std::uint64_t sum = 0;
+    for (std::size_t i = 1; i <= n; ++i) sum += trial[i] < 128 ? trial[i] : 256 - trial[i];
+    if (sum < best) {
+      best = sum;
+      std::copy(trial, trial + n + 1, out);
+    }
+  }
+}
+
+// A buffer that only grows and is never zero-filled: segments are encoded in every batch into
+// the same ones, so that steady state allocates and page-faults nothing.
+struct Bytes {
+  std::unique_ptr<unsigned char[]> data;
+  std::size_t size = 0, capacity = 0;
+  unsigned char* reserve(std::size_t n) {
+    if (n > capacity) {
+      data = std::make_unique_for_overwrite<unsigned char[]>(n);
+      capacity = n;
+    }
+    return data.get();
+  }
+};
+
+struct Segment {
+  Bytes bytes;             // its part of the zlib stream (room for zlib's header and trailer)
+  uLong adler = 1;         // Adler-32 of its filtered rows
+  std::size_t length = 0;  // their size in bytes
+};
+
+constexpr std::size_t kHeaderBytes = 2, kTrailerBytes = 4;  // RFC 1950's frame
+
+class IdatEncoder {
+ public:
+  IdatEncoder(const Image& image, const std::vector<int>& channels, const PngIdatSettings& settings)
+      : image_(image), channels_(channels), settings_(settings) {
+    bytes_per_sample_ = std::size_t(settings.bits / 8);
+    bpp_ = channels.size() * bytes_per_sample_;
+    row_bytes_ = std::size_t(image.width) * bpp_;
+    segment_rows_ = settings.segment_rows > 0
+                        ? settings.segment_rows
+                        : int(std::max<std::size_t>(1, kSegmentBytes / (row_bytes_ + 1)));
+    const int types = __builtin_popcount(unsigned(settings.filter_mask) & 0xf8u);
+    assert(types >= 1);
+    adaptive_ = types > 1;
+    for (int t = kNone; t <= kPaeth; ++t)
+      if (settings.filter_mask & kMaskOf[t]) single_ = FilterType(t);
+  }
+
+  int segments() const { return (image_.height + segment_rows_ - 1) / segment_rows_; }
+
+  // Segment s: rows [s·segment_rows, ...), deflated with the 32 KiB of filtered rows before it
+  // as its dictionary (recomputed here: filtering depends only on a row and the one above).
+  void encode(int s, Segment& segment) const {
+    const int r0 = s * segment_rows_, r1 = std::min(image_.height, r0 + segment_rows_);
+    const int tail = r0 == 0 ? 0 : std::min<int>(r0, int((kWindow + row_bytes_) / (row_bytes_ + 1)));
+    const int t0 = r0 - tail;            // first row filtered
+    const int q0 = std::max(0, t0 - 1);  // first row quantised (the prior of row t0)
+    const std::size_t stride = row_bytes_ + 1;
+    thread_local Bytes raw_buffer, filtered_buffer, trial_buffer, zero_buffer;
+    std::uint8_t* raw = raw_buffer.reserve(std::size_t(r1 - q0) * row_bytes_);
+    std::uint8_t* filtered = filtered_buffer.reserve(std::size_t(r1 - t0) * stride);
+    std::uint8_t* trial = trial_buffer.reserve(stride);
+    quantize_rows(image_, channels_, settings_.bits, q0, r1, raw);
+    if (bytes_per_sample_ == 2)  // PNG stores 16-bit samples big-endian
+      for (std::size_t i = 0; i < std::size_t(r1 - q0) * row_bytes_; i += 2) std::swap(raw[i], raw[i + 1]);
+    std::uint8_t* zeros = nullptr;
+    if (t0 == 0) {
+      zeros = zero_buffer.reserve(row_bytes_);
+      std::fill(zeros, zeros + row_bytes_, 0);
+    }
+    for (int y = t0; y < r1; ++y) {
+      const std::uint8_t* row = raw + std::size_t(y - q0) * row_bytes_;
+      const std::uint8_t* prior = y == 0 ? zeros : row - row_bytes_;
+      std::uint8_t* out = filtered + std::size_t(y - t0) * stride;
+      if (adaptive_)
+        filter_row_adaptive(settings_.filter_mask, row, prior, row_bytes_, bpp_, out, trial);
+      else
+        filter_row(single_, row, prior, row_bytes_, bpp_, out);
+    }
+
+    const std::uint8_t* input = filtered + std::size_t(tail) * stride;
+    segment.length = std::size_t(r1 - r0) * stride;
+    segment.adler = adler32(1, input, uInt(segment.length));
+    z_stream z{};
+    // libpng's choices: Z_FILTERED for filtered rows, raw deflate here (we write the zlib frame).
+    const int strategy = settings_.filter_mask == 0x08 ? Z_DEFAULT_STRATEGY : Z_FILTERED;
+    if (deflateInit2(&z, settings_.level, Z_DEFLATED, -15, 8, strategy) != Z_OK)
+      fail("PNG: zlib could not start (level {})", settings_.level);
+    if (tail > 0) {
+      const std::size_t have = std::size_t(tail) * stride, take = std::min(have, kWindow);
+      deflateSetDictionary(&z, filtered + have - take, uInt(take));
+    }
+    const std::size_t room = deflateBound(&z, uLong(segment.length)) + 16;
+    unsigned char* bytes = segment.bytes.reserve(kHeaderBytes + room + kTrailerBytes);
+    z.next_in = const_cast<Bytef*>(input);
+    z.avail_in = uInt(segment.length);
+    z.next_out = bytes + kHeaderBytes;
+    z.avail_out = uInt(room);
+    const bool last = r1 == image_.height;
+    // Non-final segments end byte-aligned without the final bit, so the next one can follow.
+    const int status = deflate(&z, last ? Z_FINISH : Z_SYNC_FLUSH);
+    const bool done = last ? status == Z_STREAM_END : status == Z_OK && z.avail_in == 0 && z.avail_out > 0;
+    segment.bytes.size = kHeaderBytes + room - z.avail_out;  // data from bytes + kHeaderBytes
+    deflateEnd(&z);
+    assert(done);  // the buffer holds deflateBound's worst case
+    (void)done;
+  }
+
+  // zlib's two-byte header (RFC 1950): 32 KiB window, and the level class zlib itself records.
+  std::array<unsigned char, kHeaderBytes> header() const {
+    const int level = settings_.level;
+    const unsigned cmf = 0x78, flevel = level < 2 ? 0 : level < 6 ? 1 : level == 6 ? 2 : 3;
+    unsigned flg = flevel << 6;
+    flg += (31 - (cmf * 256 + flg) % 31) % 31;
+    return {static_cast<unsigned char>(cmf), static_cast<unsigned char>(flg)};
+  }
+
+ private:
+  const Image& image_;
+  const std::vector<int>& channels_;
+  PngIdatSettings settings_;
+  std::size_t bytes_per_sample_ = 1, bpp_ = 3, row_bytes_ = 0;
+  int segment_rows_ = 1;
+  bool adaptive_ = false;
+  FilterType single_ = kAvg;
+};
+
+}  // namespace
+
+bool encode_png_idat(const Image& image, const std::vector<int>& channels,
+                     const PngIdatSettings& settings,
+                     const std::function<bool(const unsigned char*, std::size_t)>& write) {
+  const IdatEncoder encoder(image, channels, settings);
+  const int count = encoder.segments();
+  // Segments in batches, written in order; a batch bounds the compressed bytes held at once.
+  const int batch = 4 * tbb::this_task_arena::max_concurrency();
+  std::vector<Segment> done(std::size_t(std::min(batch, count)));
+  uLong adler = 1;
+  for (int first = 0; first < count; first += batch) {
+    const int n = std::min(batch, count - first);
+    parallel_for_rows(n, [&](int b0, int b1) {
+      for (int b = b0; b < b1; ++b) encoder.encode(first + b, done[std::size_t(b)]);
+    }, /*grain=*/1);
+    for (int b = 0; b < n; ++b) {
+      Segment& segment = done[std::size_t(b)];
+      adler = adler32_combine(adler, segment.adler, z_off_t(segment.length));
+      unsigned char* begin = segment.bytes.data.get() + kHeaderBytes;
+      unsigned char* end = segment.bytes.data.get() + segment.bytes.size;
+      if (first + b == 0) {  // the zlib header goes in front of the first segment
+        begin -= kHeaderBytes;
+        const std::array<unsigned char, kHeaderBytes> header = encoder.header();
+        std::copy(header.begin(), header.end(), begin);
+      }
+      if (first + b == count - 1)  // the stream's Adler-32, big-endian, after the last
+        for (int shift = 24; shift >= 0; shift -= 8) *end++ = static_cast<unsigned char>((adler >> shift) & 0xff);
+      if (!write(begin, std::size_t(end - begin))) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace darkroom

@@ -1,0 +1,34 @@
+// A PNG's image data (the zlib stream of its IDAT chunks) encoded on every core. libpng filters
+// and deflates on one thread: 0.36 s of the 4096² sky's 1.3 s EXR -> PNG run, 3.7 s for a 16.8-Mpx
+// photograph. Here the rows are cut into segments of about 2 MB, each filtered (PNG spec. sect.
+// 9) and deflated by zlib on its own core, the way pigz does: every segment's window is primed
+// with the 32 KiB that precede it (the same dictionary a serial deflate would have), non-final
+// segments end with a sync flush (byte-aligned, no final bit), the last with the final block, and
+// the Adler-32 of the whole stream is combined from the segments'. Any inflater reads the result
+// as one stream. The reference is libpng's own serial path (write_png_serial in png_writer.cpp);
+// tests hold the two to the same filtered rows.
+// Internal to common/.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <vector>
+
+#include "common/image.h"
+
+namespace darkroom {
+
+struct PngIdatSettings {
+  int bits = 8;           // 8 or 16 bits per sample
+  int level = 6;          // zlib level 0..9
+  int filter_mask = 0x40; // PNG_FILTER_* bits (png_filter_mask): one filter, or several = adaptive
+  int segment_rows = 0;   // rows per segment; 0 = about 2 MB of filtered rows (tests set small ones)
+};
+
+// Calls write(bytes, size) with successive pieces of the zlib stream, in order (each may become
+// one IDAT chunk); `channels` as channels_to_write gives them. Returns false as soon as write does.
+bool encode_png_idat(const Image& image, const std::vector<int>& channels,
+                     const PngIdatSettings& settings,
+                     const std::function<bool(const unsigned char*, std::size_t)>& write);
+
+}  // namespace darkroom

@@ -1,0 +1,96 @@
+// The parallel PNG encoder (common/png_idat.h) against libpng's own serial path, its reference:
+// the same filtered rows byte for byte for every fixed filter, bit depth and channel count, over
+// many segments (so the stitching of the zlib stream and the primed windows are exercised); the
+// same pixels with the adaptive filter, whose choice per row may differ from libpng's; a file
+// about the size libpng writes.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "common/image_codecs.h"
+#include "common/image_io.h"
+#include "tests/common/io_test_util.h"
+#include "tests/support/test_support.h"
+
+namespace darkroom {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::TempDirTest;
+using PngEncoderTest = TempDirTest;
+
+// Smooth ramps, flat bands and noise, so that the filters and the heuristic have work to do.
+Image mixed_image(int width, int height, bool alpha) {
+  Image image = alpha ? Image::rgba(width, height) : Image::rgb(width, height);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      for (int c = 0; c < image.channels; ++c)
+        image.at(x, y, c) = y % 40 < 10   ? 0.5f
+                            : y % 40 < 20 ? float(x) / float(width)
+                            : y % 40 < 30 ? float(x * y % 977) / 976.0f
+                                          : float((x * 37 + y * 91 + c * 13) % 101) / 100.0f;
+  return image;
+}
+
+std::size_t filtered_size(const Image& image, int bits) {
+  return std::size_t(image.height) * (1 + std::size_t(image.width) * image.channels * (bits / 8));
+}
+
+TEST_F(PngEncoderTest, FixedFiltersGiveLibpngsRowsOverManySegments) {
+  for (int bits : {8, 16})
+    for (bool alpha : {false, true})
+      for (const char* filter : {"none", "sub", "up", "avg", "paeth"}) {
+        SCOPED_TRACE(fmt::format("{} bits, alpha {}, {}", bits, alpha, filter));
+        const Image image = mixed_image(37, 23, alpha);
+        WriteOptions options;
+        options.bits = bits;
+        options.png_filter = filter;
+        write_png(path("ref.png"), "ref.png", image, options, PngEncoder::libpng);
+        write_png(path("par.png"), "par.png", image, options, PngEncoder::parallel, /*segment_rows=*/4);
+        const std::size_t size = filtered_size(image, bits);
+        const std::string reference = testing::png_filtered_rows(path("ref.png"), size);
+        ASSERT_EQ(reference.size(), size);
+        EXPECT_TRUE(testing::png_filtered_rows(path("par.png"), size) == reference);
+      }
+}
+
+// Segments longer than deflate's 32 KiB window, each primed with the one before: one stream, and
+// hardly larger than libpng's serial one.
+TEST_F(PngEncoderTest, LargeImageInSegmentsDecodesAndCompressesLikeLibpng) {
+  const Image image = mixed_image(700, 480, false);  // 2101 bytes a row: 16 rows fill the window
+  WriteOptions options;
+  write_png(path("ref.png"), "ref.png", image, options, PngEncoder::libpng);
+  write_png(path("par.png"), "par.png", image, options, PngEncoder::parallel, /*segment_rows=*/50);
+  const std::size_t size = filtered_size(image, 8);
+  EXPECT_TRUE(testing::png_filtered_rows(path("par.png"), size) ==
+              testing::png_filtered_rows(path("ref.png"), size));
+  const double ratio = double(fs::file_size(path("par.png"))) / double(fs::file_size(path("ref.png")));
+  EXPECT_LT(ratio, 1.001);  // measured 1.00016; 1.005 without the primed windows
+  EXPECT_EQ(read_image(path("par.png")).pixels, read_image(path("ref.png")).pixels);
+}
+
+TEST_F(PngEncoderTest, AdaptiveFilterAndEveryLevelDecodeToLibpngsPixels) {
+  const Image image = mixed_image(61, 45, true);
+  for (int level : {0, 1, 6, 9}) {
+    SCOPED_TRACE(level);
+    WriteOptions options;
+    options.png_filter = "adaptive";
+    options.png_level = level;
+    write_png(path("ref.png"), "ref.png", image, options, PngEncoder::libpng);
+    write_png(path("par.png"), "par.png", image, options, PngEncoder::parallel, /*segment_rows=*/7);
+    EXPECT_EQ(read_image(path("par.png")).pixels, read_image(path("ref.png")).pixels);
+  }
+}
+
+// One row, one pixel: a single segment that is also the last.
+TEST_F(PngEncoderTest, TinyImages) {
+  for (const auto& [w, h] : {std::pair{1, 1}, std::pair{1, 9}, std::pair{9, 1}}) {
+    const Image image = mixed_image(w, h, false);
+    write_png(path("ref.png"), "ref.png", image, WriteOptions{}, PngEncoder::libpng);
+    write_png(path("par.png"), "par.png", image, WriteOptions{}, PngEncoder::parallel, 1);
+    EXPECT_EQ(read_image(path("par.png")).pixels, read_image(path("ref.png")).pixels) << w << "x" << h;
+  }
+}
+
+}  // namespace
+}  // namespace darkroom
