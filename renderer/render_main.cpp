@@ -11,6 +11,7 @@
 
 #include "common/allocator.h"
 #include "common/error.h"
+#include "common/version.h"
 #include "common/image_io.h"
 #include "renderer/bench_embree.h"
 #include "renderer/render.h"
@@ -60,6 +61,7 @@ void print_progress(double fraction, double rate, double left) {
 
 int run(int argc, char** argv) {
   CLI::App app{"render: path-trace a Mitsuba 0.6 / torrey scene into a partial-sample float EXR"};
+  app.set_version_flag("--version", fmt::format("Darkroom render {}", kVersion));
   std::string scene_path, output;
   std::vector<std::string> define_items;
   std::int64_t spp = 0, offset = 0;

@@ -12,6 +12,7 @@
 
 #include "common/allocator.h"
 #include "common/error.h"
+#include "common/version.h"
 #include "common/image_io.h"
 #include "renderer/merge/merge.h"
 
@@ -111,6 +112,7 @@ int main(int argc, char** argv) {
   using namespace darkroom;
   Args args;
   CLI::App app{"Merges partial-sample EXR renders into one, weighted by each part's sample count."};
+  app.set_version_flag("--version", fmt::format("Darkroom exrmerge {}", kVersion));
   app.add_option("parts", args.inputs, "Partial renders (or plain EXRs, one sample each) to merge")
       ->required();
   app.add_option("-o,--output", args.output, "Merged EXR to write (never one of the inputs)")

@@ -25,6 +25,12 @@ class RenderCliTest : public TempDirTest {
   }
 };
 
+TEST_F(RenderCliTest, Version) {
+  std::string log;
+  EXPECT_EQ(run_command(bin_path("render") + " --version", &log), 0) << log;
+  EXPECT_NE(log.find("Darkroom render"), std::string::npos) << log;
+}
+
 TEST_F(RenderCliTest, WritesAPartialRenderExr) {
   std::string log;
   ASSERT_EQ(render("--spp 3 --sample-offset 5 --seed 9 --max-depth 3 --threads 2 --aov "

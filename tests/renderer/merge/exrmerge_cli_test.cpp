@@ -67,6 +67,12 @@ TEST_F(ExrmergeCli, MergesAndWritesAReMergeablePartial) {
   EXPECT_CONTAINS(output, "d.exr: holds no sample");
 }
 
+TEST_F(ExrmergeCli, Version) {
+  std::string output;
+  EXPECT_EQ(exrmerge("--version", &output), 0) << output;
+  EXPECT_CONTAINS(output, "Darkroom exrmerge");
+}
+
 TEST_F(ExrmergeCli, RefusalsExitNonZeroWithOneLineNamingTheFiles) {
   std::string a = write_part({"a.exr", 0, 8}), out = path("out.exr");
   std::string other_scene = write_part({"other.exr", 8, 16, "beef4567"});
