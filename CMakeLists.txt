@@ -10,11 +10,10 @@ option(DARKROOM_NATIVE "Compile for this machine's CPU (-march=native); off keep
 option(DARKROOM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(DARKROOM_BUILD_RENDERER "Build render and exrmerge (needs Embree 3)" ON)
 
-# Executables land in build/bin/ whatever the preset, the OpenImageIO module in build/lib/, where
-# every program finds it at run time (common/image_codecs.h).
+# Executables land in build/bin/ whatever the preset (tests in build/tests/), the OpenImageIO
+# module in build/lib/, where they all look for it at run time (common/image_codecs.cpp).
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
-set(CMAKE_BUILD_RPATH ${CMAKE_BINARY_DIR}/lib)
 
 find_package(PkgConfig REQUIRED)
 # OpenImageIO's CMake config names OpenCV's include folder on Debian 12; pkg-config avoids it.

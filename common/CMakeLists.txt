@@ -22,10 +22,11 @@ target_compile_options(darkroom_common PRIVATE -ffp-contract=off)
 set_target_properties(darkroom_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # OpenImageIO, loaded by image_codecs.cpp only when a file needs it (image_codecs.h says why).
-# It lands in build/lib/, which every program and test finds through its build RUNPATH (top-level
-# CMakeLists.txt). Only the entry point is exported; its copy of darkroom_common stays private.
+# It lands in build/lib/, beside build/bin/ and build/tests/, where image_codecs.cpp looks for it.
+# Only the entry point is exported; its copy of darkroom_common stays private.
 add_library(darkroom_oiio MODULE oiio_codec.cpp)
 target_link_libraries(darkroom_oiio PRIVATE darkroom_common darkroom_warnings PkgConfig::OIIO)
 target_compile_options(darkroom_oiio PRIVATE -ffp-contract=off)
 set_target_properties(darkroom_oiio PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-target_link_options(darkroom_oiio PRIVATE -Wl,--exclude-libs,ALL)
+# A soname (CMake gives modules none), so that dlopen("libdarkroom_oiio.so", RTLD_NOLOAD) finds it.
+target_link_options(darkroom_oiio PRIVATE -Wl,--exclude-libs,ALL -Wl,-soname,libdarkroom_oiio.so)

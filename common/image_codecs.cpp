@@ -178,18 +178,25 @@ bool emit_code_strips(const Image& image, const std::vector<int>& channels, int 
 // ---- the OpenImageIO module ---------------------------------------------------------------
 
 const OiioCodec& oiio_codec(const std::string& path) {
+  static constexpr const char* kModule = "libdarkroom_oiio.so";
   static std::mutex mutex;
   static const OiioCodec* codec = nullptr;
   const std::lock_guard<std::mutex> lock(mutex);
   if (!codec) {
-    // Found through the RUNPATH the build gives every program (build/lib; see CMakeLists.txt).
-    void* module = ::dlopen("libdarkroom_oiio.so", RTLD_NOW | RTLD_LOCAL);
+    // Beside the programs: build/lib/ for build/bin/ and build/tests/ (see CMakeLists.txt). Then
+    // the loader's own search (LD_LIBRARY_PATH, system folders). Not RUNPATH: AddressSanitizer's
+    // dlopen interceptor makes the loader look at its RUNPATH instead of the caller's.
+    std::error_code ec;
+    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    const std::string beside = (exe.parent_path().parent_path() / "lib" / kModule).string();
+    void* module = ec ? nullptr : ::dlopen(beside.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (!module) module = ::dlopen(kModule, RTLD_NOW | RTLD_LOCAL);
     if (!module)
       fail("cannot handle {}: this format needs OpenImageIO, whose module did not load ({})", path,
            ::dlerror());
     using Entry = const OiioCodec* (*)();
     const auto entry = reinterpret_cast<Entry>(::dlsym(module, "darkroom_oiio_codec"));
-    if (!entry) fail("cannot handle {}: libdarkroom_oiio.so has no entry point", path);
+    if (!entry) fail("cannot handle {}: {} has no entry point", path, kModule);
     codec = entry();
   }
   return *codec;
