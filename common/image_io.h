@@ -67,11 +67,10 @@ struct WriteOptions {
   int jpeg_quality = 95;  // 1..100
   // PNG: zlib level 0 (stored, fastest) .. 9 (smallest); 6 is libpng's own default.
   int png_level = 6;
-  // PNG row filter: none, sub, up, avg, paeth (every row), or adaptive (libpng's default: all
-  // five tried on each row, the smallest sum of |residuals| kept). avg by default: measured on
-  // our 2-core VMs it writes 9-35% faster than adaptive (hdrgen's 4096² sky: 0.35 s against
-  // 0.54 s; a 16.8-Mpx photograph 3.7 against 4.2 s) for files -1 % .. +5 % in size (seven
-  // tone-mapped photographs and renders).
+  // PNG row filter: none, sub, up, avg, paeth (every row), or adaptive (libpng's heuristic: all
+  // five tried on each row, the smallest sum of |residuals| kept). avg by default: on our 2-core
+  // VMs hdrgen's 4096² sky writes in 0.21 s against 0.27 s with adaptive; a 16.8-Mpx photograph
+  // takes 2.4 s either way (0.6% smaller with adaptive).
   std::string png_filter = "avg";
   // Tags the display encoding the caller applied (OpenImageIO colour-space names): "sRGB" (PNG
   // sRGB chunk), "linear" or "GammaCorrected<g>", e.g. "GammaCorrected2.2" (PNG gAMA chunk).

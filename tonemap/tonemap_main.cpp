@@ -74,11 +74,11 @@ void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
       ->capture_default_str()->check(CLI::Range(1, 100))->group(out);
   app.add_option("--png-level", o.write.png_level,
                  "PNG zlib compression level: 0 (stored, fastest) .. 9 (smallest); lower is much "
-                 "faster on photographs at a few percent more size")
+                 "faster on photographs (level 3: 13% larger, 3.6x faster on a 16.8-Mpx photograph)")
       ->capture_default_str()->check(CLI::Range(0, 9))->group(out);
   app.add_option("--png-filter", o.write.png_filter,
-                 "PNG row filter: none, sub, up, avg, paeth, or adaptive (libpng's default, each "
-                 "row's best of the five: up to 5% smaller, 10-55% slower to write)")
+                 "PNG row filter: none, sub, up, avg, paeth, or adaptive (libpng's heuristic, each "
+                 "row's best of the five: a little smaller, up to 30% slower to write)")
       ->capture_default_str()->check(CLI::IsMember({"none", "sub", "up", "avg", "paeth", "adaptive"}))
       ->group(out);
 

@@ -96,8 +96,9 @@ e2e tonemap_reinhard_4 "$tm sky4.exr --op reinhard -o tm_reinhard_4.png"
 e2e lhdr_reinhard_4    "$lhdr -l sky4.exr --tmo reinhard02 --tmoR02Key 0.18 --tmoR02Scales false -G 2.2 -q 33 -o lhdr_reinhard_4.png"
 e2e tonemap_drago_4    "$tm sky4.exr --op drago -o tm_drago_4.png"
 e2e lhdr_drago_4       "$lhdr -l sky4.exr --tmo drago --tmoDrgBias 0.85 -G 2.2 -q 33 -o lhdr_drago_4.png"
-# Information: tonemap with libpng's own (adaptive) row filter, as pfsout and luminance-hdr use,
-# and the process start alone (Debian's OpenImageIO loads 262 shared libraries).
+# Information: tonemap with the adaptive row filter (libpng's heuristic), as pfsout and luminance-hdr use,
+# and the process start alone (OpenImageIO, which loads 262 shared libraries on Debian, is not
+# loaded for EXR in and PNG out: common/image_codecs.h).
 e2e tonemap_drago_adaptive "$tm sky16.exr --op drago --png-filter adaptive -o tm_drago_adaptive.png"
 e2e tonemap_start      "$tm --version"
 load_e2e_end=$(load)
