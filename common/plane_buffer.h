@@ -5,7 +5,7 @@
 // faults took longer than the blur that filled the plane. PlaneAllocator leaves values
 // uninitialised (vector::resize default-initialises) and puts planes of 2 MiB or more on 2 MiB
 // boundaries advised for transparent huge pages (Linux madvise; elsewhere just aligned), which cuts
-// the faults 512-fold.
+// the faults 512-fold. In the programs, freed planes are kept for reuse (common/allocator.h).
 #pragma once
 
 #include <algorithm>
@@ -14,6 +14,8 @@
 #include <new>
 #include <utility>
 #include <vector>
+
+#include "common/allocator.h"
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -34,6 +36,7 @@ struct PlaneAllocator {
     const std::size_t bytes = n * sizeof(T);
     if (bytes < kHugePage) return static_cast<T*>(::operator new(bytes));
     const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+    if (void* kept = reuse_plane(rounded)) return static_cast<T*>(kept);  // mapped already
     void* p = std::aligned_alloc(kHugePage, rounded);
     if (!p) throw std::bad_alloc();
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
@@ -42,9 +45,10 @@ struct PlaneAllocator {
     return static_cast<T*>(p);
   }
   void deallocate(T* p, std::size_t n) noexcept {
-    if (n * sizeof(T) < kHugePage) {
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes < kHugePage) {
       ::operator delete(p);
-    } else {
+    } else if (!keep_plane(p, (bytes + kHugePage - 1) / kHugePage * kHugePage)) {
       std::free(p);
     }
   }

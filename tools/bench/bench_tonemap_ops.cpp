@@ -27,6 +27,7 @@
 
 #include <unistd.h>
 
+#include "common/allocator.h"
 #include "common/error.h"
 #include "common/image_codecs.h"
 #include "common/image_io.h"
@@ -94,6 +95,10 @@ void keep(const T& value) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The programs' memory policy (every main() sets it): a result form's new image reuses the
+  // planes the previous run freed, as the next image of a tonemap batch does. floor_new shows what
+  // fresh memory costs instead.
+  darkroom::keep_freed_memory();
   CLI::App app{"bench_tonemap_ops: in-memory time of each operator and of the copy floor"};
   std::string input;
   int runs = 5;
@@ -205,7 +210,7 @@ int main(int argc, char** argv) {
              Image copy = image;
              keep(copy);
            },
-           "Image copy into new memory (what a copying pipeline would pay; tonemap_image works in place)");
+           "Image copy into another image (a copying pipeline's cost; tonemap_image works in place)");
     if (wanted("stage:encode_srgb")) {
       Image encoded = reinhard_global(image, reinhard_params).image;
       report("stage:encode_srgb", [&] { encode_display(encoded, srgb); },

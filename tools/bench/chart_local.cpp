@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "common/allocator.h"
 #include "common/error.h"
 #include "common/image_io.h"
 #include "tonemap/batch.h"
@@ -162,6 +163,7 @@ std::vector<std::string> split(const std::string& s, char sep) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  darkroom::keep_freed_memory();  // the programs' memory policy (tools/bench/bench_tonemap_ops.cpp)
   CLI::App app{
       "chart_local: time and error against the exact path of the local operators' fast "
       "settings (issue 3, sect. 4)"};
