@@ -18,12 +18,12 @@
 #include <ImfThreading.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cstdint>
 #include <map>
 #include <set>
-#include <tuple>
-#include <cassert>
 #include <thread>
+#include <tuple>
 
 #include "common/error.h"
 #include "common/parallel.h"
@@ -296,7 +296,7 @@ ReadPlan plan_read(const std::string& path, const std::vector<PartInfo>& parts,
   plan.file_channels = choice.channels;
   const bool grey = choice.source == ColourSource::Grey;
   plan.image_channels = {"R", "G", "B"};
-  if (grey ? choice.channels.size() == 2 : choice.channels.size() == 4) plan.image_channels.push_back("A");
+  if (choice.channels.size() == (grey ? 2u : 4u)) plan.image_channels.push_back("A");
   return plan;
 }
 

@@ -1,7 +1,8 @@
-// Which part of a file a read takes, and which of its channels: EXR parts and views, and the
-// OpenEXR-only reading paths: luminance/chroma files (OpenImageIO 2.4 cannot open those) and
-// EXR colour in general (faster than through OpenImageIO).
-// Internal to image_io.cpp; nothing here is part of the public I/O interface.
+// Which part of a file a read takes, and which of its channels (for every format: the plan), and
+// EXR reading, all of it through OpenEXR: luminance/chroma files (OpenImageIO 2.4 cannot open
+// those), colour and every-channel reads (faster than through OpenImageIO, and OpenImageIO is not
+// loaded for EXR at all: image_codecs.h).
+// Internal to common/; nothing here is part of the public I/O interface.
 #pragma once
 
 #include <optional>
@@ -57,7 +58,8 @@ struct ReadPlan {
 };
 // The plan for `options`: the part (select_part), and either its colour channels or, with
 // all_channels, every channel under its own name, colour first: per layer (the unprefixed one
-// first, then by name), R, G, B, Y, A, then the others by name (OpenImageIO's order, too).
+// first, then by name), R, G, B, Y, A, then the others by name (as OpenImageIO orders the
+// usual layouts).
 ReadPlan plan_read(const std::string& path, const std::vector<PartInfo>& parts,
                    const ReadOptions& options);
 

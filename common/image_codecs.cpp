@@ -177,7 +177,7 @@ bool emit_code_strips(const Image& image, const std::vector<int>& channels, int 
 
 // ---- the OpenImageIO module ---------------------------------------------------------------
 
-const OiioCodec& oiio_codec(const std::string& path) {
+const OiioCodec& oiio_codec(const char* verb, const std::string& path) {
   static constexpr const char* kModule = "libdarkroom_oiio.so";
   static std::mutex mutex;
   static const OiioCodec* codec = nullptr;
@@ -189,14 +189,15 @@ const OiioCodec& oiio_codec(const std::string& path) {
     std::error_code ec;
     const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
     const std::string beside = (exe.parent_path().parent_path() / "lib" / kModule).string();
-    void* module = ec ? nullptr : ::dlopen(beside.c_str(), RTLD_NOW | RTLD_LOCAL);
-    if (!module) module = ::dlopen(kModule, RTLD_NOW | RTLD_LOCAL);
+    const bool built = !ec && std::filesystem::exists(beside, ec);
+    // (When the build's module is there but does not load, its own error is the one to report.)
+    void* module = ::dlopen(built ? beside.c_str() : kModule, RTLD_NOW | RTLD_LOCAL);
     if (!module)
-      fail("cannot handle {}: this format needs OpenImageIO, whose module did not load ({})", path,
-           ::dlerror());
+      fail("cannot {} {}: this format needs OpenImageIO, whose module did not load ({})", verb,
+           path, ::dlerror());
     using Entry = const OiioCodec* (*)();
     const auto entry = reinterpret_cast<Entry>(::dlsym(module, "darkroom_oiio_codec"));
-    if (!entry) fail("cannot handle {}: {} has no entry point", path, kModule);
+    if (!entry) fail("cannot {} {}: {} has no entry point", verb, path, kModule);
     codec = entry();
   }
   return *codec;

@@ -77,7 +77,8 @@ struct OiioCodec {
 // The module's entry point (oiio_codec.cpp), looked up by name after dlopen.
 extern "C" const OiioCodec* darkroom_oiio_codec();
 
-// The loaded module, loading it on first use: a UserError naming `path` when it cannot be loaded.
-const OiioCodec& oiio_codec(const std::string& path);
+// The loaded module, loading it on first use: a UserError "cannot <verb> <path>: ..." when it
+// cannot be loaded.
+const OiioCodec& oiio_codec(const char* verb, const std::string& path);
 
 }  // namespace darkroom

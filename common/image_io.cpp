@@ -52,7 +52,7 @@ bool has_exr_magic(const std::string& path) {
 
 Image read_image(const std::string& path, const ReadOptions& options) {
   check_readable(path);
-  if (!has_exr_magic(path)) return oiio_codec(path).read(path, options);
+  if (!has_exr_magic(path)) return oiio_codec("read", path).read(path, options);
   // OpenEXR reads the part headers even of files OIIO 2.4 refuses (subsampled chroma).
   const ReadPlan plan = plan_read(path, exr_parts(path), options);
   if (plan.source != ColourSource::ExrRgbaFile) return read_exr_channels(path, plan);
@@ -147,7 +147,7 @@ void write_image(const std::string& path, const Image& image, const WriteOptions
     case Format::Tiff:
     case Format::Jpeg:
     case Format::Hdr:
-      oiio_codec(path).write(temp.path(), path, image, format, options);
+      oiio_codec("write", path).write(temp.path(), path, image, format, options);
       break;
   }
   if (std::rename(temp.path().c_str(), path.c_str()) != 0)
