@@ -4,6 +4,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <cassert>
 #include <climits>
 #include <filesystem>
 
