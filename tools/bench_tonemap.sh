@@ -156,7 +156,7 @@ for op in reinhard drago; do
   r=$(ratio "$(op_time ${op}_into)" "$floor")
   row "$op operator (into reused image)" "$(op_time ${op}_into) s" "<= 5x floor" "${r}x" "$(verdict "$r" le 5)"
   r=$(ratio "$(op_time $op)" "$floor")
-  row "$op operator (result form, new memory)" "$(op_time $op) s" "info" "${r}x" "info"
+  row "$op operator (result form, a new image)" "$(op_time $op) s" "info" "${r}x" "info"
 done
 # tonemap_image copies its input (it takes the image by value) and encodes sRGB: more than the
 # operator the target is about, so shown for information.
