@@ -450,6 +450,26 @@ void GaussianBlurSet::blur(double sigma, std::span<float> out) {
   }
 }
 
+bool GaussianBlurSet::is_fir(double sigma) const {
+  // blur()'s choice, for the σ it does not copy or reject.
+  if (!(sigma > 0) || !std::isfinite(sigma) || settings_.method == GaussianMethod::direct) return false;
+  if (settings_.method == GaussianMethod::decimated && !(settings_.min_coarse_sigma >= 1)) return false;
+  return sigma < settings_.direct_below_sigma ||
+         (settings_.method == GaussianMethod::decimated &&
+          decimation_levels(sigma, settings_.min_coarse_sigma) == 0);
+}
+
+void GaussianBlurSet::fir_rows(std::span<const double> sigmas,
+                               const std::function<void(int, const float* const*)>& row_fn) const {
+  if (in_.empty()) return;
+  std::vector<FirKernel> kernels;
+  for (double sigma : sigmas) {
+    assert(is_fir(sigma));
+    kernels.push_back(fir_kernel(width_, height_, sigma));
+  }
+  gaussian_detail::fir_rows(in_, width_, height_, kernels, row_fn);
+}
+
 void gaussian_blur(std::span<const float> in, std::span<float> out, int width, int height,
                    double sigma, const GaussianBlurSettings& settings, std::span<float> scratch) {
   GaussianBlurSet(in, width, height, settings, scratch).blur(sigma, out);

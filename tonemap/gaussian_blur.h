@@ -53,6 +53,7 @@
 // 1.1 ms. The Reinhard operator's nine blurs: 106 ms with deriche, 62 decimated, 51 in a set.
 #pragma once
 
+#include <functional>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -118,6 +119,15 @@ class GaussianBlurSet {
   GaussianBlurSet(std::span<const float> in, int width, int height,
                   const GaussianBlurSettings& settings = {}, std::span<float> scratch = {});
   void blur(double sigma, std::span<float> out);
+  // Whether blur(σ) is the direct float FIR (the fast methods' small σ).
+  bool is_fir(double sigma) const;
+  // Several such blurs (each is_fir) in one pass over `in`, row by row, writing no plane:
+  // row_fn(y, rows) for every row y, rows[j] being row y of blur(sigmas[j]) bit for bit, valid
+  // during the call. Rows of one strip come in order; strips run in parallel, so row_fn may only
+  // touch data of its own row. For a caller that consumes the blurs row by row (reinhard-local's
+  // scans of its small scales), sparing each blur's plane write and read.
+  void fir_rows(std::span<const double> sigmas,
+                const std::function<void(int, const float* const*)>& row_fn) const;
 
  private:
   std::span<const float> in_;

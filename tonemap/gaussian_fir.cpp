@@ -139,14 +139,81 @@ void fir_convolve(std::span<const float> in, std::span<float> out, int width, in
       /*grain=*/1);
 }
 
-void fir_blur(std::span<const float> in, std::span<float> out, int width, int height,
-              double sigma) {
+void fir_rows(std::span<const float> in, int width, int height, std::span<const FirKernel> kernels,
+              const std::function<void(int, const float* const*)>& row_fn) {
+  const std::size_t count = kernels.size(), w = std::size_t(width);
+  std::vector<int> radius(count);
+  int r_max = 0;
+  for (std::size_t j = 0; j < count; ++j) {
+    radius[j] = int(kernels[j].taps.size()) - 1;
+    r_max = std::max(r_max, radius[j]);
+  }
+  // Each input row is filtered horizontally by every kernel as soon as the widest needs it, so
+  // kernel j's ring keeps its rows y − r_j … y + r_max: r_j + r_max + 1 of them (five kernels of
+  // radius 1 … 7 on rows of 4960: 1.15 MB a thread; tiles of 1024 or 2048 columns, all in L2,
+  // measured 2–5 ms slower on 16.8 Mpx: the FIR is bound by its arithmetic, not by L2).
+  std::vector<std::size_t> ring_rows(count), ring_at(count);
+  std::size_t ring_total = 0;
+  for (std::size_t j = 0; j < count; ++j) {
+    ring_rows[j] = std::size_t(radius[j] + r_max + 1);
+    ring_at[j] = ring_total;
+    ring_total += ring_rows[j] * w;
+  }
+  const std::size_t r = std::size_t(r_max);
+  const int strips = (height + kFirStrip - 1) / kFirStrip;
+  parallel_for_rows(
+      strips,
+      [&](int s0, int s1) {
+        float* padded = thread_buffer(0, w + 2 * r).data();
+        std::fill_n(padded, w + 2 * r, 0.0f);
+        float* zeros = thread_buffer(1, w).data();
+        std::fill_n(zeros, w, 0.0f);
+        float* rings = thread_buffer(2, ring_total).data();
+        float* outs = thread_buffer(3, count * w).data();
+        const auto ring_row = [&](std::size_t j, int y) {
+          return rings + ring_at[j] + std::size_t(y) % ring_rows[j] * w;
+        };
+        std::vector<const float*> window(2 * r + 1), rows(count);
+        for (std::size_t j = 0; j < count; ++j) rows[j] = outs + j * w;
+        for (int strip = s0; strip < s1; ++strip) {
+          const int y0 = strip * kFirStrip, y1 = std::min(height, y0 + kFirStrip);
+          int next = std::max(0, y0 - r_max);
+          for (int y = y0; y < y1; ++y) {
+            for (; next <= std::min(height - 1, y + r_max); ++next) {
+              // One copy for every kernel (zeros on either side, as fir_convolve pads it).
+              std::copy_n(in.data() + std::size_t(next) * w, w, padded + r);
+              for (std::size_t j = 0; j < count; ++j) {
+                if (next < y0 - radius[j]) continue;  // above this kernel's halo
+                fir_row(padded + r, ring_row(j, next), w, kernels[j].taps.data(), radius[j],
+                        kernels[j].norm_x.data());
+              }
+            }
+            for (std::size_t j = 0; j < count; ++j) {
+              const int rj = radius[j];
+              for (int k = -rj; k <= rj; ++k)
+                window[std::size_t(k + rj)] = (y + k >= 0 && y + k < height) ? ring_row(j, y + k) : zeros;
+              fir_column_row(window.data(), outs + j * w, w, kernels[j].taps.data(), rj,
+                             kernels[j].norm_y[std::size_t(y)]);
+            }
+            row_fn(y, rows.data());
+          }
+        }
+      },
+      /*grain=*/1);
+}
+
+FirKernel fir_kernel(int width, int height, double sigma) {
   const int radius = std::min(gaussian_radius(sigma, 4.0), std::max(width, height));
   const std::vector<double> taps_d = gaussian_taps(sigma, radius);
-  const std::vector<float> taps(taps_d.begin(), taps_d.end());
   const std::vector<double> nx = inside_norm(width, taps_d), ny = inside_norm(height, taps_d);
-  const std::vector<float> norm_x(nx.begin(), nx.end()), norm_y(ny.begin(), ny.end());
-  fir_convolve(in, out, width, height, taps, norm_x, norm_y);
+  return {std::vector<float>(taps_d.begin(), taps_d.end()), std::vector<float>(nx.begin(), nx.end()),
+          std::vector<float>(ny.begin(), ny.end())};
+}
+
+void fir_blur(std::span<const float> in, std::span<float> out, int width, int height,
+              double sigma) {
+  const FirKernel k = fir_kernel(width, height, sigma);
+  fir_convolve(in, out, width, height, k.taps, k.norm_x, k.norm_y);
 }
 
 }  // namespace darkroom::gaussian_detail

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -30,6 +31,21 @@ void fir_convolve(std::span<const float> in, std::span<float> out, int width, in
 // The fast paths' small-σ blur: fir_convolve with the sampled Gaussian to radius ceil(4σ),
 // renormalised at the borders.
 void fir_blur(std::span<const float> in, std::span<float> out, int width, int height, double sigma);
+
+// The taps and border norms fir_blur uses for σ.
+struct FirKernel {
+  std::vector<float> taps, norm_x, norm_y;
+};
+FirKernel fir_kernel(int width, int height, double sigma);
+
+// Several FIRs of one plane in one pass: row_fn(y, rows) for every row y, rows[j] being row y of
+// fir_convolve with kernels[j] bit for bit (the same sums in the same order), valid during the
+// call only. Each row of `in` is copied once for all kernels and no plane is written: the caller
+// consumes the rows while they are in cache (reinhard-local's scans). Rows come in order within
+// strips of 64 and the strips run in parallel, so row_fn may only touch data of its own row.
+// Uses thread buffers 0 … 3.
+void fir_rows(std::span<const float> in, int width, int height, std::span<const FirKernel> kernels,
+              const std::function<void(int, const float* const*)>& row_fn);
 
 // How many times (0 … 3) the decimated method halves the plane for σ: the most with
 // σ / 2^levels >= min_coarse_sigma. 0 means the full-resolution FIR.

@@ -2,6 +2,7 @@
 #include "tonemap/reinhard_local.h"
 
 #include <fmt/format.h>
+#include <tbb/enumerable_thread_specific.h>
 
 #include <algorithm>
 #include <cassert>
@@ -151,6 +152,24 @@ void scale_luminance(float* __restrict lum, std::size_t n, float sc) {
   }
 }
 
+// Bits 10–15 of the state: the scale index m.
+constexpr std::uint8_t scale_index(std::uint16_t state) { return std::uint8_t(state >> kPassBits); }
+
+// Adds the pixels of each scale index m in state[0, n) to h[m]. Four sets of counters, so that
+// runs of one m (the common case) do not wait on the store of their own previous increment:
+// with one, the histogram cost 3.4 ms a pass on 16.8 Mpx.
+void count_scales(const std::uint16_t* __restrict state, std::size_t n, std::size_t* __restrict h) {
+  std::uint32_t c[4][64] = {};
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4)
+    for (std::size_t j = 0; j < 4; ++j) ++c[j][scale_index(state[k + j])];
+  for (; k < n; ++k) ++c[0][scale_index(state[k])];
+  for (std::size_t m = 0; m < 64; ++m) {
+    const std::size_t sum = std::size_t(c[0][m]) + c[1][m] + c[2][m] + c[3][m];
+    if (sum) h[m] += sum;
+  }
+}
+
 using ScanKernel = void (*)(const float*, const float*, float*, std::uint16_t*, std::size_t, float,
                             float, float, float, int);
 template <bool kBand>
@@ -170,9 +189,11 @@ ScanKernel scan_kernel(ScanStep step) {
 
 // Eqs. 6–8 into caller-provided planes (see reinhard_local_adaptation): `work` holds three planes
 // of n floats for the blurs, v1 and state n values each; everything is written before it is read.
-// On return state holds each pixel's scale index m in bits 10–15.
+// On return state holds each pixel's scale index m in bits 10–15, and `histogram` (empty, or
+// params.scales zeros) the number of pixels of each m.
 void adapt(std::span<const float> lum, int width, int height, const ReinhardLocalParams& params,
-           std::span<float> work, std::span<float> v1_m, std::span<std::uint16_t> state) {
+           std::span<float> work, std::span<float> v1_m, std::span<std::uint16_t> state,
+           std::span<std::size_t> histogram = {}) {
   const std::size_t n = lum.size();
   assert(n == std::size_t(width) * std::size_t(height) && work.size() >= 3 * n);
   GaussianBlurSettings blur = params.fast;
@@ -202,22 +223,50 @@ void adapt(std::span<const float> lum, int width, int height, const ReinhardLoca
               band_width = float(2 * beta * params.epsilon);
   const double two_phi_a = std::exp2(params.phi) * params.key;
 
-  blur_into(sigma_v1(scales - 1), centre);
-  for (int i = scales - 1; i >= 0; --i) {  // downwards: see the derivation above scan_scale
-    const bool surround_is_centre = same_sigma(sigma_c(i), sigma_s(i));
-    if (i == scales - 1 && !surround_is_centre) blur_into(sigma_s(i), surround);
-    const float* c1 = centre.data();
-    const float* c2 = surround_is_centre ? centre.data() : surround.data();
-    const float bias = float(two_phi_a / (s[std::size_t(i)] * s[std::size_t(i)]));  // eq. 7
+  auto bias_of = [&](int i) {  // eq. 7
+    return float(two_phi_a / (s[std::size_t(i)] * s[std::size_t(i)]));
+  };
+  auto kernel_of = [&](int i) {
     const ScanStep step = scales == 1       ? ScanStep::only
                           : i == scales - 1 ? ScanStep::top
                           : i == 0          ? ScanStep::bottom
                                             : ScanStep::middle;
-    const ScanKernel kernel = beta > 0 ? scan_kernel<true>(step) : scan_kernel<false>(step);
+    return beta > 0 ? scan_kernel<true>(step) : scan_kernel<false>(step);
+  };
+  // Pixels per scale index, from the state as the bottom scan leaves it (rows still in cache);
+  // integer counts, so the per-thread sums add up the same in any order.
+  tbb::enumerable_thread_specific<std::vector<std::size_t>> counts(histogram.size(), 0);
+  auto count_row = [&](std::size_t b, std::size_t e) {
+    if (histogram.empty()) return;
+    std::vector<std::size_t>& h = counts.local();
+    count_scales(state.data() + b, e - b, h.data());
+  };
+
+  // The small scales s_0 … s_fused whose V1 are all FIR blurs, each scale's V2 being its own V1
+  // or the V1 of the scale above (α2 = ratio · α1), are scanned in one pass, row by row, straight
+  // from the FIR's rows (GaussianBlurSet::fir_rows): their blurs write no plane and the scans read
+  // none back (16.8 Mpx, 2 cores: the five FIRs and their scans 47 ms apart, 43.5 ms fused; the
+  // FIRs are bound by their arithmetic, so the gain is only the planes' memory traffic).
+  int fused = -1;
+  for (int i = 0; i < scales && blurs.is_fir(sigma_v1(i)); ++i) {
+    if (i > 0 && !same_sigma(sigma_c(i - 1), sigma_s(i - 1)) && !centre_is_last_surround(i)) break;
+    fused = i;
+  }
+
+  if (fused < scales - 1) blur_into(sigma_v1(scales - 1), centre);
+  for (int i = scales - 1; i >= 0; --i) {  // downwards: see the derivation above scan_scale
+    const bool surround_is_centre = same_sigma(sigma_c(i), sigma_s(i));
+    if (i == scales - 1 && !surround_is_centre) blur_into(sigma_s(i), surround);
+    if (i == fused) break;  // scales fused … 0 below, in one pass
+    const float* c1 = centre.data();
+    const float* c2 = surround_is_centre ? centre.data() : surround.data();
+    const float bias = bias_of(i);
+    const ScanKernel kernel = kernel_of(i);
     parallel_for_rows(height, [&](int y0, int y1) {
       const std::size_t b = std::size_t(y0) * width, e = std::size_t(y1) * width;
       kernel(c1 + b, c2 + b, v1_m.data() + b, state.data() + b, e - b, bias, eps, eps_high,
              band_width, i);
+      if (i == 0) count_row(b, e);
     });
     if (i == 0) break;
     if (centre_is_last_surround(i)) {
@@ -225,12 +274,36 @@ void adapt(std::span<const float> lum, int width, int height, const ReinhardLoca
     } else if (!same_sigma(sigma_c(i - 1), sigma_s(i - 1))) {
       blur_into(sigma_s(i - 1), surround);
     }
-    blur_into(sigma_v1(i - 1), centre);
+    if (i - 1 != fused) blur_into(sigma_v1(i - 1), centre);
   }
+  if (fused >= 0) {
+    // The surround plane now holds V2 of s_fused (unless it is V1 of s_fused itself).
+    std::vector<double> sigmas;
+    std::vector<float> bias;
+    std::vector<ScanKernel> kernels;
+    std::vector<char> own_surround;
+    for (int i = 0; i <= fused; ++i) {
+      sigmas.push_back(sigma_v1(i));
+      bias.push_back(bias_of(i));
+      kernels.push_back(kernel_of(i));
+      own_surround.push_back(same_sigma(sigma_c(i), sigma_s(i)));
+    }
+    blurs.fir_rows(sigmas, [&](int y, const float* const* rows) {
+      const std::size_t b = std::size_t(y) * width, cols = std::size_t(width);
+      for (int i = fused; i >= 0; --i) {
+        const float* c1 = rows[i];
+        const float* c2 = own_surround[std::size_t(i)] ? c1
+                          : i == fused                 ? surround.data() + b
+                                                       : rows[i + 1];
+        kernels[std::size_t(i)](c1, c2, v1_m.data() + b, state.data() + b, cols,
+                                bias[std::size_t(i)], eps, eps_high, band_width, i);
+      }
+      count_row(b, b + cols);
+    });
+  }
+  for (const std::vector<std::size_t>& h : counts)
+    for (std::size_t k = 0; k < histogram.size(); ++k) histogram[k] += h[k];
 }
-
-// Bits 10–15 of the state: the scale index m.
-constexpr std::uint8_t scale_index(std::uint16_t state) { return std::uint8_t(state >> kPassBits); }
 
 }  // namespace
 
@@ -263,6 +336,9 @@ Attributes reinhard_local(const Image& image, const ReinhardLocalParams& params,
   const int width = image.width;
   PlaneVector<float>& lum = workspace.lum;
   lum.resize(n);  // kept when the workspace already has the size: no fresh pages
+  // (Lw and its statistics in one pass, luminance_stats from the image storing each block as it
+  // goes, measured no faster: 9.8 ms against 3.5 + 6.2; the statistics are bound by their
+  // arithmetic, not by reading the plane again.)
   parallel_for_rows(image.height, [&](int y0, int y1) {
     luminance_rows(image, params.weights, y0, y1, lum.data());
   });
@@ -280,8 +356,9 @@ Attributes reinhard_local(const Image& image, const ReinhardLocalParams& params,
   PlaneVector<std::uint16_t>& state = workspace.state;
   v1.resize(n);
   state.resize(n);
+  std::vector<std::size_t> histogram(std::size_t(params.scales), 0);
   adapt(lum, image.width, image.height, params, std::span<float>(result_image.pixels).first(3 * n),
-        v1, state);
+        v1, state, histogram);
 
   // Eq. 9 (or the white-point variant) and the colour step, one pass over the output.
   const double inv_white2 = params.white ? 1.0 / (*params.white * *params.white) : 0.0;
@@ -291,20 +368,6 @@ Attributes reinhard_local(const Image& image, const ReinhardLocalParams& params,
     tone_map_rows(image, lum.data(), v1.data(), sc, w2, y0, y1, ratio.data(), result_image);
   });
 
-  using Histogram = std::vector<std::size_t>;
-  const Histogram histogram = parallel_reduce_rows(
-      image.height, Histogram(std::size_t(params.scales), 0),
-      [&](int y0, int y1) {
-        Histogram h(std::size_t(params.scales), 0);
-        const std::size_t b = std::size_t(y0) * width, e = std::size_t(y1) * width;
-        for (std::size_t k = b; k < e; ++k) ++h[scale_index(state[k])];
-        return h;
-      },
-      [](Histogram a, const Histogram& b) {
-        for (std::size_t i = 0; i < a.size(); ++i) a[i] += b[i];
-        return a;
-      },
-      /*grain=*/64);
   std::string hist;
   for (std::size_t c : histogram) {
     if (!hist.empty()) hist += ',';

@@ -270,6 +270,43 @@ TEST(GaussianBlur, BlurSetGivesTheSingleBlursBitForBit) {
       }
 }
 
+TEST(GaussianBlur, FirRowsGiveTheFirBlursBitForBit) {
+  // Several FIRs in one pass, row by row (reinhard-local's small scales): each row the blur's own
+  // row, on sizes with one strip, several strips (64 rows each) and radii past the image.
+  for (const auto& [w, h] : {std::pair{131, 77}, std::pair{9, 200}, std::pair{1, 70}, std::pair{70, 1},
+                             std::pair{3, 2}}) {
+    std::vector<float> in = step_plane(w, h);
+    for (std::size_t k = 0; k < in.size(); k += 7) in[k] *= 3.0f;  // not constant along columns
+    for (const GaussianBlurSettings& s : kFastMethods) {
+      GaussianBlurSet set(in, w, h, s);
+      std::vector<double> sigmas;
+      for (double sigma : reinhard_sigmas())
+        if (set.is_fir(sigma)) sigmas.push_back(sigma);
+      ASSERT_EQ(sigmas.size(), 5u) << to_string(s.method);  // 0.25 … 1.64: below 2 px
+      std::vector<std::vector<float>> got(sigmas.size(), std::vector<float>(in.size(), -1.0f));
+      std::vector<int> seen(std::size_t(h), 0);
+      set.fir_rows(sigmas, [&](int y, const float* const* rows) {
+        ++seen[std::size_t(y)];
+        for (std::size_t j = 0; j < sigmas.size(); ++j)
+          std::copy_n(rows[j], w, got[j].begin() + std::ptrdiff_t(y) * w);
+      });
+      EXPECT_EQ(seen, std::vector<int>(std::size_t(h), 1)) << w << "x" << h;
+      for (std::size_t j = 0; j < sigmas.size(); ++j)
+        EXPECT_EQ(got[j], gaussian_blur(in, w, h, sigmas[j], s))
+            << w << "x" << h << " " << to_string(s.method) << " sigma " << sigmas[j];
+    }
+  }
+  // Which σ are FIRs: those below direct_below_sigma (deriche) or with no decimation level
+  // (decimated); never for the exact method or σ <= 0.
+  const std::vector<float> in = smooth_plane(8, 8);
+  EXPECT_TRUE(GaussianBlurSet(in, 8, 8, kDecimated).is_fir(1.64));
+  EXPECT_FALSE(GaussianBlurSet(in, 8, 8, kDecimated).is_fir(2.62));
+  EXPECT_TRUE(GaussianBlurSet(in, 8, 8, kDeriche).is_fir(1.9));
+  EXPECT_FALSE(GaussianBlurSet(in, 8, 8, kDeriche).is_fir(2.0));
+  EXPECT_FALSE(GaussianBlurSet(in, 8, 8, kExact).is_fir(0.5));
+  EXPECT_FALSE(GaussianBlurSet(in, 8, 8, kDecimated).is_fir(0.0));
+}
+
 TEST(GaussianBlur, ParsesMethodNamesAndChecksSettings) {
   EXPECT_EQ(parse_gaussian_method("direct", "--gaussian"), GaussianMethod::direct);
   EXPECT_EQ(parse_gaussian_method("deriche", "--gaussian"), GaussianMethod::deriche);
