@@ -17,12 +17,14 @@ std::atomic<bool> keeping{false};
 
 struct PlaneCache {
   std::mutex mutex;
-  std::vector<std::pair<void*, std::size_t>> blocks;  // still reachable: no leak at exit
+  std::vector<std::pair<void*, std::size_t>> blocks;
   std::size_t bytes = 0;
 };
 
+// Never destroyed: a plane freed by another static's destructor at exit still finds it, and the
+// kept blocks stay reachable (LeakSanitizer reports none).
 PlaneCache& cache() {
-  static PlaneCache planes;
+  static PlaneCache& planes = *new PlaneCache;
   return planes;
 }
 
