@@ -99,46 +99,6 @@ void fir_column_row(const float* const* rows, float* dst, std::size_t w, const f
 
 }  // namespace
 
-void fir_convolve(std::span<const float> in, std::span<float> out, int width, int height,
-                  std::span<const float> taps, std::span<const float> norm_x,
-                  std::span<const float> norm_y) {
-  const int radius = int(taps.size()) - 1;
-  const std::size_t w = std::size_t(width), r = std::size_t(radius);
-  const int strips = (height + kFirStrip - 1) / kFirStrip;
-  const std::size_t ring_rows = 2 * r + 1;
-  parallel_for_rows(
-      strips,
-      [&](int s0, int s1) {
-        float* padded = thread_buffer(0, w + 2 * r).data();
-        std::fill_n(padded, w + 2 * r, 0.0f);
-        float* zeros = thread_buffer(1, w).data();
-        std::fill_n(zeros, w, 0.0f);
-        float* ring = thread_buffer(2, ring_rows * w).data();
-        const auto ring_row = [&](int y) { return ring + std::size_t(y) % ring_rows * w; };
-        std::vector<const float*> window(2 * r + 1);
-        for (int strip = s0; strip < s1; ++strip) {
-          const int y0 = strip * kFirStrip, y1 = std::min(height, y0 + kFirStrip);
-          int next = std::max(0, y0 - radius);  // the next row for the horizontal pass
-          for (int y = y0; y < y1; ++y) {
-            for (; next <= std::min(height - 1, y + radius); ++next) {
-              // (Filtering the interior straight from `in`, padding only the ends, measured
-              // 0.5–1 ms slower a blur: the copy streams the row into L1 for the 2r + 1 loads.)
-              std::copy_n(in.data() + std::size_t(next) * w, w, padded + r);
-              fir_row(padded + r, ring_row(next), w, taps.data(), radius, norm_x.data());
-            }
-            // The vertical pass over rows y − r … y + r (the ring's last 2r + 1); rows outside
-            // the image are zeros.
-            for (int k = -radius; k <= radius; ++k)
-              window[std::size_t(k + radius)] =
-                  (y + k >= 0 && y + k < height) ? ring_row(y + k) : zeros;
-            fir_column_row(window.data(), out.data() + std::size_t(y) * w, w, taps.data(), radius,
-                           norm_y[std::size_t(y)]);
-          }
-        }
-      },
-      /*grain=*/1);
-}
-
 void fir_rows(std::span<const float> in, int width, int height, std::span<const FirKernel> kernels,
               const std::function<void(int, const float* const*)>& row_fn) {
   const std::size_t count = kernels.size(), w = std::size_t(width);
@@ -180,7 +140,9 @@ void fir_rows(std::span<const float> in, int width, int height, std::span<const 
           int next = std::max(0, y0 - r_max);
           for (int y = y0; y < y1; ++y) {
             for (; next <= std::min(height - 1, y + r_max); ++next) {
-              // One copy for every kernel (zeros on either side, as fir_convolve pads it).
+              // One copy for every kernel, zeros on either side. (Filtering the interior straight
+              // from `in`, padding only the ends, measured 0.5–1 ms slower a blur: the copy
+              // streams the row into L1 for the 2r + 1 loads.)
               std::copy_n(in.data() + std::size_t(next) * w, w, padded + r);
               for (std::size_t j = 0; j < count; ++j) {
                 if (next < y0 - radius[j]) continue;  // above this kernel's halo
@@ -200,6 +162,17 @@ void fir_rows(std::span<const float> in, int width, int height, std::span<const 
         }
       },
       /*grain=*/1);
+}
+
+void fir_convolve(std::span<const float> in, std::span<float> out, int width, int height,
+                  std::span<const float> taps, std::span<const float> norm_x,
+                  std::span<const float> norm_y) {
+  const FirKernel kernel{std::vector<float>(taps.begin(), taps.end()),
+                         std::vector<float>(norm_x.begin(), norm_x.end()),
+                         std::vector<float>(norm_y.begin(), norm_y.end())};
+  const std::size_t w = std::size_t(width);
+  fir_rows(in, width, height, std::span<const FirKernel>(&kernel, 1),
+           [&](int y, const float* const* rows) { std::copy_n(rows[0], w, out.data() + std::size_t(y) * w); });
 }
 
 FirKernel fir_kernel(int width, int height, double sigma) {

@@ -23,7 +23,8 @@ inline std::span<float> thread_buffer(int which, std::size_t n) { return thread_
 
 // The separable FIR with the symmetric taps t(0 … r) (r = taps.size() − 1), zero outside the
 // plane, each output scaled by norm_x[x] · norm_y[y] — horizontal and vertical passes fused per
-// strip of rows, in float. Uses thread buffers 0 … 2.
+// strip of rows, in float: fir_rows below with one kernel, each row copied into `out`. Uses
+// thread buffers 0 … 3.
 void fir_convolve(std::span<const float> in, std::span<float> out, int width, int height,
                   std::span<const float> taps, std::span<const float> norm_x,
                   std::span<const float> norm_y);
