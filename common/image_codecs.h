@@ -2,7 +2,7 @@
 // Internal to common/: nothing here is part of the public I/O interface (image_io.h).
 //
 // Who handles what. EXR is read and written through OpenEXR (exr_parts.cpp, exr_writer.cpp), PNG
-// written through libpng (png_writer.cpp), PFM written by image_io.cpp. Everything else (reading
+// written through libpng and zlib (png_writer.cpp, png_idat.cpp), PFM written by image_io.cpp. Everything else (reading
 // PNG, TIFF, JPEG, .hdr, PFM; writing TIFF, JPEG, .hdr) goes through OpenImageIO, which lives in
 // its own shared library, libdarkroom_oiio.so (oiio_codec.cpp), loaded on first use. Why: Debian's
 // OpenImageIO pulls 262 libraries into a process (OpenCV, GDAL, OpenVDB, ffmpeg, OpenBLAS with its
