@@ -66,21 +66,12 @@ std::string part_label(const std::vector<PartInfo>& parts, int index) {
 
 // The header's scalar attributes, except those describing the encoding (see image_io.h).
 Attributes header_attributes(const Imf::Header& header) {
-  static const std::set<std::string> structural = {
-      "channels",   "compression", "dataWindow", "displayWindow", "lineOrder", "tiles",
-      "chunkCount", "name",        "view",       "type",          "version",   "multiView"};
-  // The standard EXR attributes that OIIO renames on reading get the same names here, so a
-  // file's metadata looks alike whichever reader took it.
-  static const std::map<std::string, std::string> oiio_names = {
-      {"owner", "Copyright"},     {"comments", "ImageDescription"},
-      {"capDate", "DateTime"},    {"expTime", "ExposureTime"},
-      {"aperture", "FNumber"},    {"pixelAspectRatio", "PixelAspectRatio"},
-      {"xDensity", "XResolution"}};
   Attributes attributes;
   for (auto it = header.begin(); it != header.end(); ++it) {
-    if (structural.count(it.name())) continue;
-    const auto renamed = oiio_names.find(it.name());
-    const std::string name = renamed == oiio_names.end() ? it.name() : renamed->second;
+    if (structural_exr_attribute(it.name())) continue;
+    std::string name = it.name();
+    for (const StandardExrAttribute& standard : standard_exr_attributes())
+      if (name == standard.exr) name = standard.ours;
     const Imf::Attribute& a = it.attribute();
     if (auto* i = dynamic_cast<const Imf::IntAttribute*>(&a))
       attributes[name] = i->value();
@@ -121,6 +112,22 @@ Image translating_errors(const std::string& path, Read&& read) {
 }
 
 }  // namespace
+
+const std::vector<StandardExrAttribute>& standard_exr_attributes() {
+  static const std::vector<StandardExrAttribute> table = {
+      {"owner", "Copyright", false},      {"comments", "ImageDescription", false},
+      {"capDate", "DateTime", false},     {"expTime", "ExposureTime", true},
+      {"aperture", "FNumber", true},      {"pixelAspectRatio", "PixelAspectRatio", true},
+      {"xDensity", "XResolution", true}};
+  return table;
+}
+
+bool structural_exr_attribute(const std::string& name) {
+  static const std::set<std::string> structural = {
+      "channels",   "compression", "dataWindow", "displayWindow", "lineOrder", "tiles",
+      "chunkCount", "name",        "view",       "type",          "version",   "multiView"};
+  return structural.count(name) > 0;
+}
 
 std::vector<PartInfo> exr_parts(const std::string& path) {
   std::vector<PartInfo> parts;

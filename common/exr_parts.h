@@ -63,6 +63,20 @@ struct ReadPlan {
 ReadPlan plan_read(const std::string& path, const std::vector<PartInfo>& parts,
                    const ReadOptions& options);
 
+// EXR's standard attributes that OpenImageIO reads under names of its own (owner -> Copyright,
+// ...): both our reader and our writer use these names, so a file's metadata looks alike
+// whichever reader took it, and goes back under EXR's names and types (string or float).
+struct StandardExrAttribute {
+  const char* exr;
+  const char* ours;
+  bool is_float;
+};
+const std::vector<StandardExrAttribute>& standard_exr_attributes();
+
+// Header attributes that describe the file's structure (channels, windows, tiles, ...): never
+// read into Image::attributes, never written from them.
+bool structural_exr_attribute(const std::string& name);
+
 // Reads the first part's `layer` through Imf::RgbaInputFile, which converts luminance/chroma
 // (subsampled or not) and luminance-only data to RGB: an RGB or RGBA image (if the file has A),
 // with the file's windows and its scalar header attributes under their EXR names.

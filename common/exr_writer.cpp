@@ -16,10 +16,10 @@
 
 #include <algorithm>
 #include <map>
-#include <set>
 #include <thread>
 
 #include "common/error.h"
+#include "common/exr_parts.h"
 #include "common/image_codecs.h"
 #include "common/parallel.h"
 
@@ -27,14 +27,14 @@ namespace darkroom {
 
 namespace {
 
-Imf::Compression compression_of(const std::string& name) {
+const std::map<std::string, Imf::Compression>& compressions() {
   static const std::map<std::string, Imf::Compression> by_name = {
       {"none", Imf::NO_COMPRESSION},     {"rle", Imf::RLE_COMPRESSION},
       {"zips", Imf::ZIPS_COMPRESSION},   {"zip", Imf::ZIP_COMPRESSION},
       {"piz", Imf::PIZ_COMPRESSION},     {"pxr24", Imf::PXR24_COMPRESSION},
       {"b44", Imf::B44_COMPRESSION},     {"b44a", Imf::B44A_COMPRESSION},
       {"dwaa", Imf::DWAA_COMPRESSION},   {"dwab", Imf::DWAB_COMPRESSION}};
-  return by_name.at(name);  // check_write_options let only these through
+  return by_name;
 }
 
 Imath::Box2i box_of(const Window& w) {
@@ -49,27 +49,20 @@ float as_float(const AttributeValue& value) {
 }
 
 void put_attributes(Imf::Header& header, const Attributes& attributes) {
-  // EXR's standard attributes have fixed types: string or float whatever ours hold.
-  static const std::map<std::string, std::string> standard_strings = {
-      {"Copyright", "owner"}, {"ImageDescription", "comments"}, {"DateTime", "capDate"}};
-  static const std::map<std::string, std::string> standard_floats = {
-      {"ExposureTime", "expTime"}, {"FNumber", "aperture"}, {"XResolution", "xDensity"}};
-  // Names the header itself defines from the image and the options.
-  static const std::set<std::string> structural = {
-      "channels", "compression", "dataWindow", "displayWindow", "lineOrder", "tiles",
-      "chunkCount", "name", "view", "type", "version", "multiView"};
   for (const auto& [name, value] : attributes) {
-    if (encoding_attribute(name) || structural.count(name)) continue;
-    if (const auto s = standard_strings.find(name); s != standard_strings.end()) {
-      header.insert(s->second, Imf::StringAttribute(attribute_text(value)));
-    } else if (const auto f = standard_floats.find(name); f != standard_floats.end()) {
-      header.insert(f->second, Imf::FloatAttribute(as_float(value)));
-    } else if (name == "PixelAspectRatio") {
-      header.pixelAspectRatio() = as_float(value);
+    if (encoding_attribute(name) || structural_exr_attribute(name)) continue;
+    const auto& table = standard_exr_attributes();
+    const auto standard = std::find_if(table.begin(), table.end(),
+                                       [&](const StandardExrAttribute& a) { return name == a.ours; });
+    if (standard != table.end()) {  // EXR's own name and fixed type, whatever ours holds
+      if (standard->is_float)
+        header.insert(standard->exr, Imf::FloatAttribute(as_float(value)));
+      else
+        header.insert(standard->exr, Imf::StringAttribute(attribute_text(value)));
     } else if (const auto* i = std::get_if<int>(&value)) {
       header.insert(name, Imf::IntAttribute(*i));
-    } else if (const auto* f32 = std::get_if<float>(&value)) {
-      header.insert(name, Imf::FloatAttribute(*f32));
+    } else if (const auto* f = std::get_if<float>(&value)) {
+      header.insert(name, Imf::FloatAttribute(*f));
     } else if (const auto* d = std::get_if<double>(&value)) {
       header.insert(name, Imf::DoubleAttribute(*d));
     } else {
@@ -79,6 +72,8 @@ void put_attributes(Imf::Header& header, const Attributes& attributes) {
 }
 
 }  // namespace
+
+bool exr_compression_known(const std::string& name) { return compressions().count(name) > 0; }
 
 void write_exr(const std::string& temp, const std::string& path, const Image& image,
                const WriteOptions& options) {
@@ -91,7 +86,7 @@ void write_exr(const std::string& temp, const std::string& path, const Image& im
   const std::size_t colon = text.find(':');
   try {
     Imf::Header header(box_of(display), box_of(data));
-    header.compression() = compression_of(text.substr(0, colon));
+    header.compression() = compressions().at(text.substr(0, colon));  // checked before
     if (colon != std::string::npos) {
       const int level = std::stoi(text.substr(colon + 1));
       if (header.compression() == Imf::ZIP_COMPRESSION || header.compression() == Imf::ZIPS_COMPRESSION)

@@ -57,13 +57,11 @@ void check_write_options(const std::string& path, Format format, const WriteOpti
     fail("cannot write {}: unknown colour space '{}' (sRGB, linear or GammaCorrected<g>)", path,
          space);
   if (format == Format::Exr) {
-    static const std::set<std::string> known = {"none",  "rle", "zips", "zip",  "piz",
-                                                "pxr24", "b44", "b44a", "dwaa", "dwab"};
     static const std::set<std::string> with_level = {"zips", "zip", "dwaa", "dwab"};
     const std::string& text = options.exr_compression;
     const std::size_t colon = text.find(':');
     const std::string name = text.substr(0, colon);
-    bool ok = known.count(name) > 0;
+    bool ok = exr_compression_known(name);
     if (ok && colon != std::string::npos) {
       const std::string level = text.substr(colon + 1);
       ok = with_level.count(name) && !level.empty() && level.size() < 7 &&

@@ -55,6 +55,9 @@ using CodeStripSink = std::function<bool(int first_row, int rows, const void* co
 bool emit_code_strips(const Image& image, const std::vector<int>& channels, int bits,
                       const CodeStripSink& emit);
 
+// Whether `name` (without a ":level") is an EXR compression write_exr knows.
+bool exr_compression_known(const std::string& name);
+
 // The native writers: write `image` to the temporary file `temp` (renamed into place by the
 // caller); UserErrors name `path`.
 void write_exr(const std::string& temp, const std::string& path, const Image& image,
