@@ -61,9 +61,10 @@
 // 90 ms on reused planes (95 ms before the five small scales' FIRs and scans ran fused, row by
 // row, and the scale histogram was counted in the last scan; 0.16 s with the Deriche blurs,
 // 0.21 s before the FIR kernels were register-blocked, 0.44 s before the blur planes moved into
-// the output image). Roughly, from per-pass timers and perf: the fused FIRs and their scans 43 ms, the decimated blurs and
-// their upsampling ~15 ms, the other three scans ~9 ms, luminance and log-average ~10 ms, eq. 9
-// and colour ~9 ms. The arithmetic, not memory traffic, bounds it. Exact ~7.5 s on 4096².
+// the output image). Roughly, from per-pass timers and perf: the fused FIRs and their scans
+// 43 ms, the decimated blurs and their upsampling ~15 ms, the other three scans ~9 ms, luminance
+// and log-average ~10 ms, eq. 9 and colour ~9 ms. The arithmetic, not memory traffic, bounds it.
+// Exact ~7.5 s on 4096².
 // The band's downward scan against the hard upward one it replaced (same 16.8 Mpx, shared VM, min
 // of 30 runs): 0.170 s against 0.173 s (β = 0: 0.168 s), i.e. no change within the noise; peak
 // RSS of tonemap --op reinhard-local 714 MB against 697 MB (the 16-bit state for the 8-bit index).
