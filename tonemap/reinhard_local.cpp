@@ -5,10 +5,12 @@
 #include <tbb/enumerable_thread_specific.h>
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "common/error.h"
 #include "common/parallel.h"
@@ -30,7 +32,8 @@ void validate(const ReinhardLocalParams& p) {
   if (p.scales < 1 || p.scales > 64)
     fail("reinhard-local: scales must be in 1 … 64 (got {})", p.scales);
   if (!(p.fast.min_coarse_sigma >= 1 && std::isfinite(p.fast.min_coarse_sigma)))
-    fail("reinhard-local: the blur's min_coarse_sigma must be >= 1 (got {})", p.fast.min_coarse_sigma);
+    fail("reinhard-local: the blur's min_coarse_sigma must be >= 1 (got {})",
+         p.fast.min_coarse_sigma);
   if (!positive(p.first_scale))
     fail("reinhard-local: first scale must be > 0 px (got {})", p.first_scale);
   if (!(p.scale_ratio > 1) || !std::isfinite(p.scale_ratio))
@@ -69,48 +72,117 @@ constexpr std::uint16_t kPassMask = (1u << kPassBits) - 1;
 constexpr float kPassOne = float(kPassMask);  // q of p = 1
 constexpr float kPassUnit = 1.0f / kPassOne;  // 1023 · kPassUnit rounds to exactly 1 in float
 
-// Which step of the downward scan: the top scale (no scale above it), one in between, the bottom
-// s_1 (which also applies eq. 8's "s_1 whatever it says"), or s_1 alone (N = 1).
-enum class ScanStep { top, middle, bottom, only };
-
-// Eqs. 7–8 at scale i (0-based) for n pixels. Branch-free so it vectorises; |V| is never formed:
-// |V| < ε is tested as |V1 − V2| < ε (2^φ a/s² + V1) (the bracket b is > 0), and the band's
+// Eqs. 7–8 for n pixels at the scales base + kCount − 1 … base (0-based), downwards, in one
+// loop over the pixels: Y, the pass weight of the scale above and m stay in registers from one
+// scale to the next. centre[i], surround[i]: V1 and V2 of scale base + i. kTop: the group's
+// highest scale is the top one (Y and the state are written without being read: no
+// initialising pass); kBottom: the group ends at s_1, which applies eq. 8's "s_1 whatever it
+// says". Branch-free so it vectorises; |V| is never formed: |V| < ε is tested as
+// |V1 − V2| < ε (2^φ a/s² + V1) (the bracket b is > 0), and the band's
 //   p = clamp((ε(1+β) − |V|) / (2βε), 0, 1) = clamp((ε(1+β)·b − |V1 − V2|) / (2βε·b), 0, 1).
-// kBand false is β = 0: the hard comparison, no division. At the top step y and state are
-// written without being read: they need no initialising pass.
-template <ScanStep kStep, bool kBand>
-DARKROOM_PIXEL_KERNEL void scan_scale(const float* __restrict centre,
-                                      const float* __restrict surround, float* __restrict y,
-                                      std::uint16_t* __restrict state, std::size_t n, float bias,
-                                      float eps, float eps_high, float band_width, int index) {
-  const auto stop_here = std::uint16_t(std::max(index - 1, 0) << kPassBits);  // m if s_i fails
-  for (std::size_t k = 0; k < n; ++k) {
-    // V1 of a recursive filter may undershoot 0 by rounding next to huge contrasts.
-    const float v1 = std::max(centre[k], 0.0f), v2 = std::max(surround[k], 0.0f);
-    const float b = bias + v1, d = std::abs(v1 - v2);  // eq. 7: V = (V1 − V2) / b
-    const bool pass = d < eps * b;                     // eq. 8, the paper's test
-    float p;                                           // this scale's pass weight
-    if constexpr (kBand) {
-      p = std::min(std::max((eps_high * b - d) / (band_width * b), 0.0f), 1.0f);
-    } else {
-      p = pass ? 1.0f : 0.0f;
+// kBand false is β = 0: the hard comparison, no division.
+struct ScanScales {
+  const float* const* centre;
+  const float* const* surround;
+  const float* bias;
+  float eps, eps_high, band_width;
+  int base;
+};
+
+template <int kCount, bool kBand, bool kTop, bool kBottom>
+[[gnu::always_inline]] inline void scan_pixels(const ScanScales& g, float* __restrict y,
+                                               std::uint16_t* __restrict state, std::size_t k0,
+                                               std::size_t k1) {
+  const float *c1[kCount], *c2[kCount];
+  float bias[kCount];
+  std::uint16_t stop_here[kCount];  // m where scale base + i fails
+  for (int i = 0; i < kCount; ++i) {
+    c1[i] = g.centre[i], c2[i] = g.surround[i], bias[i] = g.bias[i];
+    stop_here[i] = std::uint16_t(std::max(g.base + i - 1, 0) << kPassBits);
+  }
+  const auto top_m = std::uint16_t((g.base + kCount - 1) << kPassBits);
+  const float eps = g.eps, eps_high = g.eps_high, band_width = g.band_width;
+  for (std::size_t k = k0; k < k1; ++k) {
+    float y_k = 0.0f, above = 0.0f, p = 0.0f;  // above: p_(i+1), as the state keeps it
+    std::uint16_t m = 0, q = 0;
+    if constexpr (!kTop) {
+      const std::uint16_t was = state[k];
+      above = float(was & kPassMask) * kPassUnit;
+      m = std::uint16_t(was & ~kPassMask);
+      y_k = y[k];
     }
-    const std::uint16_t was =
-        kStep == ScanStep::top || kStep == ScanStep::only ? std::uint16_t(0) : state[k];
-    const float above = float(was & kPassMask) * kPassUnit;  // p_(i+1)
-    const std::uint16_t m = kStep == ScanStep::top || kStep == ScanStep::only
-                                ? std::uint16_t(index << kPassBits)
-                                : std::uint16_t(was & ~kPassMask);
-    if constexpr (kStep == ScanStep::top || kStep == ScanStep::only) {
-      y[k] = v1;  // Y_N = V1_N
-    } else if constexpr (kStep == ScanStep::middle) {
-      y[k] = (1.0f - above) * v1 + above * y[k];  // Y_i = (1 − p_(i+1)) V1_i + p_(i+1) Y_(i+1)
-    } else {
-      const float reach = p * above;  // p_1 p_2: s_1 is taken unless the scan goes past s_2
-      y[k] = (1.0f - reach) * v1 + reach * y[k];
+#pragma GCC unroll 8  // unrolled before vectorising, so that the loop over k vectorises
+    for (int i = kCount - 1; i >= 0; --i) {
+      // V1 of a recursive filter may undershoot 0 by rounding next to huge contrasts.
+      const float v1 = std::max(c1[i][k], 0.0f), v2 = std::max(c2[i][k], 0.0f);
+      const float b = bias[i] + v1, d = std::abs(v1 - v2);  // eq. 7: V = (V1 − V2) / b
+      const bool pass = d < eps * b;                        // eq. 8, the paper's test
+      if constexpr (kBand) {
+        p = std::min(std::max((eps_high * b - d) / (band_width * b), 0.0f), 1.0f);
+      } else {
+        p = pass ? 1.0f : 0.0f;
+      }
+      if (kTop && i == kCount - 1) {
+        y_k = v1;  // Y_N = V1_N
+        m = top_m;
+      } else if (kBottom && i == 0) {
+        const float reach = p * above;  // p_1 p_2: s_1 is taken unless the scan goes past s_2
+        y_k = (1.0f - reach) * v1 + reach * y_k;
+      } else {
+        y_k = (1.0f - above) * v1 + above * y_k;  // Y_i = (1 − p_(i+1)) V1_i + p_(i+1) Y_(i+1)
+      }
+      m = pass ? m : stop_here[i];
+      q = std::uint16_t(std::int32_t(p * kPassOne + 0.5f));  // p for the scale below
+      above = float(q) * kPassUnit;
     }
-    const auto q = std::uint16_t(std::int32_t(p * kPassOne + 0.5f));  // p for the scale below
-    state[k] = std::uint16_t((pass ? m : stop_here) | q);
+    y[k] = y_k;
+    state[k] = std::uint16_t(m | q);
+  }
+}
+
+// Whether any pixel of [k0, k1) is inside the band at any of the scales, where p is fractional:
+// 0 < ε(1+β)·b − |V1 − V2| < 2βε·b. Outside it the band's p is the hard rule's 0 or 1 (the
+// clamped quotient is exactly 0 or 1: a quotient >= 1 rounds to >= 1), so such pixels take the
+// kBand = false loop, bit for bit the same without the division, which bounds the band's loop:
+// one scale of a row in L1 takes 0.25 ns a pixel with it, 0.13 without (one core here).
+template <int kCount>
+[[gnu::always_inline]] inline bool any_in_band(const ScanScales& g, std::size_t k0,
+                                               std::size_t k1) {
+  const float *c1[kCount], *c2[kCount];
+  float bias[kCount];
+  for (int i = 0; i < kCount; ++i) c1[i] = g.centre[i], c2[i] = g.surround[i], bias[i] = g.bias[i];
+  const float eps_high = g.eps_high, band_width = g.band_width;
+  int in_band = 0;  // an integer sum: GCC vectorises it, not a reduction of bools
+  for (std::size_t k = k0; k < k1; ++k) {
+    bool here = false;
+#pragma GCC unroll 8
+    for (int i = 0; i < kCount; ++i) {
+      const float v1 = std::max(c1[i][k], 0.0f), v2 = std::max(c2[i][k], 0.0f);
+      const float b = bias[i] + v1, slack = eps_high * b - std::abs(v1 - v2);
+      here |= (slack > 0.0f) & (slack < band_width * b);
+    }
+    in_band += here;
+  }
+  return in_band > 0;
+}
+
+// Pixels per block of the band's check: a block with no pixel in the band skips the division.
+constexpr std::size_t kBandBlock = 64;
+
+template <int kCount, bool kBand, bool kTop, bool kBottom>
+DARKROOM_PIXEL_KERNEL void scan_scales(const ScanScales& g, float* __restrict y,
+                                       std::uint16_t* __restrict state, std::size_t n) {
+  if constexpr (!kBand) {
+    scan_pixels<kCount, false, kTop, kBottom>(g, y, state, 0, n);
+  } else {
+    for (std::size_t k0 = 0; k0 < n; k0 += kBandBlock) {
+      const std::size_t k1 = std::min(n, k0 + kBandBlock);
+      if (any_in_band<kCount>(g, k0, k1)) {
+        scan_pixels<kCount, true, kTop, kBottom>(g, y, state, k0, k1);
+      } else {
+        scan_pixels<kCount, false, kTop, kBottom>(g, y, state, k0, k1);
+      }
+    }
   }
 }
 
@@ -128,7 +200,8 @@ void tone_map_rows(const Image& in, const float* __restrict lum, const float* __
       // quotient times 0): GCC's AVX2 clone leaves a select of a quotient scalar.
       ratio[x] = (sc * (1.0f + l * w2) / (1.0f + v1[row + x])) * (l > 0 ? 1.0f : 0.0f);
     }
-    scale_pixels(in.pixels.data() + row * channels, ratio, out.pixels.data() + row * channels, width, channels);
+    scale_pixels(in.pixels.data() + row * channels, ratio, out.pixels.data() + row * channels,
+                 width, channels);
   }
 }
 
@@ -170,21 +243,30 @@ void count_scales(const std::uint16_t* __restrict state, std::size_t n, std::siz
   }
 }
 
-using ScanKernel = void (*)(const float*, const float*, float*, std::uint16_t*, std::size_t, float,
-                            float, float, float, int);
-template <bool kBand>
-ScanKernel scan_kernel(ScanStep step) {
-  switch (step) {
-    case ScanStep::top:
-      return scan_scale<ScanStep::top, kBand>;
-    case ScanStep::middle:
-      return scan_scale<ScanStep::middle, kBand>;
-    case ScanStep::bottom:
-      return scan_scale<ScanStep::bottom, kBand>;
-    case ScanStep::only:
-      break;
-  }
-  return scan_scale<ScanStep::only, kBand>;
+// scan_scales for up to kMaxGroup scales at once: the FIR pass's run of scales goes in groups of
+// kMaxGroup from the top (the last group ends at s_1); the other scales one at a time.
+constexpr int kMaxGroup = 8;
+using ScanScalesKernel = void (*)(const ScanScales&, float*, std::uint16_t*, std::size_t);
+template <bool kBand, bool kTop, int... C>
+constexpr std::array<ScanScalesKernel, sizeof...(C)> bottom_groups(
+    std::integer_sequence<int, C...>) {
+  return {&scan_scales<C + 1, kBand, kTop, true>...};
+}
+template <bool kBand, bool kTop>
+ScanScalesKernel scan_scales_kernel(int count, bool bottom) {
+  static constexpr auto kBottomGroups =
+      bottom_groups<kBand, kTop>(std::make_integer_sequence<int, kMaxGroup>{});
+  assert(count >= 1 && count <= kMaxGroup && (bottom || count == 1 || count == kMaxGroup));
+  if (bottom) return kBottomGroups[std::size_t(count - 1)];
+  return count == 1 ? &scan_scales<1, kBand, kTop, false>
+                    : &scan_scales<kMaxGroup, kBand, kTop, false>;
+}
+ScanScalesKernel scan_scales_kernel(int count, bool band, bool top, bool bottom) {
+  if (band)
+    return top ? scan_scales_kernel<true, true>(count, bottom)
+               : scan_scales_kernel<true, false>(count, bottom);
+  return top ? scan_scales_kernel<false, true>(count, bottom)
+             : scan_scales_kernel<false, false>(count, bottom);
 }
 
 // Eqs. 6–8 into caller-provided planes (see reinhard_local_adaptation): `work` holds three planes
@@ -226,13 +308,6 @@ void adapt(std::span<const float> lum, int width, int height, const ReinhardLoca
   auto bias_of = [&](int i) {  // eq. 7
     return float(two_phi_a / (s[std::size_t(i)] * s[std::size_t(i)]));
   };
-  auto kernel_of = [&](int i) {
-    const ScanStep step = scales == 1       ? ScanStep::only
-                          : i == scales - 1 ? ScanStep::top
-                          : i == 0          ? ScanStep::bottom
-                                            : ScanStep::middle;
-    return beta > 0 ? scan_kernel<true>(step) : scan_kernel<false>(step);
-  };
   // Pixels per scale index, from the state as the bottom scan leaves it (rows still in cache);
   // integer counts, so the per-thread sums add up the same in any order.
   tbb::enumerable_thread_specific<std::vector<std::size_t>> counts(histogram.size(), 0);
@@ -254,18 +329,19 @@ void adapt(std::span<const float> lum, int width, int height, const ReinhardLoca
   }
 
   if (fused < scales - 1) blur_into(sigma_v1(scales - 1), centre);
-  for (int i = scales - 1; i >= 0; --i) {  // downwards: see the derivation above scan_scale
+  for (int i = scales - 1; i >= 0; --i) {  // downwards: see the derivation above scan_scales
     const bool surround_is_centre = same_sigma(sigma_c(i), sigma_s(i));
     if (i == scales - 1 && !surround_is_centre) blur_into(sigma_s(i), surround);
     if (i == fused) break;  // scales fused … 0 below, in one pass
     const float* c1 = centre.data();
     const float* c2 = surround_is_centre ? centre.data() : surround.data();
     const float bias = bias_of(i);
-    const ScanKernel kernel = kernel_of(i);
+    const ScanScalesKernel kernel = scan_scales_kernel(1, beta > 0, i == scales - 1, i == 0);
     parallel_for_rows(height, [&](int y0, int y1) {
       const std::size_t b = std::size_t(y0) * width, e = std::size_t(y1) * width;
-      kernel(c1 + b, c2 + b, v1_m.data() + b, state.data() + b, e - b, bias, eps, eps_high,
-             band_width, i);
+      const float *centre_rows = c1 + b, *surround_rows = c2 + b;
+      const ScanScales scan{&centre_rows, &surround_rows, &bias, eps, eps_high, band_width, i};
+      kernel(scan, v1_m.data() + b, state.data() + b, e - b);
       if (i == 0) count_row(b, e);
     });
     if (i == 0) break;
@@ -280,23 +356,26 @@ void adapt(std::span<const float> lum, int width, int height, const ReinhardLoca
     // The surround plane now holds V2 of s_fused (unless it is V1 of s_fused itself).
     std::vector<double> sigmas;
     std::vector<float> bias;
-    std::vector<ScanKernel> kernels;
     std::vector<char> own_surround;
     for (int i = 0; i <= fused; ++i) {
       sigmas.push_back(sigma_v1(i));
       bias.push_back(bias_of(i));
-      kernels.push_back(kernel_of(i));
       own_surround.push_back(same_sigma(sigma_c(i), sigma_s(i)));
     }
     blurs.fir_rows(sigmas, [&](int y, const float* const* rows) {
       const std::size_t b = std::size_t(y) * width, cols = std::size_t(width);
-      for (int i = fused; i >= 0; --i) {
-        const float* c1 = rows[i];
-        const float* c2 = own_surround[std::size_t(i)] ? c1
-                          : i == fused                 ? surround.data() + b
-                                                       : rows[i + 1];
-        kernels[std::size_t(i)](c1, c2, v1_m.data() + b, state.data() + b, cols,
-                                bias[std::size_t(i)], eps, eps_high, band_width, i);
+      const float* surrounds[kMaxGroup];
+      for (int top = fused; top >= 0;) {
+        const int count = std::min(top + 1, kMaxGroup), base = top - count + 1;
+        for (int i = base; i <= top; ++i)
+          surrounds[i - base] = own_surround[std::size_t(i)] ? rows[i]
+                                : i == fused                 ? surround.data() + b
+                                                             : rows[i + 1];
+        const ScanScales scan{rows + base, surrounds, bias.data() + base, eps, eps_high,
+                              band_width,  base};
+        scan_scales_kernel(count, beta > 0, top == scales - 1, base == 0)(scan, v1_m.data() + b,
+                                                                          state.data() + b, cols);
+        top = base - 1;
       }
       count_row(b, b + cols);
     });
@@ -322,8 +401,8 @@ ReinhardLocalAdaptation reinhard_local_adaptation(std::span<const float> lum, in
   return out;
 }
 
-Attributes reinhard_local(const Image& image, const ReinhardLocalParams& params, Image& result_image,
-                          ReinhardLocalWorkspace& workspace) {
+Attributes reinhard_local(const Image& image, const ReinhardLocalParams& params,
+                          Image& result_image, ReinhardLocalWorkspace& workspace) {
   require_colour_image(image, "reinhard-local");
   validate(params);
   assert(&result_image != &image);
@@ -421,10 +500,11 @@ std::vector<ReinhardLocalSetting> reinhard_local_sweep(const ReinhardLocalParams
       with("coarse>=2", [](ReinhardLocalParams& p) { p.fast.min_coarse_sigma = 2; }),
       with("coarse>=1", [](ReinhardLocalParams& p) { p.fast.min_coarse_sigma = 1; }),
       with("deriche", [](ReinhardLocalParams& p) { p.fast.method = GaussianMethod::deriche; }),
-      with("deriche-all", [](ReinhardLocalParams& p) {
-        p.fast.method = GaussianMethod::deriche;
-        p.fast.direct_below_sigma = 0;
-      }),
+      with("deriche-all",
+           [](ReinhardLocalParams& p) {
+             p.fast.method = GaussianMethod::deriche;
+             p.fast.direct_below_sigma = 0;
+           }),
       with("fir<3", [](ReinhardLocalParams& p) { p.fast.direct_below_sigma = 3; }),
       with("fir<5", [](ReinhardLocalParams& p) { p.fast.direct_below_sigma = 5; }),
       with("fir-all", [](ReinhardLocalParams& p) { p.fast.direct_below_sigma = kAll; }),

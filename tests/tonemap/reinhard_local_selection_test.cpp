@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/error.h"
@@ -36,46 +37,98 @@ std::vector<float> structured_luminance(int w, int h) {
   return lum;
 }
 
-// Eq. 8 as the paper states it, on the Gaussians the operator uses (gaussian_blur with its
-// settings; V1 at s_i, i >= 2, is the plane of V2 at s_(i−1), α2 = ratio · α1): scan upwards,
-// stop at the first scale with |V| >= ε, keep the one before (s_1 if s_1 fails). |V| < ε is
-// compared as the operator compares it, |V1 − V2| < ε (2^φ a/s² + V1) in float.
-ReinhardLocalAdaptation paper_selection(const std::vector<float>& lum, int w, int h,
-                                        const ReinhardLocalParams& p) {
+// The Gaussians the operator uses (gaussian_blur with its settings; V1 at s_i, i >= 2, is the
+// plane of V2 at s_(i−1), α2 = ratio · α1): g[i] is V1 at s_i, g[i + 1] V2 at s_i; and eq. 7's
+// bias 2^φ a / s_i², in float as the operator forms it.
+struct Ladder {
+  std::vector<std::vector<float>> g;
+  std::vector<float> bias;
+};
+Ladder ladder(const std::vector<float>& lum, int w, int h, const ReinhardLocalParams& p) {
   GaussianBlurSettings blur = p.fast;
   if (p.exact) blur.method = GaussianMethod::direct;
-  std::vector<std::vector<float>> g;  // g[i]: V1 at s_i; g[i + 1]: V2 at s_i
+  Ladder l;
   double s = p.first_scale;
-  std::vector<double> scales;
-  g.push_back(gaussian_blur(lum, w, h, reinhard_sigma(p.alpha1, s), blur));
+  l.g.push_back(gaussian_blur(lum, w, h, reinhard_sigma(p.alpha1, s), blur));
   for (int i = 0; i < p.scales; ++i, s *= p.scale_ratio) {
-    g.push_back(gaussian_blur(lum, w, h, reinhard_sigma(p.alpha2, s), blur));
-    scales.push_back(s);
+    l.g.push_back(gaussian_blur(lum, w, h, reinhard_sigma(p.alpha2, s), blur));
+    l.bias.push_back(float(std::exp2(p.phi) * p.key / (s * s)));
   }
+  return l;
+}
+
+// Eq. 8 as the paper states it, on the operator's Gaussians: scan upwards, stop at the first
+// scale with |V| >= ε, keep the one before (s_1 if s_1 fails). |V| < ε is compared as the
+// operator compares it, |V1 − V2| < ε (2^φ a/s² + V1) in float.
+ReinhardLocalAdaptation paper_selection(const std::vector<float>& lum, int w, int h,
+                                        const ReinhardLocalParams& p) {
+  const Ladder l = ladder(lum, w, h, p);
   ReinhardLocalAdaptation a;
   a.v1.resize(lum.size());
   a.scale.resize(lum.size());
   for (std::size_t k = 0; k < lum.size(); ++k) {
     int m = 0;
     for (int i = 0; i < p.scales; ++i) {
-      const float v1 = std::max(g[i][k], 0.0f), v2 = std::max(g[i + 1][k], 0.0f);
-      const auto bias = float(std::exp2(p.phi) * p.key / (scales[i] * scales[i]));  // eq. 7
-      if (!(std::abs(v1 - v2) < float(p.epsilon) * (bias + v1))) break;             // eq. 8
+      const float v1 = std::max(l.g[i][k], 0.0f), v2 = std::max(l.g[i + 1][k], 0.0f);
+      if (!(std::abs(v1 - v2) < float(p.epsilon) * (l.bias[i] + v1))) break;  // eq. 8
       m = i;
     }
-    a.v1[k] = std::max(g[m][k], 0.0f);
+    a.v1[k] = std::max(l.g[m][k], 0.0f);
     a.scale[k] = std::uint8_t(m);
   }
   return a;
 }
 
+// The band's expectation (reinhard_local.h) scanned downwards pixel by pixel, in float with the
+// operator's operations: Y_N = V1_N, Y_i = (1 − p_(i+1)) V1_i + p_(i+1) Y_(i+1), at s_1 with
+// p_1 p_2; each p_(i+1) as kept between scales, rounded to 10 bits; `in_band` counts the pixels
+// with a fractional weight at some scale.
+ReinhardLocalAdaptation band_selection(const std::vector<float>& lum, int w, int h,
+                                       const ReinhardLocalParams& p, std::size_t& in_band) {
+  const Ladder l = ladder(lum, w, h, p);
+  const float eps = float(p.epsilon), eps_high = float(p.epsilon * (1 + p.epsilon_band)),
+              band_width = float(2 * p.epsilon_band * p.epsilon);
+  ReinhardLocalAdaptation a;
+  a.v1.resize(lum.size());
+  a.scale.resize(lum.size());
+  in_band = 0;
+  for (std::size_t k = 0; k < lum.size(); ++k) {
+    float y = 0, above = 0;
+    int m = p.scales - 1;
+    bool fractional = false;
+    for (int i = p.scales - 1; i >= 0; --i) {
+      const float v1 = std::max(l.g[i][k], 0.0f), v2 = std::max(l.g[i + 1][k], 0.0f);
+      const float b = l.bias[i] + v1, d = std::abs(v1 - v2);
+      const float weight = std::min(std::max((eps_high * b - d) / (band_width * b), 0.0f), 1.0f);
+      fractional |= weight > 0 && weight < 1;
+      const float blend = i == p.scales - 1 ? 0.0f : i == 0 ? weight * above : above;
+      y = i == p.scales - 1 ? v1 : (1.0f - blend) * v1 + blend * y;
+      if (!(d < eps * b)) m = std::max(i - 1, 0);
+      above = float(int(weight * 1023.0f + 0.5f)) * (1.0f / 1023.0f);
+    }
+    a.v1[k] = y;
+    a.scale[k] = std::uint8_t(m);
+    in_band += fractional;
+  }
+  return a;
+}
+
+// The settings under test: the fast default (five FIR scales scanned together, three one at a
+// time), every scale a FIR (all eight together) and ten FIR scales (a group of eight, then two),
+// and the exact path (each scale alone).
+std::vector<std::pair<std::string, ReinhardLocalParams>> scan_settings() {
+  ReinhardLocalParams fast, fir_all, fir_ten, exact;
+  fir_all.fast.direct_below_sigma = fir_ten.fast.direct_below_sigma = 1e9;
+  fir_ten.scales = 10;
+  exact.exact = true;
+  return {{"fast", fast}, {"fir-all", fir_all}, {"fir, 10 scales", fir_ten}, {"exact", exact}};
+}
+
 TEST(ReinhardLocalSelection, ZeroBandIsThePapersHardRuleBitForBit) {
   const int w = 48, h = 40;
   const std::vector<float> lum = structured_luminance(w, h);
-  for (bool exact : {false, true}) {
-    SCOPED_TRACE(exact ? "exact" : "fast");
-    ReinhardLocalParams p;
-    p.exact = exact;
+  for (const auto& [name, p] : scan_settings()) {
+    SCOPED_TRACE(name);
     const ReinhardLocalAdaptation paper = paper_selection(lum, w, h, p);
     const ReinhardLocalAdaptation zero = reinhard_local_adaptation(lum, w, h, hard(p));
     const ReinhardLocalAdaptation band = reinhard_local_adaptation(lum, w, h, p);
@@ -90,10 +143,35 @@ TEST(ReinhardLocalSelection, ZeroBandIsThePapersHardRuleBitForBit) {
     }
     for (int c : histogram) scales_used += c > 0;
     std::printf("[ measured ] %s: %zu of %zu pixels moved by the default band, %zu scales used\n",
-                exact ? "exact" : "fast", in_band, lum.size(), scales_used);
+                name.c_str(), in_band, lum.size(), scales_used);
     EXPECT_GT(in_band, 0u);  // the image has pixels in the band, which β = 0 ignores
     EXPECT_LT(in_band, lum.size() / 20);
     EXPECT_GE(scales_used, 5u);
+  }
+}
+
+// The operator skips the band's division for runs of pixels with no fractional weight
+// (reinhard_local.cpp); band and no band, in one row and across rows, it is the expectation
+// bit for bit. Rows of 300 pixels hold several runs; half the rows are flat (no band at all).
+TEST(ReinhardLocalSelection, BandIsTheDownwardExpectationBitForBit) {
+  const int w = 300, h = 24;
+  std::vector<float> lum = structured_luminance(w, h);
+  for (int y = h / 2; y < h; ++y) std::fill_n(lum.begin() + std::ptrdiff_t(y) * w, w, 0.3f);
+  for (const auto& [name, p] : scan_settings()) {
+    for (double beta : {0.01, 0.2}) {
+      SCOPED_TRACE(::testing::Message() << name << ", band " << beta);
+      ReinhardLocalParams q = p;
+      q.epsilon_band = beta;
+      std::size_t in_band = 0;
+      const ReinhardLocalAdaptation expected = band_selection(lum, w, h, q, in_band);
+      const ReinhardLocalAdaptation got = reinhard_local_adaptation(lum, w, h, q);
+      for (std::size_t k = 0; k < lum.size(); ++k) {
+        ASSERT_EQ(got.v1[k], expected.v1[k]) << "pixel " << k;
+        ASSERT_EQ(got.scale[k], expected.scale[k]) << "pixel " << k;
+      }
+      EXPECT_GT(in_band, 0u);
+      EXPECT_LT(in_band, lum.size() / 2);
+    }
   }
 }
 
