@@ -123,7 +123,7 @@ class GaussianBlurSet {
   bool is_fir(double sigma) const;
   // Several such blurs (each is_fir) in one pass over `in`, row by row, writing no plane:
   // row_fn(y, rows) for every row y, rows[j] being row y of blur(sigmas[j]) bit for bit, valid
-  // during the call. Rows of one strip come in order; strips run in parallel, so row_fn may only
+  // during the call. Rows of one task come in order; tasks run in parallel, so row_fn may only
   // touch data of its own row. For a caller that consumes the blurs row by row (reinhard-local's
   // scans of its small scales), sparing each blur's plane write and read.
   void fir_rows(std::span<const double> sigmas,

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <tuple>
 #include <utility>
 
 #include "common/parallel.h"
@@ -14,8 +15,8 @@ namespace darkroom::gaussian_detail {
 
 namespace {
 
-// Rows per task of the fused small-σ FIR. Each task keeps the last 2r + 1 horizontally filtered
-// rows in a ring (in L2) for the vertical sums, and filters 2r halo rows more than it outputs.
+// Rows per task of fir_rows: the 2r + 2 input rows of the vertical pass stay in L2 from one pair
+// of rows to the next, so a task reads its input about once.
 constexpr int kFirStrip = 64;
 
 // The FIR's two passes for a radius known at compile time (every radius the default settings
@@ -25,8 +26,8 @@ constexpr int kFirStrip = 64;
 // over the output row per tap. Measured on 16.8 Mpx, σ 1.02 (radius 5): 22 ms → 8 ms a blur.
 template <int kRadius>
 DARKROOM_PIXEL_KERNEL void fir_row_fixed(const float* __restrict padded, float* __restrict dst,
-                                        std::size_t w, const float* taps,
-                                        const float* __restrict norm) {
+                                         std::size_t w, const float* taps,
+                                         const float* __restrict norm) {
   float g[kRadius + 1];
   for (int k = 0; k <= kRadius; ++k) g[k] = taps[k];
   for (std::size_t x = 0; x < w; ++x) {
@@ -38,7 +39,7 @@ DARKROOM_PIXEL_KERNEL void fir_row_fixed(const float* __restrict padded, float* 
 
 template <int kRadius>
 DARKROOM_PIXEL_KERNEL void fir_column_row_fixed(const float* const* rows, float* __restrict dst,
-                                               std::size_t w, const float* taps, float norm) {
+                                                std::size_t w, const float* taps, float norm) {
   float g[kRadius + 1];
   const float* row[2 * kRadius + 1];
   for (int k = 0; k <= kRadius; ++k) g[k] = taps[k];
@@ -47,6 +48,27 @@ DARKROOM_PIXEL_KERNEL void fir_column_row_fixed(const float* const* rows, float*
     float acc = g[0] * row[kRadius][x];
     for (int k = 1; k <= kRadius; ++k) acc += g[k] * (row[kRadius - k][x] + row[kRadius + k][x]);
     dst[x] = acc * norm;
+  }
+}
+
+// Two output rows y, y + 1 of fir_column_row_fixed at once: rows[0 … 2r + 1] are the input rows
+// y − r … y + 1 + r, each loaded once for both (the same sums, in the same order).
+template <int kRadius>
+DARKROOM_PIXEL_KERNEL void fir_column_rows2_fixed(const float* const* rows, float* __restrict dst0,
+                                                  float* __restrict dst1, std::size_t w,
+                                                  const float* taps, float norm0, float norm1) {
+  float g[kRadius + 1];
+  const float* row[2 * kRadius + 2];
+  for (int k = 0; k <= kRadius; ++k) g[k] = taps[k];
+  for (int k = 0; k <= 2 * kRadius + 1; ++k) row[k] = rows[k];
+  for (std::size_t x = 0; x < w; ++x) {
+    float acc0 = g[0] * row[kRadius][x], acc1 = g[0] * row[kRadius + 1][x];
+    for (int k = 1; k <= kRadius; ++k) {
+      acc0 += g[k] * (row[kRadius - k][x] + row[kRadius + k][x]);
+      acc1 += g[k] * (row[kRadius + 1 - k][x] + row[kRadius + 1 + k][x]);
+    }
+    dst0[x] = acc0 * norm0;
+    dst1[x] = acc1 * norm1;
   }
 }
 
@@ -81,19 +103,22 @@ void fir_column_row_any(const float* const* rows, float* __restrict dst, std::si
 constexpr int kFixedFirRadii = 12;
 template <int... R>
 constexpr auto fir_tables(std::integer_sequence<int, R...>) {
-  return std::pair{std::array{&fir_row_fixed<R + 1>...}, std::array{&fir_column_row_fixed<R + 1>...}};
+  return std::tuple{std::array{&fir_row_fixed<R + 1>...},
+                    std::array{&fir_column_row_fixed<R + 1>...},
+                    std::array{&fir_column_rows2_fixed<R + 1>...}};
 }
 constexpr auto kFixedFir = fir_tables(std::make_integer_sequence<int, kFixedFirRadii>{});
 
 void fir_row(const float* padded, float* dst, std::size_t w, const float* taps, int radius,
              const float* norm) {
-  if (radius <= kFixedFirRadii) return kFixedFir.first[radius - 1](padded, dst, w, taps, norm);
+  if (radius <= kFixedFirRadii)
+    return std::get<0>(kFixedFir)[radius - 1](padded, dst, w, taps, norm);
   fir_row_any(padded, dst, w, taps, radius, norm);
 }
 
 void fir_column_row(const float* const* rows, float* dst, std::size_t w, const float* taps,
                     int radius, float norm) {
-  if (radius <= kFixedFirRadii) return kFixedFir.second[radius - 1](rows, dst, w, taps, norm);
+  if (radius <= kFixedFirRadii) return std::get<1>(kFixedFir)[radius - 1](rows, dst, w, taps, norm);
   fir_column_row_any(rows, dst, w, taps, radius, norm);
 }
 
@@ -108,60 +133,57 @@ void fir_rows(std::span<const float> in, int width, int height, std::span<const 
     radius[j] = int(kernels[j].taps.size()) - 1;
     r_max = std::max(r_max, radius[j]);
   }
-  // Each input row is filtered horizontally by every kernel as soon as the widest needs it, so
-  // kernel j's ring keeps its rows y − r_j … y + r_max: r_j + r_max + 1 of them (five kernels of
-  // radius 1 … 7 on rows of 4960: 1.15 MB a thread; tiles of 1024 or 2048 columns, all in L2,
-  // measured 2–5 ms slower on 16.8 Mpx: the FIR is bound by its arithmetic, not by L2).
-  std::vector<std::size_t> ring_rows(count), ring_at(count);
-  std::size_t ring_total = 0;
-  for (std::size_t j = 0; j < count; ++j) {
-    ring_rows[j] = std::size_t(radius[j] + r_max + 1);
-    ring_at[j] = ring_total;
-    ring_total += ring_rows[j] * w;
-  }
-  const std::size_t r = std::size_t(r_max);
-  const int strips = (height + kFirStrip - 1) / kFirStrip;
+  // The vertical pass first, straight from `in`, two output rows at a time, into a row with r
+  // zeros either side; then the horizontal pass of that row. Nothing is computed twice and
+  // nothing is kept from row to row but the input rows in L2. (Five kernels of radius 1 … 7 on
+  // 16.8 Mpx: 26–28 ms horizontal first, its rows kept in a ring per kernel (1.15 MB a thread, more
+  // than L2) with 2r halo rows filtered again per strip; 20 ms vertical first; 19 ms two rows at a
+  // time.)
+  const std::size_t r = std::size_t(r_max), padded_w = w + 2 * r;
   parallel_for_rows(
-      strips,
-      [&](int s0, int s1) {
-        float* padded = thread_buffer(0, w + 2 * r).data();
-        std::fill_n(padded, w + 2 * r, 0.0f);
-        float* zeros = thread_buffer(1, w).data();
+      height,
+      [&](int y0, int y1) {
+        float* zeros = thread_buffer(0, w).data();  // the rows outside the plane
         std::fill_n(zeros, w, 0.0f);
-        float* rings = thread_buffer(2, ring_total).data();
-        float* outs = thread_buffer(3, count * w).data();
-        const auto ring_row = [&](std::size_t j, int y) {
-          return rings + ring_at[j] + std::size_t(y) % ring_rows[j] * w;
+        float* columns =
+            thread_buffer(1, 2 * padded_w).data();  // rows y, y + 1 of the vertical pass
+        std::fill_n(columns, 2 * padded_w, 0.0f);
+        float* outs = thread_buffer(2, 2 * count * w).data();  // rows y, y + 1 of each blur
+        float* column[2] = {columns + r, columns + padded_w + r};
+        std::vector<const float*> window(2 * r + 2),
+            rows[2] = {std::vector<const float*>(count), std::vector<const float*>(count)};
+        for (std::size_t j = 0; j < count; ++j)
+          for (std::size_t half = 0; half < 2; ++half)
+            rows[half][j] = outs + (half * count + j) * w;
+        const auto row_at = [&](int y) {
+          return y >= 0 && y < height ? in.data() + std::size_t(y) * w : zeros;
         };
-        std::vector<const float*> window(2 * r + 1), rows(count);
-        for (std::size_t j = 0; j < count; ++j) rows[j] = outs + j * w;
-        for (int strip = s0; strip < s1; ++strip) {
-          const int y0 = strip * kFirStrip, y1 = std::min(height, y0 + kFirStrip);
-          int next = std::max(0, y0 - r_max);
-          for (int y = y0; y < y1; ++y) {
-            for (; next <= std::min(height - 1, y + r_max); ++next) {
-              // One copy for every kernel, zeros on either side. (Filtering the interior straight
-              // from `in`, padding only the ends, measured 0.5–1 ms slower a blur: the copy
-              // streams the row into L1 for the 2r + 1 loads.)
-              std::copy_n(in.data() + std::size_t(next) * w, w, padded + r);
-              for (std::size_t j = 0; j < count; ++j) {
-                if (next < y0 - radius[j]) continue;  // above this kernel's halo
-                fir_row(padded + r, ring_row(j, next), w, kernels[j].taps.data(), radius[j],
-                        kernels[j].norm_x.data());
-              }
+        for (int y = y0; y < y1; y += 2) {
+          const bool two = y + 1 < y1;
+          for (std::size_t j = 0; j < count; ++j) {
+            const FirKernel& kernel = kernels[j];
+            const int rj = radius[j];
+            for (int k = -rj; k <= rj + 1; ++k) window[std::size_t(k + rj)] = row_at(y + k);
+            const float norm0 = kernel.norm_y[std::size_t(y)];
+            if (two && rj <= kFixedFirRadii) {
+              std::get<2>(kFixedFir)[rj - 1](window.data(), column[0], column[1], w,
+                                             kernel.taps.data(), norm0,
+                                             kernel.norm_y[std::size_t(y + 1)]);
+            } else {
+              fir_column_row(window.data(), column[0], w, kernel.taps.data(), rj, norm0);
+              if (two)
+                fir_column_row(window.data() + 1, column[1], w, kernel.taps.data(), rj,
+                               kernel.norm_y[std::size_t(y + 1)]);
             }
-            for (std::size_t j = 0; j < count; ++j) {
-              const int rj = radius[j];
-              for (int k = -rj; k <= rj; ++k)
-                window[std::size_t(k + rj)] = (y + k >= 0 && y + k < height) ? ring_row(j, y + k) : zeros;
-              fir_column_row(window.data(), outs + j * w, w, kernels[j].taps.data(), rj,
-                             kernels[j].norm_y[std::size_t(y)]);
-            }
-            row_fn(y, rows.data());
+            for (std::size_t half = 0; half < (two ? 2u : 1u); ++half)
+              fir_row(column[half], outs + (half * count + j) * w, w, kernel.taps.data(), rj,
+                      kernel.norm_x.data());
           }
+          row_fn(y, rows[0].data());
+          if (two) row_fn(y + 1, rows[1].data());
         }
       },
-      /*grain=*/1);
+      kFirStrip);
 }
 
 void fir_convolve(std::span<const float> in, std::span<float> out, int width, int height,
@@ -172,15 +194,17 @@ void fir_convolve(std::span<const float> in, std::span<float> out, int width, in
                          std::vector<float>(norm_y.begin(), norm_y.end())};
   const std::size_t w = std::size_t(width);
   fir_rows(in, width, height, std::span<const FirKernel>(&kernel, 1),
-           [&](int y, const float* const* rows) { std::copy_n(rows[0], w, out.data() + std::size_t(y) * w); });
+           [&](int y, const float* const* rows) {
+             std::copy_n(rows[0], w, out.data() + std::size_t(y) * w);
+           });
 }
 
 FirKernel fir_kernel(int width, int height, double sigma) {
   const int radius = std::min(gaussian_radius(sigma, 4.0), std::max(width, height));
   const std::vector<double> taps_d = gaussian_taps(sigma, radius);
   const std::vector<double> nx = inside_norm(width, taps_d), ny = inside_norm(height, taps_d);
-  return {std::vector<float>(taps_d.begin(), taps_d.end()), std::vector<float>(nx.begin(), nx.end()),
-          std::vector<float>(ny.begin(), ny.end())};
+  return {std::vector<float>(taps_d.begin(), taps_d.end()),
+          std::vector<float>(nx.begin(), nx.end()), std::vector<float>(ny.begin(), ny.end())};
 }
 
 void fir_blur(std::span<const float> in, std::span<float> out, int width, int height,

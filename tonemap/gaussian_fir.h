@@ -22,9 +22,8 @@ struct BlurScratch {};
 inline std::span<float> thread_buffer(int which, std::size_t n) { return thread_scratch<BlurScratch>(which, n); }
 
 // The separable FIR with the symmetric taps t(0 … r) (r = taps.size() − 1), zero outside the
-// plane, each output scaled by norm_x[x] · norm_y[y] — horizontal and vertical passes fused per
-// strip of rows, in float: fir_rows below with one kernel, each row copied into `out`. Uses
-// thread buffers 0 … 3.
+// plane, each output scaled by norm_x[x] · norm_y[y] — vertical then horizontal pass per row, in
+// float: fir_rows below with one kernel, each row copied into `out`. Uses thread buffers 0 … 2.
 void fir_convolve(std::span<const float> in, std::span<float> out, int width, int height,
                   std::span<const float> taps, std::span<const float> norm_x,
                   std::span<const float> norm_y);
@@ -41,10 +40,10 @@ FirKernel fir_kernel(int width, int height, double sigma);
 
 // Several FIRs of one plane in one pass: row_fn(y, rows) for every row y, rows[j] being row y of
 // fir_convolve with kernels[j] bit for bit (the same sums in the same order), valid during the
-// call only. Each row of `in` is copied once for all kernels and no plane is written: the caller
-// consumes the rows while they are in cache (reinhard-local's scans). Rows come in order within
-// strips of 64 and the strips run in parallel, so row_fn may only touch data of its own row.
-// Uses thread buffers 0 … 3.
+// call only. Each kernel's vertical pass reads the rows of `in` straight from the plane (two
+// output rows at a time) and no plane is written: the caller consumes the rows while they are in
+// cache (reinhard-local's scans). Rows come in order within tasks of 64 and the tasks run in
+// parallel, so row_fn may only touch data of its own row. Uses thread buffers 0 … 2.
 void fir_rows(std::span<const float> in, int width, int height, std::span<const FirKernel> kernels,
               const std::function<void(int, const float* const*)>& row_fn);
 
