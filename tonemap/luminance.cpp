@@ -176,7 +176,9 @@ Partial combine(const Partial& a, const Partial& b) {
 }
 
 /* THE ALGORITHM, per block of at most kBlock values: classify each value; for those that count,
-   add log2(δ + max(Lw, 0)) (negative luminance counts as black: it has no meaning as light). */
+   add log2(δ + max(Lw, 0)) (negative luminance counts as black: it has no meaning as light).
+   kFull false gathers the log sums only (log_average(): 5.1 ms against 6.5 on 16.8 Mpx). */
+template <bool kFull>
 [[gnu::always_inline]] inline void accumulate(Partial& p, const float* v, std::size_t n, float delta) {
   constexpr float kMax = std::numeric_limits<float>::max();
   // THE SCHEDULE: loops with no branch (masks and selects, see fast_math.h) whose results are
@@ -198,10 +200,22 @@ Partial combine(const Partial& a, const Partial& b) {
     exponents[i] = split.exponent;
     mantissas[i] = std::int32_t(split.mantissa_log2 * kMantissaUnit);  // truncated: < 2^-30
     counted += counts;
-    non_finite += 1u - finite;
-    negative += finite & std::uint32_t(x < 0);
-    zero += std::uint32_t(x == 0);
+    if constexpr (kFull) {
+      non_finite += 1u - finite;
+      negative += finite & std::uint32_t(x < 0);
+      zero += std::uint32_t(x == 0);
+    }
   }
+  std::int32_t exponent_sum = 0;  // |exponent| <= 150: a block sums to < 2^18
+  std::int64_t mantissa_sum = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    exponent_sum += exponents[i];
+    mantissa_sum += mantissas[i];
+  }
+  p.log2_exponents += exponent_sum;
+  p.log2_mantissas += mantissa_sum;
+  p.log_count += counted;
+  if constexpr (!kFull) return;
   // Min and max as signed integer keys with the floats' order (float min/max reductions do not
   // vectorise without -ffinite-math-only); non-finite values get neutral keys through bit masks,
   // not selects, which GCC 12 does not vectorise next to three reductions.
@@ -218,19 +232,10 @@ Partial combine(const Partial& a, const Partial& b) {
     hi = hi > key_hi ? hi : key_hi;
     lo_positive = lo_positive < key_pos ? lo_positive : key_pos;
   }
-  std::int32_t exponent_sum = 0;  // |exponent| <= 150: a block sums to < 2^18
-  std::int64_t mantissa_sum = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    exponent_sum += exponents[i];
-    mantissa_sum += mantissas[i];
-  }
   // kNoLow and kNoHigh are NaNs' keys only: either one means "no finite value".
   if (hi != kNoHigh) p.max = std::max(p.max, from_signed_order_key(hi));
   if (lo != kNoLow) p.min = std::min(p.min, from_signed_order_key(lo));
   if (lo_positive != kNoLow) p.min_positive = std::min(p.min_positive, from_signed_order_key(lo_positive));
-  p.log2_exponents += exponent_sum;
-  p.log2_mantissas += mantissa_sum;
-  p.log_count += counted;
   p.negative += negative;
   p.zero += zero;
   if (non_finite > 0) {  // rare: tell NaN from ±Inf
@@ -247,25 +252,36 @@ Partial combine(const Partial& a, const Partial& b) {
 // The statistics of chunks [c0, c1): the pixel math, compiled for the CPU's vector width
 // (common/simd.h). Its helpers are forced inline (a function the clone merely calls keeps the
 // baseline target), and it walks the blocks itself rather than through for_blocks' lambda.
-template <typename Source>
+template <bool kFull, typename Source>
 DARKROOM_PIXEL_KERNEL Partial accumulate_chunks(const Source& source, int c0, int c1, float delta) {
   Partial part;
   float buffer[kBlock];
   const std::size_t end = std::min(source.size(), std::size_t(c1) * kChunk);
   for (std::size_t b = std::size_t(c0) * kChunk; b < end; b += kBlock) {
     const std::size_t n = std::min(kBlock, end - b);
-    accumulate(part, source.block(b, n, buffer), n, delta);
+    accumulate<kFull>(part, source.block(b, n, buffer), n, delta);
   }
   return part;
 }
 
+template <bool kFull, typename Source>
+Partial partial_of(const Source& source, double delta) {
+  if (!(delta >= 0) || !std::isfinite(delta)) fail("log-average: delta must be finite and >= 0 (got {})", delta);
+  return parallel_reduce_rows(
+      chunk_count(source.size()), Partial{},
+      [&](int c0, int c1) { return accumulate_chunks<kFull>(source, c0, c1, float(delta)); }, combine,
+      /*grain=*/4);
+}
+
+double log_average_of(const Partial& p) {
+  return p.log_count > 0 ? std::exp2((double(p.log2_exponents) + double(p.log2_mantissas) / double(kMantissaUnit)) /
+                                     double(p.log_count))
+                         : 0.0;
+}
+
 template <typename Source>
 LuminanceStats stats_of(const Source& source, double delta) {
-  if (!(delta >= 0) || !std::isfinite(delta)) fail("log-average: delta must be finite and >= 0 (got {})", delta);
-  const Partial p = parallel_reduce_rows(
-      chunk_count(source.size()), Partial{},
-      [&](int c0, int c1) { return accumulate_chunks(source, c0, c1, float(delta)); }, combine,
-      /*grain=*/4);
+  const Partial p = partial_of<true>(source, delta);
   LuminanceStats s;
   s.count = source.size();
   s.nan = p.nan;
@@ -277,10 +293,7 @@ LuminanceStats stats_of(const Source& source, double delta) {
   if (std::isfinite(p.max)) s.max = p.max;  // else no finite value: both stay 0
   if (std::isfinite(p.min)) s.min = p.min;
   s.min_positive = std::isfinite(p.min_positive) ? double(p.min_positive) : 0.0;
-  s.log_average =
-      p.log_count > 0 ? std::exp2((double(p.log2_exponents) + double(p.log2_mantissas) / double(kMantissaUnit)) /
-                                     double(p.log_count))
-                    : 0.0;
+  s.log_average = log_average_of(p);
   return s;
 }
 
@@ -298,7 +311,9 @@ LuminanceStats luminance_stats(const Image& image, const LuminanceWeights& weigh
   return stats_of(ImageSource{image, weights}, delta);
 }
 
-double log_average(std::span<const float> lum, double delta) { return luminance_stats(lum, delta).log_average; }
+double log_average(std::span<const float> lum, double delta) {
+  return log_average_of(partial_of<false>(PlaneSource{lum}, delta));
+}
 
 // ---- Percentiles ----------------------------------------------------------------------------
 

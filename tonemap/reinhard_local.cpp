@@ -421,8 +421,7 @@ Attributes reinhard_local(const Image& image, const ReinhardLocalParams& params,
   parallel_for_rows(image.height, [&](int y0, int y1) {
     luminance_rows(image, params.weights, y0, y1, lum.data());
   });
-  const LuminanceStats stats = luminance_stats(std::span<const float>(lum), params.delta);
-  const double l_avg = stats.log_average;                     // eq. 1
+  const double l_avg = log_average(std::span<const float>(lum), params.delta);  // eq. 1
   const double scale = l_avg > 0 ? params.key / l_avg : 0.0;  // eq. 2: L = a / L̄w · Lw
   const float sc = float(scale);
   parallel_for_rows(image.height, [&](int y0, int y1) {

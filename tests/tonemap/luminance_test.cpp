@@ -83,6 +83,23 @@ TEST(LuminanceStats, CountsMinMaxAndLogAverageAgainstPlainDouble) {
   EXPECT_EQ(log_average(v), s.log_average);
 }
 
+// log_average() gathers the log sums alone; over many chunks, with every kind of value, it is
+// luminance_stats()'s log-average bit for bit (integer sums: the same in any order).
+TEST(LuminanceStats, LogAverageAloneIsTheStatisticsLogAverage) {
+  std::vector<float> v(300007);
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = float(std::exp2(std::sin(double(i)) * 40));
+  for (std::size_t i = 0; i < v.size(); i += 977) v[i] = 0.0f;
+  for (std::size_t i = 5; i < v.size(); i += 1409) v[i] = -2.0f;
+  for (std::size_t i = 7; i < v.size(); i += 4001) v[i] = kNaN;
+  for (std::size_t i = 9; i < v.size(); i += 6007) v[i] = (i / 6007) % 2 ? kInf : -kInf;
+  for (double delta : {0.0, 1e-6, 0.25}) {
+    SCOPED_TRACE(delta);
+    const LuminanceStats s = luminance_stats(v, delta);
+    EXPECT_GT(s.log_average, 0.0);
+    EXPECT_EQ(log_average(v, delta), s.log_average);
+  }
+}
+
 TEST(LuminanceStats, DeltaZeroIsTheGeometricMeanOfNonBlackPixels) {
   const std::vector<float> v = {0.0f, 2.0f, 8.0f, 0.0f, -1.0f};
   EXPECT_NEAR(log_average(v, 0.0), 4.0, 4e-7);
