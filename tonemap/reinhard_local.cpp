@@ -228,10 +228,20 @@ void scale_luminance(float* __restrict lum, std::size_t n, float sc) {
 // Bits 10–15 of the state: the scale index m.
 constexpr std::uint8_t scale_index(std::uint16_t state) { return std::uint8_t(state >> kPassBits); }
 
-// Adds the pixels of each scale index m in state[0, n) to h[m]. Four sets of counters, so that
-// runs of one m (the common case) do not wait on the store of their own previous increment:
-// with one, the histogram cost 3.4 ms a pass on 16.8 Mpx.
-void count_scales(const std::uint16_t* __restrict state, std::size_t n, std::size_t* __restrict h) {
+// Adds the pixels of each scale index m < scales in state[0, n) to h[m]. Up to 16 scales, one
+// vectorised count per index over the row (in L1); more, four sets of scalar counters, so that
+// runs of one m do not wait on the store of their own previous increment.
+DARKROOM_PIXEL_KERNEL
+void count_scales(const std::uint16_t* __restrict state, std::size_t n, std::size_t* __restrict h,
+                  int scales) {
+  if (scales <= 16) {
+    for (int m = 0; m < scales; ++m) {
+      std::uint32_t c = 0;
+      for (std::size_t k = 0; k < n; ++k) c += scale_index(state[k]) == m;
+      h[m] += c;
+    }
+    return;
+  }
   std::uint32_t c[4][64] = {};
   std::size_t k = 0;
   for (; k + 4 <= n; k += 4)
@@ -314,7 +324,7 @@ void adapt(std::span<const float> lum, int width, int height, const ReinhardLoca
   auto count_row = [&](std::size_t b, std::size_t e) {
     if (histogram.empty()) return;
     std::vector<std::size_t>& h = counts.local();
-    count_scales(state.data() + b, e - b, h.data());
+    count_scales(state.data() + b, e - b, h.data(), scales);
   };
 
   // The small scales s_0 … s_fused whose V1 are all FIR blurs, each scale's V2 being its own V1

@@ -9,11 +9,13 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 
 #include "common/error.h"
 #include "tests/tonemap/reinhard_local_reference.h"
 #include "tests/tonemap/test_images.h"
 #include "tonemap/display_encoding.h"
+#include "tonemap/luminance.h"
 #include "tonemap/noise_gain.h"
 #include "tonemap/reinhard_global.h"
 
@@ -104,6 +106,39 @@ TEST(ReinhardLocal, DefaultsAreThePapersEightScalesAndPhiEight) {
   EXPECT_GE(used, 6) << std::get<std::string>(tm.parameters.at("reinhard-local:scaleHistogram"));
   EXPECT_GT(histogram[0], 0);
   EXPECT_GT(histogram[7], 0);
+}
+
+// scaleHistogram counts the pixels of each chosen scale index: the vectorised count (up to 16
+// scales) and the scalar one (more) against the indices of reinhard_local_adaptation on the
+// operator's own L (eqs. 1–2 as reinhard_local forms it).
+TEST(ReinhardLocal, ScaleHistogramCountsTheChosenScales) {
+  Image in = testing::synthetic_hdr(97, 61, -6.0, 10.0);
+  for (int y = 20; y < 36; ++y)
+    for (int x = 30; x < 50; ++x) set_grey(in, x, y, 500.0f);
+  for (int scales : {8, 16, 17, 24}) {
+    SCOPED_TRACE(scales);
+    ReinhardLocalParams p;
+    p.scales = scales;
+    p.first_scale = 0.4;
+    p.scale_ratio = 1.25;
+    const std::vector<float> lw = luminance(in, p.weights);
+    const float sc = float(p.key / log_average(lw, p.delta));
+    std::vector<float> l(lw.size());
+    for (std::size_t k = 0; k < l.size(); ++k) l[k] = lw[k] > 0 ? sc * lw[k] : 0.0f;
+    const ReinhardLocalAdaptation a = reinhard_local_adaptation(l, in.width, in.height, p);
+    std::vector<std::size_t> counts(std::size_t(scales), 0);
+    for (std::uint8_t m : a.scale) ++counts[m];
+    std::string expected;
+    int used = 0;
+    for (std::size_t c : counts) {
+      if (!expected.empty()) expected += ',';
+      expected += std::to_string(c);
+      used += c > 0;
+    }
+    EXPECT_EQ(std::get<std::string>(reinhard_local(in, p).parameters.at("reinhard-local:scaleHistogram")),
+              expected);
+    EXPECT_GE(used, 4) << expected;
+  }
 }
 
 TEST(ReinhardLocal, ConstantImageGivesLOverOnePlusL) {
