@@ -14,6 +14,7 @@ add_library(darkroom_tonemap
   gaussian_fir.cpp
   gaussian_decimated.cpp
   reinhard_local.cpp
+  reinhard_local_scan.cpp
   noise_gain.cpp
 )
 target_link_libraries(darkroom_tonemap PUBLIC darkroom_common PRIVATE darkroom_warnings)

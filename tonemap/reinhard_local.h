@@ -77,10 +77,10 @@
 #include <vector>
 
 #include "common/image.h"
+#include "common/plane_buffer.h"
 #include "tonemap/gaussian_blur.h"
 #include "tonemap/luminance.h"
 #include "tonemap/operator.h"
-#include "common/plane_buffer.h"
 
 namespace darkroom {
 
@@ -135,15 +135,16 @@ std::vector<ReinhardLocalSetting> reinhard_local_sweep(const ReinhardLocalParams
 // Applies the operator (contract: operator.h). Parameters reported (keys "reinhard-local:..."):
 // lumWeights, key, phi, epsilon, epsilonBand, scales, firstScale, scaleRatio, alpha1, alpha2,
 // Lwhite ("off" unless set), logAverage, delta, exact (0/1), gaussian (direct/deriche/decimated),
-// directBelowSigma, minCoarseSigma, scaleHistogram (pixels per chosen scale m as in ReinhardLocalAdaptation,
-// "n1,n2,…"). Throws UserError on a non-RGB(A) image or a
-// parameter out of range, naming the parameter ("reinhard-local: phi must be finite ...").
+// directBelowSigma, minCoarseSigma, scaleHistogram (pixels per chosen scale m as in
+// ReinhardLocalAdaptation, "n1,n2,…"). Throws UserError on a non-RGB(A) image or a parameter out of
+// range, naming the parameter ("reinhard-local: phi must be finite ...").
 ToneMapped reinhard_local(const Image& image, const ReinhardLocalParams& params = {});
 
-// The operator's own planes (L, V1 and the scan state; its blur planes live in the output image).
+// The operator's own planes (L, V1, the scan state and one blur plane; its other blur planes live
+// in the output image).
 // Kept between calls, on images of one size, it spares the kernel's zeroing of fresh pages.
 struct ReinhardLocalWorkspace {
-  PlaneVector<float> lum, v1;
+  PlaneVector<float> lum, v1, blur;  // L, V1(s_m), the blur plane the output has no room for
   PlaneVector<std::uint16_t> state;
 };
 // Destination form: writes into `out` (reusing its buffer when it has the right size; it must not

@@ -113,15 +113,21 @@ ReinhardLocalAdaptation band_selection(const std::vector<float>& lum, int w, int
   return a;
 }
 
-// The settings under test: the fast default (five FIR scales scanned together, three one at a
-// time), every scale a FIR (all eight together) and ten FIR scales (a group of eight, then two),
-// and the exact path (each scale alone).
+// The settings under test, each scan schedule of reinhard_local.cpp: the fast default (one row
+// pass, five FIR scales and three from planes, one group of eight), every scale a FIR, ten FIR
+// scales (a group of eight, then two), twelve fast scales (too many planes: seven scanned one at
+// a time, then the five FIR scales in the row pass), and the exact path (each scale alone).
 std::vector<std::pair<std::string, ReinhardLocalParams>> scan_settings() {
-  ReinhardLocalParams fast, fir_all, fir_ten, exact;
+  ReinhardLocalParams fast, fir_all, fir_ten, fast_twelve, exact;
   fir_all.fast.direct_below_sigma = fir_ten.fast.direct_below_sigma = 1e9;
   fir_ten.scales = 10;
+  fast_twelve.scales = 12;
   exact.exact = true;
-  return {{"fast", fast}, {"fir-all", fir_all}, {"fir, 10 scales", fir_ten}, {"exact", exact}};
+  return {{"fast", fast},
+          {"fir-all", fir_all},
+          {"fir, 10 scales", fir_ten},
+          {"fast, 12 scales", fast_twelve},
+          {"exact", exact}};
 }
 
 TEST(ReinhardLocalSelection, ZeroBandIsThePapersHardRuleBitForBit) {
