@@ -57,13 +57,16 @@
 // brighter on the bright side, both only at the pixel next to the edge; nothing beyond 2 px is off
 // by more than 1%. Noise gain (noise_gain.h): 0.999 (relative noise passes through unchanged;
 // the global operator's curve compresses it to 0.756).
-// Cost, 4960 × 3380 = 16.8 Mpx (GoldenGate upscaled; 2 cores, wall): the whole operator about
-// 90 ms on reused planes (95 ms before the five small scales' FIRs and scans ran fused, row by
-// row, and the scale histogram was counted in the last scan; 0.16 s with the Deriche blurs,
-// 0.21 s before the FIR kernels were register-blocked, 0.44 s before the blur planes moved into
-// the output image). Roughly, from per-pass timers and perf: the fused FIRs and their scans
-// 43 ms, the decimated blurs and their upsampling ~15 ms, the other three scans ~9 ms, luminance
-// and log-average ~10 ms, eq. 9 and colour ~9 ms. The arithmetic, not memory traffic, bounds it.
+// Cost, 4960 × 3380 = 16.8 Mpx (GoldenGate upscaled; 2 cores, wall): the whole operator 72–77 ms
+// at a copy floor of 4.4–4.5 ms, 89–93 ms while this VM's memory bandwidth was halved (floor
+// 8.4–9.4 ms). It was 90 ms before the FIR ran its vertical pass first and all eight scans ran in
+// one row pass (95 ms before the five small scales' FIRs and scans were fused, 0.16 s with the
+// Deriche blurs, 0.21 s before the FIR kernels were register-blocked, 0.44 s before the blur
+// planes moved into the output image). Per-pass timers, one run at 84 ms: luminance 4.6 ms,
+// log-average 5.6, scaling L 1.2, the four decimated blurs into their planes 21, the row pass
+// (five FIRs and the eight scans) 41, eq. 9 and colour 10; the scans take about 1 cycle a pixel
+// and scale on one core. Peak RSS of tonemap --op reinhard-local on it: 667 MB, 3.32× the input
+// as float RGB (the fourth blur plane of the row pass: +67 MB).
 // Exact ~7.5 s on 4096².
 // The band's downward scan against the hard upward one it replaced (same 16.8 Mpx, shared VM, min
 // of 30 runs): 0.170 s against 0.173 s (β = 0: 0.168 s), i.e. no change within the noise; peak
