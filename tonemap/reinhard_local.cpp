@@ -5,7 +5,6 @@
 #include <tbb/enumerable_thread_specific.h>
 
 #include <algorithm>
-#include <array>
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -90,7 +89,8 @@ void scale_luminance(float* __restrict lum, std::size_t n, float sc) {
 }
 
 // Eqs. 6–8 into caller-provided planes (see reinhard_local_adaptation): `work` holds three planes
-// of n floats for the blurs, v1 and state n values each; everything is written before it is read.
+// of n floats for the blurs and `extra` a fourth, v1 and state n values each; everything is
+// written before it is read (`extra` only by the one-pass schedule below).
 // On return state holds each pixel's scale index m in bits 10–15, and `histogram` (empty, or
 // params.scales zeros) the number of pixels of each m.
 void adapt(std::span<const float> lum, int width, int height, const ReinhardLocalParams& params,
