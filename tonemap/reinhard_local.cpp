@@ -184,7 +184,7 @@ void adapt(std::span<const float> lum, int width, int height, const ReinhardLoca
   } else {
     assert(fused < scales - 1);  // all-FIR ladders need at most one plane, V2 of the top
     std::span<float> centre = planes[0], surround = planes[1];
-    if (fused < scales - 1) blur_into(sigma_v1(scales - 1), centre);
+    blur_into(sigma_v1(scales - 1), centre);
     for (int i = scales - 1; i > fused; --i) {  // downwards: see the derivation above scan_scales
       const bool surround_is_centre = same_sigma(sigma_c(i), sigma_s(i));
       if (i == scales - 1 && !surround_is_centre) blur_into(sigma_s(i), surround);
