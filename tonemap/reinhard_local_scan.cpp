@@ -14,14 +14,15 @@ namespace darkroom::reinhard_scan {
 namespace {
 
 // Pixels [k0, k1): Y and the state are read from y_in, state_in (unless kTop) and written to
-// y_out, state_out, which may be the same arrays (each pixel is read before it is written). The
-// hard pass (kBand false) also returns how many pixels are inside the band at some scale, where
-// the band's p is fractional: 0 < ε(1+β)·b − |V1 − V2| < 2βε·b (0 when !kBandCount).
+// y_out, state_out at k − out_first: the same arrays (out_first 0; each pixel is read before it
+// is written), or a block holding the pixels from out_first on. The hard pass (kBand false) also
+// returns how many pixels are inside the band at some scale, where the band's p is fractional:
+// 0 < ε(1+β)·b − |V1 − V2| < 2βε·b (0 when !kBandCount).
 template <int kCount, bool kBand, bool kTop, bool kBottom, bool kBandCount>
 [[gnu::always_inline]] inline int scan_pixels(const ScanScales& g, const float* y_in,
                                               const std::uint16_t* state_in, float* y_out,
-                                              std::uint16_t* state_out, std::size_t k0,
-                                              std::size_t k1) {
+                                              std::uint16_t* state_out, std::size_t out_first,
+                                              std::size_t k0, std::size_t k1) {
   const float *c1[kCount], *c2[kCount];
   float bias[kCount];
   std::uint16_t stop_here[kCount];  // m where scale base + i fails
@@ -73,8 +74,8 @@ template <int kCount, bool kBand, bool kTop, bool kBottom, bool kBandCount>
       q = std::uint16_t(std::int32_t(p * kPassOne + 0.5f));  // p for the scale below
       above = float(q) * kPassUnit;
     }
-    y_out[k] = y_k;
-    state_out[k] = std::uint16_t(m | q);
+    y_out[k - out_first] = y_k;
+    state_out[k - out_first] = std::uint16_t(m | q);
     in_band += here;
   }
   return in_band;
@@ -91,21 +92,21 @@ template <int kCount, bool kBand, bool kTop, bool kBottom>
 DARKROOM_PIXEL_KERNEL void scan_scales(const ScanScales& g, float* y, std::uint16_t* state,
                                        std::size_t n) {
   if constexpr (!kBand) {
-    scan_pixels<kCount, false, kTop, kBottom, false>(g, y, state, y, state, 0, n);
+    scan_pixels<kCount, false, kTop, kBottom, false>(g, y, state, y, state, 0, 0, n);
   } else if constexpr (kTop) {  // Y and the state are not read: the band's pass may redo a block
     for (std::size_t k0 = 0; k0 < n; k0 += kBandBlock) {
       const std::size_t k1 = std::min(n, k0 + kBandBlock);
-      if (scan_pixels<kCount, false, kTop, kBottom, true>(g, y, state, y, state, k0, k1) > 0)
-        scan_pixels<kCount, true, kTop, kBottom, false>(g, y, state, y, state, k0, k1);
+      if (scan_pixels<kCount, false, kTop, kBottom, true>(g, y, state, y, state, 0, k0, k1) > 0)
+        scan_pixels<kCount, true, kTop, kBottom, false>(g, y, state, y, state, 0, k0, k1);
     }
   } else {  // the hard pass into a block of its own, kept where no pixel is in the band
     float y_block[kBandBlock];
     std::uint16_t state_block[kBandBlock];
     for (std::size_t k0 = 0; k0 < n; k0 += kBandBlock) {
       const std::size_t k1 = std::min(n, k0 + kBandBlock);
-      if (scan_pixels<kCount, false, kTop, kBottom, true>(g, y, state, y_block - k0,
-                                                          state_block - k0, k0, k1) > 0) {
-        scan_pixels<kCount, true, kTop, kBottom, false>(g, y, state, y, state, k0, k1);
+      if (scan_pixels<kCount, false, kTop, kBottom, true>(g, y, state, y_block, state_block, k0, k0,
+                                                          k1) > 0) {
+        scan_pixels<kCount, true, kTop, kBottom, false>(g, y, state, y, state, 0, k0, k1);
       } else {
         std::copy_n(y_block, k1 - k0, y + k0);
         std::copy_n(state_block, k1 - k0, state + k0);
