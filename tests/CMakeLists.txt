@@ -4,6 +4,7 @@ include(GoogleTest)
 add_library(darkroom_test_support STATIC support/test_support.cpp)
 target_include_directories(darkroom_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(darkroom_test_support PUBLIC
+  DARKROOM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DARKROOM_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   DARKROOM_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 target_link_libraries(darkroom_test_support PUBLIC darkroom_common GTest::gtest fmt::fmt PRIVATE darkroom_warnings)

@@ -77,17 +77,18 @@ DisplayEncodingParams encoding_for(const BatchOptions& options, const std::strin
 }
 
 void print_statistics(std::FILE* log, const std::string& input, const Image& image,
-                      const LuminanceWeights& weights) {
-  const LuminanceStats s = luminance_stats(image, weights);
+                      const LuminanceWeights& weights, double delta) {
+  const LuminanceStats s = luminance_stats(image, weights, delta);
   fmt::print(log, "{}: {}x{} {} channels, data window ({},{}) {}x{}, display window ({},{}) {}x{}\n",
              input, image.width, image.height, image.channels, image.data_window.x,
              image.data_window.y, image.data_window.width, image.data_window.height,
              image.display_window.x, image.display_window.y, image.display_window.width,
              image.display_window.height);
   fmt::print(log,
-             "{}: luminance ({}) min {:.4g}, min>0 {:.4g}, max {:.4g}, log-average {:.4g}, "
-             "dynamic range {:.1f} stops\n",
+             "{}: luminance ({}) min {:.4g}, min>0 {:.4g}, max {:.4g}, log-average {:.4g} "
+             "({}), dynamic range {:.1f} stops\n",
              input, format_luminance_weights(weights), s.min, s.min_positive, s.max, s.log_average,
+             delta > 0 ? fmt::format("delta {:g}", delta) : std::string("of the non-black pixels"),
              s.dynamic_range_stops());
   fmt::print(log, "{}: pixels: {} NaN, {} +Inf, {} -Inf, {} negative, {} zero (of {})\n", input,
              s.nan, s.positive_infinite, s.negative_infinite, s.negative, s.zero, s.count);
@@ -105,7 +106,7 @@ void process_input(const BatchOptions& options, const std::string& input, std::F
   auto start = Clock::now();
   Image image = read_image(input, options.read);
   times.read = seconds_since(start);
-  if (options.verbose) print_statistics(log, input, image, options.settings.reinhard.weights);
+  if (options.verbose) print_statistics(log, input, image, options.settings.reinhard.weights, options.settings.reinhard.delta);
 
   const BadPixelCounts bad = fix_bad_pixels(image, options.bad_pixels);
   const std::string warning = bad_pixel_warning(bad, options.bad_pixels);

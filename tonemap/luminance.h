@@ -101,11 +101,19 @@ typedef int i8 __attribute__((vector_size(32)));
 // Lw of each pixel from channels 0, 1, 2 (R, G, B) of `image`.
 std::vector<float> luminance(const Image& image, const LuminanceWeights& weights);
 
-// Reinhard 2002 eq. 1's δ: keeps log() finite on black pixels. An absolute value in the input's
-// units (the paper's choice), so the log-average — and every operator using it — is exactly
-// scale-invariant only when δ = 0 (see log_average()); otherwise within a relative 1 + δ/Lmin for an
-// image with no black pixel, whose smallest luminance is Lmin.
-inline constexpr double kLogAverageDelta = 1e-6;
+// Reinhard 2002 eq. 1's δ keeps log() finite on black pixels. Two rules:
+// - Darkroom's default, δ = 0: black pixels (Lw <= 0) are left out, and L̄w is the geometric mean
+//   of the others. Then L̄w(k·L) = k·L̄w(L) for every k > 0, black pixels or not, and so is every
+//   statistic the operators build on it (Lwhite, --auto's key, Drago's Lwmax/Lwa): the picture does
+//   not depend on the radiance scale. Black pixels carry no light (a render's empty background, a
+//   photograph's clipped zeros): they say nothing about the scene's key.
+// - The paper's absolute δ (kPaperLogAverageDelta, `--delta 1e-6`): every finite pixel counts as
+//   log(δ + Lw). Not scale-invariant where an image has black pixels: they stay at log δ while the
+//   others move by log k. ×1000 of a photograph with 0.3% black pixels moved reinhard-local's
+//   8-bit output by 43 codes, reinhard's by 3. With no black pixel it is within a relative
+//   1 + δ/Lmin of the default (Lmin the smallest luminance).
+inline constexpr double kLogAverageDelta = 0;
+inline constexpr double kPaperLogAverageDelta = 1e-6;
 
 // Reinhard 2002 eq. 1: L̄w = exp(mean over pixels of log(δ + Lw)).
 // Only finite values count; negative ones count as 0 (black). With δ = 0 the mean is taken over

@@ -17,7 +17,7 @@ struct ReinhardGlobalParams {
   // Lwhite of eq. 4, in *scaled* units (the L of eq. 2, like the paper's "smallest luminance
   // mapped to pure white"). Unset: the largest scaled luminance (so the brightest pixel maps to 1).
   std::optional<double> white;
-  double delta = kLogAverageDelta;  // δ of eq. 1 (absolute, input units; see luminance.h)
+  double delta = kLogAverageDelta;  // δ of eq. 1: 0 = black pixels left out (see luminance.h)
   // --auto: estimate key (and Lwhite unless `white` is set) as in the JGT paper; `key` is ignored.
   bool auto_estimate = false;
   // The robust Lmin and Lmax of the estimate: these percentiles (type 7, see percentiles()) of

@@ -86,7 +86,10 @@ void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
                  " (default: reinhard for reinhard, reinhard-local and durand (the report's), "
                  "drago for drago)");
   app.add_option("--delta", o.settings.reinhard.delta,
-                 "delta of the log-average exp(mean(log(delta + Lw))) (Reinhard 2002 eq. 1)")
+                 "delta of the log-average exp(mean(log(delta + Lw))) (Reinhard 2002 eq. 1). 0: the "
+                 "geometric mean of the non-black pixels, black ones left out, so scaling the "
+                 "radiance changes nothing; the paper's 1e-6 counts black pixels as log(delta), "
+                 "which is not scale-invariant")
       ->capture_default_str();
 
   const char* rh = "Reinhard 2002 (global)";

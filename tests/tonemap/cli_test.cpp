@@ -101,8 +101,12 @@ TEST_F(TonemapCli, UsageErrorsAreRefusedBeforeAnyWork) {
 TEST_F(TonemapCli, VerbosePrintsStatisticsAndStageTimes) {
   std::string log;
   ASSERT_EQ(tonemap("-v " + path("sky.exr") + " -o " + path("v.png"), &log), 0) << log;
-  for (const char* word : {"96x64", "log-average", "stops", "NaN", "read", "operator", "encode", "write"})
+  for (const char* word : {"96x64", "log-average", "stops", "NaN", "read", "operator", "encode", "write",
+                           "of the non-black pixels"})
     EXPECT_NE(log.find(word), std::string::npos) << word << " missing in:\n" << log;
+  // The statistics use the δ in force, as the operators do.
+  ASSERT_EQ(tonemap("-v --delta 1e-6 " + path("sky.exr") + " -o " + path("v.png"), &log), 0) << log;
+  EXPECT_NE(log.find("(delta 1e-06)"), std::string::npos) << log;
 }
 
 TEST_F(TonemapCli, ExactAndFastLocalOperatorsAgree) {

@@ -14,17 +14,16 @@ namespace darkroom {
 namespace {
 
 std::vector<double> reference_drago(const Image& in, double wr, double wg, double wb, double b, double ld_max,
-                                    double exposure, double delta = 1e-6) {
+                                    double exposure, double delta = kLogAverageDelta) {
   const std::size_t n = in.pixel_count();
   const int c = in.channels;
   std::vector<double> lw(n);
-  double log_sum = 0, lw_max = 0;
+  double lw_max = 0;
   for (std::size_t i = 0; i < n; ++i) {
     lw[i] = testing::lum_of(&in.pixels[i * c], wr, wg, wb);
-    log_sum += std::log(delta + lw[i]);
     lw_max = std::max(lw_max, lw[i]);
   }
-  const double lwa = std::exp(log_sum / double(n));  // world adaptation luminance
+  const double lwa = testing::log_average_of(lw, delta);  // world adaptation luminance
   const double lwmax = exposure * lw_max / lwa;
   std::vector<double> out(in.pixels.size());
   for (std::size_t i = 0; i < n; ++i) {
@@ -67,7 +66,8 @@ TEST(Drago, MatchesEquationFourWithOtherParameters) {
       p.exposure = 2.5;
       p.weights = kReinhardWeights;
       p.exact = exact;
-      testing::expect_close(drago(in, p).image, reference_drago(in, 0.27, 0.67, 0.06, b, 180, 2.5),
+      p.delta = kPaperLogAverageDelta;  // the paper's rule, one option away
+      testing::expect_close(drago(in, p).image, reference_drago(in, 0.27, 0.67, 0.06, b, 180, 2.5, 1e-6),
                             kDragoTolerance);
     }
   }

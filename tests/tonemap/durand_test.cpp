@@ -33,13 +33,6 @@ double psnr_8bit(const Image& a, const Image& b) {
   return 10 * std::log10(255.0 * 255.0 / (se / double(x.size())));
 }
 
-int max_code_change(const Image& a, const Image& b) {
-  const std::vector<int> x = srgb_codes(a), y = srgb_codes(b);
-  int worst = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) worst = std::max(worst, std::abs(x[i] - y[i]));
-  return worst;
-}
-
 bool all_finite(const Image& image) {
   return std::all_of(image.pixels.begin(), image.pixels.end(),
                      [](float v) { return std::isfinite(v); });
@@ -259,23 +252,6 @@ TEST(Durand, RobustRangeIgnoresAHotPixel) {
   EXPECT_LT(std::get<double>(durand(in).parameters.at("durand:gamma")),
             0.6 * plain);  // min/max is pulled
   EXPECT_EQ(std::get<double>(tm.parameters.at("durand:robustHigh")), 99.5);
-}
-
-// The report's experiment: × 10, × 100, × 1000 change the 8-bit output by at most one code.
-TEST(DurandStability, ScaleConsistency) {
-  const Image in = testing::synthetic_hdr(512, 64, -8.0, 24.0);
-  for (bool exact : {false, true}) {
-    DurandParams p;
-    p.exact = exact;
-    const Image base = durand(in, p).image;
-    const std::vector<int> codes = srgb_codes(base);
-    EXPECT_GT(*std::max_element(codes.begin(), codes.end()) -
-                  *std::min_element(codes.begin(), codes.end()),
-              100);
-    for (float factor : {10.0f, 100.0f, 1000.0f})
-      EXPECT_LE(max_code_change(base, durand(testing::scaled(in, factor), p).image), 1)
-          << "x" << factor << " exact " << exact;
-  }
 }
 
 // Halo measure: a grey step edge of ratio `ratio` in the middle of a 256 × 32 image (σs = 5.12 px).

@@ -63,7 +63,11 @@ TEST(Luminance, WeightedSumPerPixelRgbAndRgba) {
 
 TEST(LuminanceStats, CountsMinMaxAndLogAverageAgainstPlainDouble) {
   const std::vector<float> v = {0.5f, 2.0f, 0.0f, -0.0f, -3.0f, kNaN, kInf, -kInf, 8.0f, 1e-3f};
-  const LuminanceStats s = luminance_stats(v);
+  // The default: the geometric mean of the 4 finite values > 0; black and negative left out.
+  const double geometric = std::exp((std::log(0.5) + std::log(2.0) + std::log(8.0) + std::log(double(1e-3f))) / 4);
+  EXPECT_NEAR(luminance_stats(v).log_average, geometric, 1e-7 * geometric);
+  EXPECT_EQ(log_average(v), luminance_stats(v).log_average);
+  const LuminanceStats s = luminance_stats(v, kPaperLogAverageDelta);
   EXPECT_EQ(s.count, 10u);
   EXPECT_EQ(s.nan, 1u);
   EXPECT_EQ(s.positive_infinite, 1u);
@@ -75,12 +79,12 @@ TEST(LuminanceStats, CountsMinMaxAndLogAverageAgainstPlainDouble) {
   EXPECT_EQ(s.max, 8.0);
   EXPECT_FLOAT_EQ(float(s.min_positive), 1e-3f);
   EXPECT_NEAR(s.dynamic_range_stops(), std::log2(8.0 / double(1e-3f)), 1e-9);
-  // exp(mean(log(δ + Lw))) over the 7 finite values, negatives as black.
+  // The paper's δ: exp(mean(log(δ + Lw))) over the 7 finite values, negatives as black.
   const double d = 1e-6;
   const double sum = std::log(d + 0.5) + std::log(d + 2) + 3 * std::log(d) + std::log(d + 8) + std::log(d + double(1e-3f));
   // Per-value log2 to 1.2e-7 absolute (fast::log2_split), sums exact or in double: < 1e-7 relative.
   EXPECT_NEAR(s.log_average, std::exp(sum / 7), 1e-7 * std::exp(sum / 7));
-  EXPECT_EQ(log_average(v), s.log_average);
+  EXPECT_EQ(log_average(v, kPaperLogAverageDelta), s.log_average);
 }
 
 // log_average() gathers the log sums alone; over many chunks, with every kind of value, it is
@@ -108,27 +112,34 @@ TEST(LuminanceStats, DeltaZeroIsTheGeometricMeanOfNonBlackPixels) {
   EXPECT_NEAR(log_average(v10, 0.0), 40.0, 4e-6);
   EXPECT_EQ(log_average(std::vector<float>{0.0f, 0.0f}, 0.0), 0.0);
   EXPECT_EQ(log_average(std::vector<float>{}), 0.0);
-  EXPECT_NEAR(log_average(std::vector<float>{0.0f, 0.0f}), 1e-6, 1e-13);  // all black: exp(log δ)
+  EXPECT_EQ(log_average(std::vector<float>{0.0f, 0.0f}), 0.0);  // the default: no pixel counts
+  EXPECT_NEAR(log_average(std::vector<float>{0.0f, 0.0f}, kPaperLogAverageDelta), 1e-6, 1e-13);  // exp(log δ)
   EXPECT_THROW(log_average(v, -1.0), UserError);
 }
 
-TEST(LuminanceStats, DefaultDeltaBiasIsBoundedByDeltaOverLmin) {
+TEST(LuminanceStats, PapersDeltaBiasIsBoundedByDeltaOverLmin) {
   // log(δ + L) − log(L) = log(1 + δ/L) <= δ/L: with no black pixel the log-average is off from the
   // exactly scale-invariant geometric mean by a factor in [1, 1 + δ/Lmin]. That bounds how much
   // the paper's absolute δ can break scale consistency (see ScaleConsistency tests).
   const Image img = testing::synthetic_hdr(64, 16, -20.0, 10.0);  // very dark: 2^-20 … 2^-10
   const std::vector<float> l = luminance(img, kReinhardWeights);
-  const LuminanceStats s = luminance_stats(l);
-  const double exact = log_average(l, 0.0);
+  const LuminanceStats s = luminance_stats(l, kPaperLogAverageDelta);
+  const double exact = log_average(l);
   EXPECT_GE(s.log_average, exact);
   EXPECT_LE(s.log_average, exact * (1 + 1e-6 / s.min_positive) * (1 + 2e-7));
 }
 
-// Plain double-precision reference, summed in long double one value after the other.
+// Plain double-precision reference, summed in long double one value after the other; with δ = 0
+// over the values > 0 only.
 double reference_log_average(const std::vector<float>& v, double delta) {
   long double sum = 0;
-  for (float x : v) sum += std::log((long double)delta + (long double)std::max(x, 0.0f));
-  return double(std::exp(sum / (long double)v.size()));
+  std::size_t n = 0;
+  for (float x : v) {
+    if (delta == 0 && !(x > 0)) continue;
+    sum += std::log((long double)delta + (long double)std::max(x, 0.0f));
+    ++n;
+  }
+  return double(std::exp(sum / (long double)n));
 }
 
 std::vector<float> one_megapixel_tile() {
@@ -258,7 +269,7 @@ TEST(LuminanceStats, OnTheFlyFromTheImageIsBitIdenticalToThePlane) {
   img.at(6, 5, 1) = -std::numeric_limits<float>::infinity();
   img.at(7, 5, 2) = -4.0f;
   for (int x = 0; x < 50; ++x) img.at(x, 9, 0) = img.at(x, 9, 1) = img.at(x, 9, 2) = 0.0f;
-  for (double delta : {kLogAverageDelta, 0.0}) {
+  for (double delta : {kLogAverageDelta, kPaperLogAverageDelta}) {
     const LuminanceStats a = luminance_stats(luminance(img, kDragoWeights), delta);
     const LuminanceStats b = luminance_stats(img, kDragoWeights, delta);
     EXPECT_EQ(std::memcmp(&a.log_average, &b.log_average, sizeof(double)), 0);

@@ -8,8 +8,10 @@
 
 #include "common/image_io.h"
 #include "tests/support/test_support.h"
+#include "tests/tonemap/scale_check.h"
 #include "tonemap/bad_pixels.h"
 #include "tonemap/batch.h"
+#include "tonemap/luminance.h"
 
 namespace darkroom {
 namespace {
@@ -60,57 +62,60 @@ TEST(PipelineOnSharedImages, LosslessCompressionsGiveIdenticalOutputs) {
   }
 }
 
-// The largest difference, in 8-bit code values, between the outputs for `raw` and raw·scale.
-int max_code_difference(const Image& raw, float scale, ToneOperator op,
-                        const OperatorSettings& settings) {
-  Image scaled = raw;
-  for (float& v : scaled.pixels) v *= scale;
-  const Image a = tonemap_file(raw, op, settings), b = tonemap_file(scaled, op, settings);
-  int largest = 0;
-  for (std::size_t i = 0; i < a.pixels.size(); ++i)
-    largest = std::max(largest,
-                       std::abs(int(quantize_8bit(a.pixels[i])) - int(quantize_8bit(b.pixels[i]))));
-  return largest;
+bool is_black(const float* p) { return p[0] == 0 && p[1] == 0 && p[2] == 0; }
+
+std::size_t black_pixels(const Image& image) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < image.pixel_count(); ++i) n += is_black(image.pixels.data() + i * image.channels);
+  return n;
+}
+
+// A camera's black clip: the pixels darker than the `percent` percentile of luminance set to 0.
+void clip_darkest_to_black(Image& image, double percent) {
+  const std::vector<float> lum = luminance(image, kReinhardWeights);
+  const double threshold = percentile(lum, percent);
+  for (std::size_t i = 0; i < lum.size(); ++i)
+    if (lum[i] <= threshold) std::fill_n(image.pixels.data() + i * image.channels, 3, 0.0f);
+}
+
+// The 128×128 window (on a 32-pixel grid) whose pixels are most evenly black and not black.
+Window most_mixed_window(const Image& image, int side = 128) {
+  Window best{0, 0, std::min(side, image.width), std::min(side, image.height)};
+  std::size_t best_score = 0;
+  for (int y0 = 0; y0 + best.height <= image.height; y0 += 32)
+    for (int x0 = 0; x0 + best.width <= image.width; x0 += 32) {
+      std::size_t black = 0;
+      for (int y = y0; y < y0 + best.height; ++y)
+        for (int x = x0; x < x0 + best.width; ++x) black += is_black(image.pixel(x, y));
+      const std::size_t score = std::min(black, std::size_t(best.width) * best.height - black);
+      if (score > best_score) best_score = score, best.x = x0, best.y = y0;
+    }
+  return best;
 }
 
 // The report lit its bathroom at radiance 30, 300, 1000, 3000 and found the displayed images
-// differ; a tone mapper whose parameters come from the image must not care about the scale.
+// differ; a tone mapper whose parameters come from the image must not care about the scale. The
+// photographs as plain RGB (what a brighter exposure really looks like: scaling an RGBA file's
+// colour and alpha together leaves the straight colour unchanged), bad pixels clamped as the CLI
+// does. multipart has black pixels of its own (22%); the others get a camera's black clip of their
+// darkest 0.3%, the case the paper's absolute δ got wrong (reinhard-local moved by up to 43
+// codes). Every operator's fast path on the whole image; the exact paths on the 128×128 window
+// most evenly black and not (the brute-force bilateral filter is slow by design).
 TEST(PipelineOnSharedImages, ScalingTheRadianceChangesNoCodeValueByMoreThanOne) {
   DARKROOM_REQUIRE_SHARED(hdr, "hdr");
-  OperatorSettings automatic;
-  automatic.reinhard.auto_estimate = true;
-  for (const char* name : {"oei_Desk.exr", "ph_venice_sunset_1k.hdr", "exr_comp_none.exr"}) {
+  for (const char* name : {"oei_Desk.exr", "exr_comp_none.exr", "oei_multipart.0001.exr", "ph_venice_sunset_1k.hdr"}) {
     SCOPED_TRACE(name);
-    const Image raw = read_image((hdr / name).string());
-    for (float scale : {10.0f, 100.0f, 1000.0f}) {
-      SCOPED_TRACE(scale);
-      EXPECT_LE(max_code_difference(raw, scale, ToneOperator::reinhard, {}), 1);
-      EXPECT_LE(max_code_difference(raw, scale, ToneOperator::reinhard, automatic), 1);
-      EXPECT_LE(max_code_difference(raw, scale, ToneOperator::drago, {}), 1);
-      EXPECT_LE(max_code_difference(raw, scale, ToneOperator::durand, {}), 1);
-    }
-  }
-}
-
-// Reinhard's local operator, whose eq. 8 the band makes continuous (reinhard_local.h): read as
-// they are and as plain RGB. As read, Desk and comp_none are RGBA, and scaling colour and alpha
-// together leaves the straight colour the operator sees unchanged to an ulp; their RGB forms
-// are what a brighter exposure really looks like. With the paper's hard threshold (β = 0) those
-// changed up to 10 samples by 2 to 4 codes (Desk) and 6 by up to 7 (comp_none): a float rounding
-// moved |V| across ε and the pixel to another scale. Measured with the band: at most 1.
-TEST(PipelineOnSharedImages, ReinhardLocalScalingChangesNoCodeValueByMoreThanOne) {
-  DARKROOM_REQUIRE_SHARED(hdr, "hdr");
-  for (const char* name : {"oei_Desk.exr", "ph_venice_sunset_1k.hdr", "exr_comp_none.exr"}) {
-    SCOPED_TRACE(name);
-    const Image raw = read_image((hdr / name).string());
-    for (bool rgb : {false, true}) {
-      SCOPED_TRACE(rgb ? "plain RGB" : "as read");
-      const Image in = rgb ? operator_input_rgb(raw) : raw;
-      for (float scale : {10.0f, 100.0f, 1000.0f}) {
-        SCOPED_TRACE(scale);
-        EXPECT_LE(max_code_difference(in, scale, ToneOperator::reinhard_local, {}), 1);
-      }
-    }
+    Image in = operator_input_rgb(read_image((hdr / name).string()));
+    if (double(black_pixels(in)) < 0.003 * double(in.pixel_count())) clip_darkest_to_black(in, 0.3);
+    const std::size_t black = black_pixels(in);
+    EXPECT_GT(double(black), 0.002 * double(in.pixel_count())) << "too few black pixels to test";
+    const Window w = most_mixed_window(in);
+    const Image window = crop(in, w);
+    std::printf("[ measured ] %s: %.2f%% black pixels, exact paths on (%d,%d) %dx%d with %.1f%%\n", name,
+                100.0 * double(black) / double(in.pixel_count()), w.x, w.y, w.width, w.height,
+                100.0 * double(black_pixels(window)) / double(window.pixel_count()));
+    for (const testing::OperatorPath& path : testing::every_operator_path())
+      testing::expect_scale_invariant(path.exact ? window : in, path, path.exact ? 50 : 100);
   }
 }
 

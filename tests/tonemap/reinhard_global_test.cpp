@@ -20,13 +20,12 @@ std::vector<double> reference_reinhard(const Image& in, double wr, double wg, do
   const std::size_t n = in.pixel_count();
   const int c = in.channels;
   std::vector<double> lw(n);
-  double log_sum = 0, lw_max = 0;
+  double lw_max = 0;
   for (std::size_t i = 0; i < n; ++i) {
     lw[i] = testing::lum_of(&in.pixels[i * c], wr, wg, wb);
-    log_sum += std::log(delta + lw[i]);  // eq. 1
     lw_max = std::max(lw_max, lw[i]);
   }
-  const double lw_bar = std::exp(log_sum / double(n));
+  const double lw_bar = testing::log_average_of(lw, delta);  // eq. 1
   const double l_white = white > 0 ? white : key / lw_bar * lw_max;
   if (key_out) *key_out = key;
   if (white_out) *white_out = l_white;
@@ -53,7 +52,7 @@ TEST(ReinhardGlobal, MatchesEquationsOneToFourWithDefaults) {
   const Image in = hand_built();
   const ToneMapped tm = reinhard_global(in);
   double white = 0;
-  testing::expect_close(tm.image, reference_reinhard(in, 0.27, 0.67, 0.06, 0.18, 0, 1e-6, nullptr, &white), kReinhardTolerance);
+  testing::expect_close(tm.image, reference_reinhard(in, 0.27, 0.67, 0.06, 0.18, 0, kLogAverageDelta, nullptr, &white), kReinhardTolerance);
   EXPECT_NEAR(std::get<double>(tm.parameters.at("reinhard:Lwhite")), white, 1e-6 * white);
   EXPECT_EQ(std::get<double>(tm.parameters.at("reinhard:key")), 0.18);
   EXPECT_EQ(std::get<std::string>(tm.parameters.at("reinhard:lumWeights")), "reinhard");
@@ -72,6 +71,7 @@ TEST(ReinhardGlobal, MatchesEquationsWithOtherKeyWhiteAndWeights) {
   p.key = 0.36;
   p.white = 2.5;
   p.weights = kRec709Weights;
+  p.delta = kPaperLogAverageDelta;  // the paper's rule, one option away
   testing::expect_close(reinhard_global(in, p).image, reference_reinhard(in, 0.2126, 0.7152, 0.0722, 0.36, 2.5, 1e-6), kReinhardTolerance);
 }
 
@@ -92,7 +92,7 @@ TEST(ReinhardGlobal, AlphaPassesThroughAndWindowsAreKept) {
   EXPECT_EQ(tm.image.pixels[7], 0.7f);
   EXPECT_EQ(tm.image.display_window, in.display_window);
   EXPECT_EQ(tm.image.data_window, in.data_window);
-  testing::expect_close(tm.image, reference_reinhard(in, 0.27, 0.67, 0.06, 0.18, 0, 1e-6), kReinhardTolerance);
+  testing::expect_close(tm.image, reference_reinhard(in, 0.27, 0.67, 0.06, 0.18, 0, kLogAverageDelta), kReinhardTolerance);
 }
 
 TEST(ReinhardGlobal, LuminanceOutputIsWithinZeroOneAndMonotonic) {
@@ -173,9 +173,9 @@ TEST(ReinhardGlobal, AutoParametersOnAKnownImage) {
     return positive[lo] + (h - double(lo)) * (positive[std::min(lo + 1, positive.size() - 1)] - positive[lo]);
   };
   const double l_min = pct(1), l_max = pct(99);
-  double log_sum = 0;
-  for (int i = 0; i < n; ++i) log_sum += std::log(1e-6 + testing::lum_of(&rgb[3 * i], 0.27, 0.67, 0.06));
-  const double l_bar = std::exp(log_sum / n);
+  std::vector<double> lw(n);
+  for (int i = 0; i < n; ++i) lw[i] = testing::lum_of(&rgb[3 * i], 0.27, 0.67, 0.06);
+  const double l_bar = testing::log_average_of(lw, kLogAverageDelta);
   const double key =
       0.18 * std::pow(4.0, (2 * std::log2(l_bar) - std::log2(l_min) - std::log2(l_max)) / (std::log2(l_max) - std::log2(l_min)));
   const double white = 1.5 * std::pow(2.0, std::log2(l_max) - std::log2(l_min) - 5);
@@ -189,7 +189,7 @@ TEST(ReinhardGlobal, AutoParametersOnAKnownImage) {
   EXPECT_NEAR(std::get<double>(tm.parameters.at("reinhard:Lwhite")), white, 1e-5 * white);
   EXPECT_EQ(std::get<std::string>(tm.parameters.at("reinhard:percentiles")), "1,99");
   EXPECT_EQ(std::get<int>(tm.parameters.at("reinhard:auto")), 1);
-  testing::expect_close(tm.image, reference_reinhard(in, 0.27, 0.67, 0.06, key, white, 1e-6), 2e-5);
+  testing::expect_close(tm.image, reference_reinhard(in, 0.27, 0.67, 0.06, key, white, kLogAverageDelta), 2e-5);
 
   // An explicit Lwhite still wins over the estimate.
   p.white = 3.0;

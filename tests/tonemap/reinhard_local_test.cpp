@@ -290,26 +290,6 @@ TEST(ReinhardLocal, FastOutputNearASmallBrightLamp) {
   EXPECT_LE(worst, 2);
 }
 
-TEST(ReinhardLocal, ScaleConsistencyTimesTenHundredThousand) {
-  const Image in = testing::synthetic_hdr(256, 48, -8.0, 24.0);
-  for (bool exact : {false, true}) {
-    ReinhardLocalParams p;
-    p.exact = exact;
-    const std::vector<std::uint8_t> base = to_8bit_srgb(reinhard_local(in, p).image);
-    EXPECT_GT(
-        *std::max_element(base.begin(), base.end()) - *std::min_element(base.begin(), base.end()),
-        200);
-    for (float factor : {10.0f, 100.0f, 1000.0f}) {
-      const std::vector<std::uint8_t> other =
-          to_8bit_srgb(reinhard_local(testing::scaled(in, factor), p).image);
-      int worst = 0;
-      for (std::size_t i = 0; i < base.size(); ++i)
-        worst = std::max(worst, std::abs(int(base[i]) - int(other[i])));
-      EXPECT_LE(worst, 1) << "x" << factor << " exact " << exact;
-    }
-  }
-}
-
 // Halo on a 1:1000 step edge. σ = the widest Gaussian the operator uses (V2 at s_8: 10.74 px).
 // Plateau: Ld on each side, more than 5σ (+ a margin) from the edge. Overshoot: the largest
 // relative excursion of Ld beyond its side's plateau within 5σ of the edge — darker than the dark

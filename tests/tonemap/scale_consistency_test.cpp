@@ -1,86 +1,114 @@
-// The report's experiment: multiplying an input by 10, 100 and 1000 must change the 8-bit sRGB
-// output by at most one code value per channel. Global operators that normalise by the
-// log-average are scale-invariant in exact arithmetic; what can break it is float rounding at a
-// code boundary (hence "1 code") and the paper's absolute δ in the log-average (see below).
+// The report's experiment: multiplying an input by 10, 100, 1000 (or 0.001) must change the 8-bit
+// sRGB output by at most one code value per channel, for every operator on its fast and its exact
+// path. The operators normalise by statistics of the image (log-average, Lwhite, percentiles,
+// Lwmax, the base range), so they are scale-invariant in exact arithmetic as long as every such
+// statistic scales with the image — black pixels included, which the paper's absolute δ breaks
+// (luminance.h). Float rounding at a code boundary allows the one code.
+// The same check runs on photographs (pipeline_test.cpp) and on a render (renderer tests).
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-#include <functional>
+#include <cmath>
+#include <random>
 
+#include "tests/tonemap/scale_check.h"
 #include "tests/tonemap/test_images.h"
-#include "tonemap/display_encoding.h"
-#include "tonemap/drago.h"
-#include "tonemap/reinhard_global.h"
 
 namespace darkroom {
 namespace {
 
-using Operator = std::function<ToneMapped(const Image&)>;
+using testing::every_operator_path;
+using testing::kRadianceFactors;
+using testing::OperatorPath;
 
-std::vector<std::uint8_t> to_8bit_srgb(Image image) {
-  encode_display(image, {});
-  std::vector<std::uint8_t> codes(image.pixels.size());
-  for (std::size_t i = 0; i < codes.size(); ++i) codes[i] = quantize_8bit(image.pixels[i]);
-  return codes;
+// `image` with a fraction of its pixels set to exact black, chosen at random (a fixed seed).
+Image with_black_pixels(Image image, double fraction, std::uint32_t seed = 11) {
+  std::mt19937 rng(seed);
+  std::bernoulli_distribution black(fraction);
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x)
+      if (black(rng)) std::fill_n(image.pixel(x, y), 3, 0.0f);
+  return image;
 }
 
-int max_code_change(const Image& input, float factor, const Operator& op) {
-  const std::vector<std::uint8_t> a = to_8bit_srgb(op(input).image);
-  const std::vector<std::uint8_t> b = to_8bit_srgb(op(testing::scaled(input, factor)).image);
-  int worst = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(int(a[i]) - int(b[i])));
-  return worst;
+// 24 stops (2^-8 … 2^16, plus noise), colour everywhere.
+Image wide_range() { return testing::synthetic_hdr(512, 64, -8.0, 24.0); }
+
+TEST(ScaleConsistency, NoBlackPixels) {
+  for (const OperatorPath& path : every_operator_path())
+    testing::expect_scale_invariant(wide_range(), path, 150);
 }
 
-std::vector<std::pair<std::string, Operator>> operators(double delta) {
-  ReinhardGlobalParams reinhard;
-  reinhard.delta = delta;
-  ReinhardGlobalParams automatic = reinhard;
-  automatic.auto_estimate = true;
-  DragoParams dp;
-  dp.delta = delta;
-  return {{"reinhard", [=](const Image& i) { return reinhard_global(i, reinhard); }},
-          {"reinhard --auto", [=](const Image& i) { return reinhard_global(i, automatic); }},
-          {"drago", [=](const Image& i) { return drago(i, dp); }}};
+TEST(ScaleConsistency, HalfThePixelsBlack) {
+  const Image input = with_black_pixels(wide_range(), 0.5);
+  for (const OperatorPath& path : every_operator_path()) testing::expect_scale_invariant(input, path, 150);
 }
 
-TEST(ScaleConsistency, TimesTenHundredThousandChangeAtMostOneCode) {
-  // 24 stops (2^-8 … 2^16, plus noise), colour everywhere, no exact zero.
-  const Image input = testing::synthetic_hdr(512, 64, -8.0, 24.0);
-  for (const auto& [name, op] : operators(kLogAverageDelta)) {
-    // The output must use the range, or the test would prove nothing.
-    const std::vector<std::uint8_t> codes = to_8bit_srgb(op(input).image);
-    EXPECT_GT(*std::max_element(codes.begin(), codes.end()) - *std::min_element(codes.begin(), codes.end()), 200)
-        << name;
-    for (float factor : {10.0f, 100.0f, 1000.0f}) {
-      EXPECT_LE(max_code_change(input, factor, op), 1) << name << " x" << factor;
-    }
-  }
+TEST(ScaleConsistency, BlackBackgroundAroundAnObject) {
+  // A render's empty background: a lit block in the middle, black all around (84% of pixels).
+  Image input = Image::rgb(256, 96);
+  const Image object = testing::synthetic_hdr(96, 40, -4.0, 16.0);
+  for (int y = 0; y < object.height; ++y)
+    for (int x = 0; x < object.width; ++x) std::copy_n(object.pixel(x, y), 3, input.pixel(x + 80, y + 28));
+  for (const OperatorPath& path : every_operator_path()) testing::expect_scale_invariant(input, path, 150);
 }
 
-TEST(ScaleConsistency, VeryDarkImagesAreScaleInvariantWithDeltaZero) {
-  // The paper's δ = 1e-6 is absolute: for an image whose luminances are near or below δ
-  // (here 2^-32 … 2^-20, i.e. 2e-10 … 1e-6) log(δ + Lw) is mostly log δ, the log-average stops
-  // following the image, and scaling it changes the picture a lot. We keep the paper's default
-  // (it is what the paper and other tools compute, and for ordinary images — Lmin >> δ — the
-  // bias is at most δ/Lmin, see LuminanceStats.DefaultDeltaBiasIsBoundedByDeltaOverLmin) and
-  // offer δ = 0 (--delta 0): the geometric mean of the non-black pixels, exactly scale-invariant.
+TEST(ScaleConsistency, VeryDarkImages) {
+  // Luminances 2^-32 … 2^-20 (2e-10 … 1e-6): at or below the paper's δ = 1e-6, where log(δ + Lw)
+  // is mostly log δ. The default leaves δ out; the check covers the dimmer ×0.001 too (2^-42).
   const Image dark = testing::synthetic_hdr(256, 32, -32.0, 12.0);
-  for (const auto& [name, op] : operators(0.0)) {
-    for (float factor : {10.0f, 100.0f, 1000.0f}) {
-      EXPECT_LE(max_code_change(dark, factor, op), 1) << name << " x" << factor << " with delta 0";
-    }
-  }
-  // Documents the limitation of the default rather than hiding it.
-  EXPECT_GT(max_code_change(dark, 1000.0f, operators(kLogAverageDelta)[0].second), 1);
+  for (const OperatorPath& path : every_operator_path()) testing::expect_scale_invariant(dark, path, 150);
 }
 
-TEST(ScaleConsistency, DeltaZeroKeepsBlackPixelsOutOfTheAverage) {
-  // With black pixels, only δ = 0 is scale-invariant: log δ does not scale with the image.
-  Image input = testing::synthetic_hdr(256, 32, -6.0, 20.0);
-  for (int x = 0; x < 256; x += 3) input.at(x, 5, 0) = input.at(x, 5, 1) = input.at(x, 5, 2) = 0.0f;
-  for (const auto& [name, op] : operators(0.0)) {
-    for (float factor : {10.0f, 100.0f, 1000.0f}) EXPECT_LE(max_code_change(input, factor, op), 1) << name;
+// The paper's absolute δ stays available (--delta 1e-6) and is documented as not scale-invariant:
+// this shows the failure the default removes, so the check above cannot pass by accident.
+TEST(ScaleConsistency, PapersAbsoluteDeltaIsNotScaleInvariantWithBlackPixels) {
+  const Image input = with_black_pixels(wide_range(), 0.5);
+  for (ToneOperator op : {ToneOperator::reinhard, ToneOperator::reinhard_local, ToneOperator::drago}) {
+    const OperatorPath path{op, false};
+    const testing::ScaleChange paper = testing::scale_change(input, path, kPaperLogAverageDelta);
+    EXPECT_GT(paper.worst(), 1) << path.name() << " with the paper's delta";
+    EXPECT_LE(testing::scale_change(input, path).worst(), 1) << path.name();
+  }
+  const testing::ScaleChange dark =
+      testing::scale_change(testing::synthetic_hdr(256, 32, -32.0, 12.0), {ToneOperator::reinhard, false},
+                            kPaperLogAverageDelta);
+  EXPECT_GT(dark.worst(), 1) << "reinhard with the paper's delta on a very dark image";
+}
+
+// Every statistic an operator takes from the image scales with it: those in luminance units by k,
+// the log10 base range of durand by log10 k, the dimensionless ones not at all.
+TEST(ScaleConsistency, EveryStatisticScalesWithTheImage) {
+  const Image input = with_black_pixels(wide_range(), 0.3);
+  const double k = 1000.0;
+  const Image brighter = testing::scaled(input, float(k));
+  struct Statistic {
+    ToneOperator op;
+    bool automatic;
+    const char* key;
+    enum { times_k, plus_log10_k, unchanged } rule;
+  };
+  const Statistic statistics[] = {
+      {ToneOperator::reinhard, false, "reinhard:logAverage", Statistic::times_k},
+      {ToneOperator::reinhard, false, "reinhard:Lmax", Statistic::times_k},
+      {ToneOperator::reinhard, false, "reinhard:Lwhite", Statistic::unchanged},
+      {ToneOperator::reinhard, true, "reinhard:key", Statistic::unchanged},
+      {ToneOperator::reinhard, true, "reinhard:Lwhite", Statistic::unchanged},
+      {ToneOperator::reinhard, true, "reinhard:Lmin", Statistic::times_k},
+      {ToneOperator::reinhard, true, "reinhard:LmaxRobust", Statistic::times_k},
+      {ToneOperator::reinhard_local, false, "reinhard-local:logAverage", Statistic::times_k},
+      {ToneOperator::drago, false, "drago:logAverage", Statistic::times_k},
+      {ToneOperator::drago, false, "drago:Lwmax", Statistic::times_k},
+      {ToneOperator::durand, false, "durand:baseMin", Statistic::plus_log10_k},
+      {ToneOperator::durand, false, "durand:baseMax", Statistic::plus_log10_k},
+      {ToneOperator::durand, false, "durand:gamma", Statistic::unchanged},
+  };
+  for (const Statistic& s : statistics) {
+    const testing::OperatorPath path{s.op, false, s.automatic};
+    Image a = input, b = brighter;
+    const double x = std::get<double>(apply_operator(s.op, a, testing::settings_for(path)).at(s.key));
+    const double y = std::get<double>(apply_operator(s.op, b, testing::settings_for(path)).at(s.key));
+    const double want = s.rule == Statistic::times_k ? k * x : s.rule == Statistic::plus_log10_k ? x + std::log10(k) : x;
+    EXPECT_NEAR(y, want, 2e-6 * std::max(1.0, std::abs(want))) << path.name() << " " << s.key;
   }
 }
 

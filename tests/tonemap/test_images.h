@@ -62,6 +62,19 @@ inline double lum_of(const float* p, double wr, double wg, double wb) {
   return wr * double(p[0]) + wg * double(p[1]) + wb * double(p[2]);
 }
 
+// Reinhard 2002 eq. 1 in double: exp(mean(log(δ + Lw))), black as 0; with δ = 0 (the default
+// rule) the mean is over the Lw > 0 only, and an image with none gives 0.
+inline double log_average_of(const std::vector<double>& lw, double delta) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (double l : lw) {
+    if (delta == 0 && !(l > 0)) continue;
+    sum += std::log(delta + std::max(l, 0.0));
+    ++n;
+  }
+  return n ? std::exp(sum / double(n)) : 0.0;
+}
+
 // Plain IEC 61966-2-1 encoding and 8-bit quantisation, in double.
 inline int srgb_8bit(double x) {
   if (!(x > 0)) x = 0;
