@@ -16,6 +16,7 @@ add_library(darkroom_tonemap
   reinhard_local.cpp
   reinhard_local_scan.cpp
   noise_gain.cpp
+  noise_bands.cpp
 )
 target_link_libraries(darkroom_tonemap PUBLIC darkroom_common PRIVATE darkroom_warnings)
 add_dependencies(darkroom_tonemap darkroom_oiio)  # loaded at run time, not linked

@@ -34,6 +34,10 @@ void validate(const DurandParams& p) {
         p.robust_high_percentile <= 100))
     fail("durand: robust percentiles must satisfy 0 <= low < high <= 100 (got {}, {})",
          p.robust_low_percentile, p.robust_high_percentile);
+  if (!(p.base_floor_stops >= 0 && std::isfinite(p.base_floor_stops)))
+    fail("durand: --base-floor must be >= 0 stops (got {})", p.base_floor_stops);
+  if (!(p.floor_percentile >= 0 && p.floor_percentile <= 100))
+    fail("durand: --base-floor-percentile must be in [0, 100] (got {})", p.floor_percentile);
   if (p.exact && !positive(p.exact_window))
     fail("durand: exact window must be > 0 sigmas (got {})", p.exact_window);
 }
@@ -144,7 +148,7 @@ Range finite_range(std::span<const float> plane, int width, int height) {
 DARKROOM_PIXEL_KERNEL
 void compress_row(const Image& in, const LuminanceWeights& weights, int y,
                   const float* __restrict log_i, const float* __restrict log_f, float gamma,
-                  float anchor, float* __restrict k, Image& out) {
+                  float anchor, float floor, float* __restrict k, Image& out) {
   const int width = in.width, channels = in.channels;
   const std::size_t first = std::size_t(y) * width * channels;
   const float* src = in.pixels.data() + first;
@@ -153,7 +157,9 @@ void compress_row(const Image& in, const LuminanceWeights& weights, int y,
   for (int x = 0; x < width; ++x) {
     const float intensity = k[x];
     const bool here = log_f[x] > -std::numeric_limits<float>::infinity();  // I > 0 there
-    const float log_o = gamma * log_f[x] + (log_i[x] - log_f[x]) - gamma * anchor;
+    // Below the floor the base keeps its own slope: fb = max(log F, floor) in place of log F.
+    const float fb = std::max(log_f[x], floor);
+    const float log_o = gamma * fb + (log_i[x] - fb) - gamma * anchor;
     const float o = fast::exp2((here ? log_o : 0.0f) * kLog2Of10);  // absent: log_o is NaN
     // (RGB / I)·o as RGB·(o / I), one division; o / I would overflow for a denormal I: such
     // pixels get the factor for 2^64·I, times 2^64 (exact: powers of two).
@@ -263,6 +269,24 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
         Range::merge);
   }
   const bool any = r.min <= r.max && std::isfinite(r.min);  // false: every pixel is black
+  // Ours, against dark noise: the paper maps min to max of the base onto 1/contrast … 1, so a
+  // background 20 stops below the lamps, with its sensor noise, is lifted to within 5:1 of them.
+  // The floor caps the compressed range at base_floor_stops below a high percentile of the
+  // luminance (robust to a sun disk or hot pixels, which would crush a max-relative floor); below
+  // it the base keeps slope 1 (compress_row), so noise at the floor stays as dark as the scene
+  // has it. Measured per luminance band (noise_bands.h, bench_noise_bands): on the sensor-noise
+  // probe the rms 8-bit code noise 16-24 stops below the maximum falls from 68-109 codes to 3-11
+  // (reinhard: 2-9; README); images within the range are unchanged bit for bit.
+  const double measured_min = r.min;
+  double floor_at = -std::numeric_limits<double>::infinity();
+  if (any && params.base_floor_stops > 0) {
+    const double pct[1] = {params.floor_percentile};
+    const double top = percentiles(image, weights, pct, PercentileOf::positive)[0];
+    if (top > 0) floor_at = std::log10(top) - params.base_floor_stops * double(kLog10Of2);
+  }
+  const bool floored = r.min < floor_at && floor_at < r.max - kConstantBaseRange;
+  if (floored) r.min = floor_at;
+  const float floor = floored ? float(r.min) : kAbsent;
   const double base_range = any ? r.max - r.min : 0.0;
   // Sect. 6: γ = log10(contrast) / (max log F − min log F); a constant base gets γ = 1.
   const double gamma =
@@ -280,7 +304,7 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
         std::copy_n(parked(y), 2 * w, lf.data());
       else if (!planes)
         base_row(y, lf.data(), lf.data() + w);
-      compress_row(image, weights, y, li, fi, float(gamma), float(anchor), k.data(), out);
+      compress_row(image, weights, y, li, fi, float(gamma), float(anchor), floor, k.data(), out);
     }
   });
 
@@ -304,6 +328,9 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
     a["durand:robustLow"] = params.robust_low_percentile;
     a["durand:robustHigh"] = params.robust_high_percentile;
   }
+  a["durand:baseFloorStops"] = params.base_floor_stops;
+  a["durand:baseFloorPercentile"] = params.floor_percentile;
+  a["durand:baseMinMeasured"] = any ? measured_min : 0.0;
   a["durand:baseMin"] = any ? r.min : 0.0;
   a["durand:baseMax"] = anchor;
   a["durand:gamma"] = gamma;

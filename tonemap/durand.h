@@ -22,6 +22,12 @@ struct DurandParams {
   bool robust_range = false;
   double robust_low_percentile = 0.5;
   double robust_high_percentile = 99.5;
+  // Dark-noise remedy, ours (durand.cpp): the base range compressed to `contrast` reaches at most
+  // base_floor_stops below the floor_percentile of the luminance; a base below that floor keeps
+  // the scene's own contrast instead of being lifted towards 1/contrast with its noise.
+  // 0: the paper's rule (min to max of the base).
+  double base_floor_stops = 12;
+  double floor_percentile = 99;
   bool exact = false;         // brute-force bilateral filter (slow reference) instead of the grid
   double exact_window = 3.0;  // exact path: window half-side in σs
   BilateralGridSettings grid{};  // fast path: cells of σs/2 × σr/2, interpolation compensated
@@ -33,7 +39,9 @@ struct DurandParams {
 // sigmaSpatial (pixels, as used), sigmaSpatialFraction, sigmaRange, contrast, path (exact|grid),
 // exactWindow or gridSpatialCell/gridRangeCell/gridCompensate, baseRange (min-max|percentiles),
 // robustLow/robustHigh (percentiles mode), baseMin, baseMax (log10 of the base's range ends),
-// gamma (the compression factor). Throws UserError on a non-RGB(A) image or a bad parameter.
+// gamma (the compression factor), baseFloorStops, baseFloorPercentile, baseMinMeasured (the base's
+// own low end; baseMin is the floor where it applies). Throws UserError on a non-RGB(A) image or a
+// bad parameter.
 ToneMapped durand(const Image& image, const DurandParams& params = {});
 // Destination form (operator.h): `out` may be `image` itself; a buffer of the right size is reused.
 Attributes durand(const Image& image, const DurandParams& params, Image& out);

@@ -137,6 +137,15 @@ void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
   app.add_option("--robust-high", durand.robust_high_percentile, "high percentile of --robust-range")
       ->capture_default_str()->group(du);
 
+  app.add_option("--base-floor", durand.base_floor_stops, "ours, against dark noise: the base range "
+                 "compressed to --contrast reaches at most this many stops below the "
+                 "--base-floor-percentile of the luminance; darker base keeps the scene's contrast "
+                 "(0 = the paper's min-max range, which lifts a noisy background to 1/contrast)")
+      ->capture_default_str()->group(du);
+  app.add_option("--base-floor-percentile", durand.floor_percentile,
+                 "the luminance percentile --base-floor counts from (robust to a sun or hot pixels)")
+      ->capture_default_str()->group(du);
+
   const char* dr = "Drago 2003";
   app.add_option("--exposure", o.settings.drago.exposure, "multiplies Lw/Lwa and Lwmax/Lwa")
       ->capture_default_str()->group(dr);

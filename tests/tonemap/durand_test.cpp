@@ -44,8 +44,11 @@ DurandParams exact_params() {
   return p;
 }
 
-// The paper's pipeline (sect. 6 and the authors' pseudocode) in double, with a direct bilateral.
-std::vector<double> reference_durand(const Image& in, double ss, double sr, double contrast) {
+// The paper's pipeline (sect. 6 and the authors' pseudocode) in double, with a direct bilateral;
+// with a floor (log10) above the base's minimum, our dark-noise floor: the compressed range ends
+// at the floor and a base below it keeps slope 1.
+std::vector<double> reference_durand(const Image& in, double ss, double sr, double contrast,
+                                     double floor = -INFINITY) {
   const int w = in.width, h = in.height, r = int(std::ceil(3 * ss));
   const std::size_t n = in.pixel_count();
   std::vector<double> log_i(n), log_f(n);
@@ -65,11 +68,12 @@ std::vector<double> reference_durand(const Image& in, double ss, double sr, doub
       log_f[y * w + x] = num / den;
       fmin = std::min(fmin, num / den), fmax = std::max(fmax, num / den);
     }
-  const double gamma = std::log10(contrast) / (fmax - fmin);
+  const double low = std::max(fmin, floor);
+  const double gamma = std::log10(contrast) / (fmax - low);
   std::vector<double> out(n * 3);
   for (std::size_t i = 0; i < n; ++i) {
-    const double detail = log_i[i] - log_f[i];
-    const double log_o = gamma * log_f[i] + detail - gamma * fmax;
+    const double fb = std::max(log_f[i], low);
+    const double log_o = gamma * (fb - fmax) + (log_f[i] - fb) + (log_i[i] - log_f[i]);
     const double intensity = std::pow(10.0, log_i[i]);
     for (int c = 0; c < 3; ++c)
       out[i * 3 + c] = in.pixels[i * 3 + c] / intensity * std::pow(10.0, log_o);
@@ -81,6 +85,7 @@ TEST(Durand, ExactPathMatchesThePapersPipelineInDouble) {
   const Image in = testing::synthetic_hdr(31, 19, -4.0, 14.0);
   DurandParams p = exact_params();
   p.sigma_spatial = 2.0;
+  p.base_floor_stops = 0;  // the paper's min-max range
   const ToneMapped tm = durand(in, p);
   const std::vector<double> want = reference_durand(in, 2.0, 0.4, 5.0);
   for (std::size_t i = 0; i < want.size(); ++i)
@@ -89,6 +94,50 @@ TEST(Durand, ExactPathMatchesThePapersPipelineInDouble) {
   const double range = std::get<double>(tm.parameters.at("durand:baseMax")) -
                        std::get<double>(tm.parameters.at("durand:baseMin"));
   EXPECT_NEAR(gamma * range, std::log10(5.0), 1e-9);
+}
+
+// The 99th percentile of the luminance, as numpy's default computes it (type 7), in double.
+double luminance_percentile_99(const Image& in) {
+  std::vector<double> l;
+  for (std::size_t i = 0; i < in.pixel_count(); ++i) l.push_back(testing::lum_of(&in.pixels[i * 3], 0.27, 0.67, 0.06));
+  std::sort(l.begin(), l.end());
+  const double h = 0.99 * double(l.size() - 1);
+  const std::size_t lo = std::size_t(h);
+  return l[lo] + (h - double(lo)) * (l[std::min(lo + 1, l.size() - 1)] - l[lo]);
+}
+
+// The dark-noise floor (durand.h): on 26 stops, the compressed range ends 12 stops below the 99th
+// percentile of the luminance and the base below it keeps the scene's contrast.
+TEST(Durand, BaseFloorEndsTheCompressedRangeTwelveStopsBelowTheNinetyNinthPercentile) {
+  const Image in = testing::synthetic_hdr(41, 19, -10.0, 26.0);
+  DurandParams p = exact_params();
+  p.sigma_spatial = 2.0;
+  const ToneMapped tm = durand(in, p);
+  const double floor = std::log10(luminance_percentile_99(in)) - 12 * std::log10(2.0);
+  const std::vector<double> want = reference_durand(in, 2.0, 0.4, 5.0, floor);
+  for (std::size_t i = 0; i < want.size(); ++i)
+    EXPECT_NEAR(tm.image.pixels[i], want[i], 2e-5 * std::max(1.0, want[i])) << i;
+  EXPECT_NEAR(std::get<double>(tm.parameters.at("durand:baseMin")), floor, 1e-6);
+  EXPECT_LT(std::get<double>(tm.parameters.at("durand:baseMinMeasured")), floor - 1.0);
+  // The paper's range on the same image differs: the floor is doing something here.
+  p.base_floor_stops = 0;
+  const std::vector<double> paper = reference_durand(in, 2.0, 0.4, 5.0);
+  double largest = 0;
+  for (std::size_t i = 0; i < want.size(); ++i) largest = std::max(largest, std::abs(want[i] - paper[i]));
+  EXPECT_GT(largest, 0.05);
+}
+
+// An image whose base lies within the floor's range is mapped exactly as the paper maps it.
+TEST(Durand, BaseFloorLeavesAnImageWithinItsRangeBitForBit) {
+  const Image in = testing::synthetic_hdr(128, 40, -4.0, 8.0);
+  for (bool exact : {false, true}) {
+    DurandParams floored, paper;
+    floored.exact = paper.exact = exact;
+    paper.base_floor_stops = 0;
+    EXPECT_EQ(durand(in, floored).image.pixels, durand(in, paper).image.pixels) << exact;
+  }
+  EXPECT_THROW(durand(in, DurandParams{.base_floor_stops = -1}), std::runtime_error);
+  EXPECT_THROW(durand(in, DurandParams{.floor_percentile = 101}), std::runtime_error);
 }
 
 TEST(Durand, ReportsEveryParameterAndDefaults) {
@@ -211,8 +260,10 @@ TEST(Durand, ExtremeRangeStaysFinite) {
     const ToneMapped tm = durand(in, p);
     EXPECT_TRUE(all_finite(tm.image)) << exact;
     const double range = std::get<double>(tm.parameters.at("durand:baseMax")) -
-                         std::get<double>(tm.parameters.at("durand:baseMin"));
+                         std::get<double>(tm.parameters.at("durand:baseMinMeasured"));
     EXPECT_GT(range, 10.0);
+    p.base_floor_stops = 0;  // and the paper's range over all 20 decades
+    EXPECT_TRUE(all_finite(durand(in, p).image)) << exact;
   }
 }
 

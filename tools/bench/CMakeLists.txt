@@ -8,3 +8,6 @@ target_link_libraries(chart_local PRIVATE darkroom_tonemap CLI11::CLI11 fmt::fmt
 # bench_noise_gain: every operator's noise gain (tools/bench_local.sh, issue 3 sect. 3).
 add_executable(bench_noise_gain bench_noise_gain.cpp)
 target_link_libraries(bench_noise_gain PRIVATE darkroom_tonemap CLI11::CLI11 fmt::fmt darkroom_warnings)
+# bench_noise_bands: noise amplification per luminance band, every operator (issue 14 sect. 1).
+add_executable(bench_noise_bands bench_noise_bands.cpp)
+target_link_libraries(bench_noise_bands PRIVATE darkroom_tonemap CLI11::CLI11 fmt::fmt darkroom_warnings)

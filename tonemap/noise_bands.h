@@ -1,0 +1,49 @@
+// Noise amplification per luminance band (issue 14 sect. 1). noise_gain.h's single figure is
+// measured where its probe is well exposed; it cannot show an operator that lifts the dark end of
+// an image — a wall 20 stops below the lamps, a render's unconverged shadows — to where the
+// input's noise there becomes visible. Here the pixels are grouped by their clean input luminance
+// in bands of `band_stops` stops below the image's largest luminance, and each band reports what
+// a viewer sees: where the band lands on the display, and how much the noise moves its 8-bit
+// sRGB codes.
+//
+// Inputs are a clean image and a noisy copy (a photograph with add_sensor_noise, or a converged
+// render and a low-sample one), tone-mapped by the same operator. Per band:
+//   level       mean sRGB code (0–255, unquantised) of the clean output's R, G, B
+//   code_noise  rms over R, G, B of code(noisy output) − code(clean output), in 8-bit codes
+//   input_noise rms of (L' − L)/L: the band's relative noise in the input (so bands compare)
+//   gain        rms ln(Y'_out/Y_out) / rms ln(L'/L) where both are positive: noise_gain.h's figure
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "common/image.h"
+
+namespace darkroom {
+
+struct BandNoise {
+  double top_stops = 0;  // band: clean Lw in (Lmax·2^-(top + band_stops), Lmax·2^-top]
+  std::size_t pixels = 0;
+  double level = 0, code_noise = 0, input_noise = 0, gain = 0;
+};
+
+// `bands` bands of `band_stops` each, from the largest finite clean luminance (Reinhard weights)
+// down; empty bands have pixels = 0. The four images must have one size; outputs display-linear
+// (what the operators return), encoded here with sRGB.
+std::vector<BandNoise> noise_by_band(const Image& clean_in, const Image& noisy_in,
+                                     const Image& clean_out, const Image& noisy_out,
+                                     double band_stops = 2.0, int bands = 12);
+
+// A camera sensor's noise on `clean` (RGB(A), >= 0): per channel independently (so there is
+// chroma noise), L' = max(0, L + σ(L)·n), n ~ N(0, 1), σ² = shot² · Lmax · L + (Lmax · 2^-floor_stops)²:
+// shot noise that is `shot` relative at the largest luminance Lmax, and a read-noise floor
+// `floor_stops` below it, clipped at black as a camera's raw values are. Deterministic in `seed`.
+Image add_sensor_noise(const Image& clean, double floor_stops = 16.0, double shot = 0.01,
+                       std::uint32_t seed = 1);
+
+// A clean probe for noise_by_band: a grey-and-colour ramp falling over `stops` stops from 1 at
+// the left, with a gentle vertical variation (no black pixel).
+Image noise_band_probe(int width = 768, int height = 64, double stops = 24.0);
+
+}  // namespace darkroom
