@@ -141,6 +141,23 @@ Range finite_range(std::span<const float> plane, int width, int height) {
       Range::merge);
 }
 
+// The luminance percentile the base floor counts from: exact up to 2^20 pixels; above, over every
+// k-th pixel (k = ceil(n / 2^20)), a fixed sample whose percentile is within a few hundredths of a
+// percentile point of the whole image's, at a fraction of the cost of ranking 16.8 Mpx.
+double floor_reference(const Image& image, const LuminanceWeights& weights, double percent) {
+  constexpr std::size_t kSample = std::size_t(1) << 20;
+  const std::size_t n = image.pixel_count();
+  if (n <= kSample) {
+    const double p[1] = {percent};
+    return percentiles(image, weights, p, PercentileOf::positive)[0];
+  }
+  const std::size_t stride = (n + kSample - 1) / kSample;
+  std::vector<float> sample(n / stride);
+  for (std::size_t i = 0; i < sample.size(); ++i)
+    sample[i] = luminance_of(image.pixels.data() + i * stride * image.channels, weights);
+  return percentile(sample, percent, PercentileOf::positive);
+}
+
 // The compression of sect. 6 for one row: log O = γ·log F + D − γ·max log F with D = log I − log F,
 // and RGB_out = (RGB / I) · 10^(log O) (the pseudocode's colour ratios). Absent pixels are black.
 // `k` is a row of scratch. THE SCHEDULE: gather I, the factor over contiguous rows (vectorised),
@@ -280,8 +297,7 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
   const double measured_min = r.min;
   double floor_at = -std::numeric_limits<double>::infinity();
   if (any && params.base_floor_stops > 0) {
-    const double pct[1] = {params.floor_percentile};
-    const double top = percentiles(image, weights, pct, PercentileOf::positive)[0];
+    const double top = floor_reference(image, weights, params.floor_percentile);
     if (top > 0) floor_at = std::log10(top) - params.base_floor_stops * double(kLog10Of2);
   }
   const bool floored = r.min < floor_at && floor_at < r.max - kConstantBaseRange;

@@ -127,6 +127,15 @@ TEST(Durand, BaseFloorEndsTheCompressedRangeTwelveStopsBelowTheNinetyNinthPercen
   EXPECT_GT(largest, 0.05);
 }
 
+// Above 2^20 pixels the percentile comes from a fixed sample of every k-th pixel (durand.cpp):
+// on 1.2 Mpx (k = 2) the floor it gives is within 0.01 log10 units (1/30 stop) of the exact one.
+TEST(Durand, BaseFloorFromASampleOfALargeImage) {
+  const Image in = testing::synthetic_hdr(1500, 800, -10.0, 26.0);
+  const double floor = std::log10(luminance_percentile_99(in)) - 12 * std::log10(2.0);
+  const ToneMapped tm = durand(in);
+  EXPECT_NEAR(std::get<double>(tm.parameters.at("durand:baseMin")), floor, 0.01);
+}
+
 // An image whose base lies within the floor's range is mapped exactly as the paper maps it.
 TEST(Durand, BaseFloorLeavesAnImageWithinItsRangeBitForBit) {
   const Image in = testing::synthetic_hdr(128, 40, -4.0, 8.0);
