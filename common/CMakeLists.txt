@@ -4,6 +4,7 @@ add_library(darkroom_common
   allocator.cpp
   image.cpp
   image_io.cpp
+  temp_files.cpp
   image_codecs.cpp
   exr_parts.cpp
   exr_writer.cpp

@@ -25,6 +25,8 @@
 #include <thread>
 #include <tuple>
 
+#include <unistd.h>
+
 #include "common/error.h"
 #include "common/parallel.h"
 
@@ -237,6 +239,7 @@ Image read_exr_rgba_file(const std::string& path, const std::string& layer) {
     const int width = data.max.x - data.min.x + 1, height = data.max.y - data.min.y + 1;
     if (width <= 0 || height <= 0) fail("cannot read {}: empty data window", path);
     const bool alpha = (file.channels() & Imf::WRITE_A) != 0;
+    check_pixel_budget(path, width, height, sizeof(Imf::Rgba) + (alpha ? 4 : 3) * sizeof(float));
     std::vector<Imf::Rgba> rgba(std::size_t(width) * std::size_t(height));
     // The frame buffer is addressed in data-window coordinates: shift the base so that pixel
     // (min.x, min.y) lands on rgba[0] (OpenEXR's documented idiom).
@@ -307,11 +310,21 @@ ReadPlan plan_read(const std::string& path, const std::vector<PartInfo>& parts,
   return plan;
 }
 
+void check_pixel_budget(const std::string& path, int width, int height, double bytes_per_pixel) {
+  // A header claiming gigapixels must be a UserError, not a bad_alloc deep in a vector.
+  const double bytes = double(width) * double(height) * bytes_per_pixel;
+  if (bytes > double(PTRDIFF_MAX) / 4) fail("cannot read {}: image too large ({} x {})", path, width, height);
+  // More than the machine has would not fail at allocation (Linux overcommits) but later, as an
+  // out-of-memory kill while the pixels are decoded: refuse it now, in one line.
+  const double memory = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+  if (memory > 0 && bytes > memory)
+    fail("cannot read {}: {} x {} pixels need {:.1f} GB, more than this machine's {:.1f} GB of memory", path,
+         width, height, bytes / 1e9, memory / 1e9);
+}
+
 Image unfilled_image(const std::string& path, int width, int height,
                      const std::vector<std::string>& channels) {
-  // A header claiming gigapixels must be a UserError, not a bad_alloc deep in a vector.
-  const double bytes = double(width) * height * double(channels.size()) * sizeof(float);
-  if (bytes > double(PTRDIFF_MAX) / 4) fail("cannot read {}: image too large ({} x {})", path, width, height);
+  check_pixel_budget(path, width, height, double(channels.size()) * sizeof(float));
   try {
     return Image(width, height, channels, Image::Unfilled{});
   } catch (const std::bad_alloc&) {

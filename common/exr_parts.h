@@ -82,6 +82,10 @@ bool structural_exr_attribute(const std::string& name);
 // with the file's windows and its scalar header attributes under their EXR names.
 Image read_exr_rgba_file(const std::string& path, const std::string& layer);
 
+// Throws a UserError naming `path` when width × height pixels of `bytes_per_pixel` need more
+// memory than this machine has (Linux would let the allocation pass, then kill the process).
+void check_pixel_budget(const std::string& path, int width, int height, double bytes_per_pixel);
+
 // Shared by both readers. An uninitialised image for the pixels of `path`; a UserError naming
 // it, not a bad_alloc, when its header claims more pixels than memory holds.
 Image unfilled_image(const std::string& path, int width, int height,

@@ -19,6 +19,7 @@
 #include "common/error.h"
 #include "common/exr_parts.h"
 #include "common/image_codecs.h"
+#include "common/temp_files.h"
 
 namespace darkroom {
 
@@ -107,6 +108,7 @@ class TempFile {
       if (fd >= 0) {
         ::close(fd);
         path_ = candidate.string();
+        register_temp_file(path_);  // removed on SIGINT/SIGTERM too
         return;
       }
       if (errno != EEXIST) fail("cannot write {}: {}", path, std::strerror(errno));
@@ -114,12 +116,17 @@ class TempFile {
     fail("cannot write {}: cannot create a temporary file in {}", path, folder.string());
   }
   ~TempFile() {
-    if (!path_.empty()) ::unlink(path_.c_str());
+    if (path_.empty()) return;
+    ::unlink(path_.c_str());
+    unregister_temp_file(path_);
   }
   TempFile(const TempFile&) = delete;
   TempFile& operator=(const TempFile&) = delete;
   const std::string& path() const { return path_; }
-  void release() { path_.clear(); }
+  void release() {
+    unregister_temp_file(path_);
+    path_.clear();
+  }
 
  private:
   std::string path_;

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <mutex>
 
 #include "common/error.h"
@@ -40,6 +41,10 @@ RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
   const std::int64_t spp = settings.spp > 0 ? settings.spp : scene.sample_count;
   if (spp <= 0) fail("--spp must be positive");
   if (settings.sample_offset < 0) fail("--sample-offset must not be negative");
+  // Sample indices are int64: the last one, K + N - 1, must fit (a wrapped index would repeat
+  // samples 0, 1, ... and a merge would count them twice).
+  if (settings.sample_offset > std::numeric_limits<std::int64_t>::max() - spp)
+    fail("--sample-offset {} + --spp {} is past the last sample index (2^63 - 1)", settings.sample_offset, spp);
 
   RenderOutput out;
   EmbreeScene embree(scene);

@@ -77,11 +77,9 @@ int run(int argc, char** argv) {
   app.add_option("-D", define_items,
                  "Scene parameter name=value, overriding <default> (repeatable)")
       ->allow_extra_args(false);  // -D a=1 scene.xml: the scene is not a second -D value
-  app.add_option("--spp", spp, "Samples per pixel (default: the scene's sampleCount)")
-      ->check(CLI::PositiveNumber);
+  app.add_option("--spp", spp, "Samples per pixel (default: the scene's sampleCount)");
   app.add_option("--sample-offset", offset,
-                 "Index K of the first sample: this file holds samples [K, K+spp)")
-      ->check(CLI::NonNegativeNumber);
+                 "Index K of the first sample: this file holds samples [K, K+spp)");
   app.add_option("--seed", seed, "Seed: sample j of pixel p depends only on (seed, p, j)");
   app.add_option("--max-depth", max_depth,
                  "Path segments (1 = emitters seen directly, 2 = direct light, -1 = unbounded; "
@@ -108,6 +106,9 @@ int run(int argc, char** argv) {
   }
 
   if (output.empty() && !bench) fail("-o OUT.exr is required");
+  // Checked here rather than by CLI11's validators, whose message prints the bound as a 300-digit number.
+  if (app.count("--spp") && spp <= 0) fail("--spp {}: must be a positive number of samples", spp);
+  if (offset < 0) fail("--sample-offset {}: must be >= 0", offset);
   std::unique_ptr<tbb::global_control> limit;
   if (threads > 0)
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,

@@ -203,6 +203,7 @@ void transform_mesh(TriangleMesh& mesh, const M44f& m) {
 
 void build_shape(BuildContext& ctx, SceneObject& o) {
   Shape shape;
+  bool empty = false;  // a mesh file with no triangle: nothing to trace or to sample as a light
   M44f to_world = o.get_transform("toWorld", M44f());
   if (o.type == "obj" || o.type == "ply") {
     Property* p = o.find("filename");
@@ -215,9 +216,10 @@ void build_shape(BuildContext& ctx, SceneObject& o) {
       for (V2f& uv : mesh.uvs) uv.y = 1 - uv.y;
     if (o.get_boolean("faceNormals", false)) mesh.normals.clear();
     transform_mesh(mesh, to_world);
-    if (mesh.triangle_count() == 0)
+    empty = mesh.triangle_count() == 0;
+    if (empty)
       ctx.scene.warnings.push_back(
-          fmt::format("{}: mesh '{}' has no triangles", p->where.str(), path));
+          fmt::format("{}: mesh '{}' has no triangles: the shape is left out", p->where.str(), path));
     shape.geometry = std::move(mesh);
   } else if (o.type == "rectangle" || o.type == "cube") {
     TriangleMesh mesh = o.type == "rectangle" ? rectangle_mesh() : cube_mesh();
@@ -270,7 +272,7 @@ void build_shape(BuildContext& ctx, SceneObject& o) {
                                                child.object->where.str(), tag));
   }
   o.report_unused(ctx.scene.warnings);
-  ctx.scene.shapes.push_back(std::move(shape));
+  if (!empty) ctx.scene.shapes.push_back(std::move(shape));
 }
 
 }  // namespace darkroom

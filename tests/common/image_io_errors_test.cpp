@@ -33,6 +33,60 @@ class BadInputTest : public TempDirTest {
   }
 };
 
+// The bytes of a scanline EXR whose header declares `width` x `height` half RGB pixels, with a
+// full line-offset table but a single line of data: a few hundred KB that claim gigapixels.
+std::string exr_claiming(int width, int height) {
+  std::string out;
+  auto i32 = [&](std::int32_t v) { out.append(reinterpret_cast<const char*>(&v), 4); };
+  auto attribute = [&](const std::string& name, const std::string& type, const std::string& value) {
+    out += name + '\0' + type + '\0';
+    i32(std::int32_t(value.size()));
+    out += value;
+  };
+  auto box = [](std::int32_t a, std::int32_t b, std::int32_t c, std::int32_t d) {
+    std::int32_t v[4] = {a, b, c, d};
+    return std::string(reinterpret_cast<const char*>(v), sizeof v);
+  };
+  std::string channels;
+  for (const char* name : {"B", "G", "R"}) {
+    channels += std::string(name) + '\0';
+    const std::int32_t half = 1, sampling = 1;
+    channels.append(reinterpret_cast<const char*>(&half), 4);
+    channels.append(4, '\0');  // pLinear, reserved
+    channels.append(reinterpret_cast<const char*>(&sampling), 4);
+    channels.append(reinterpret_cast<const char*>(&sampling), 4);
+  }
+  channels += '\0';
+  const float one = 1.0f, zero[2] = {0, 0};
+  out = std::string("\x76\x2f\x31\x01", 4);
+  i32(2);
+  attribute("channels", "chlist", channels);
+  attribute("compression", "compression", std::string(1, '\0'));
+  attribute("dataWindow", "box2i", box(0, 0, width - 1, height - 1));
+  attribute("displayWindow", "box2i", box(0, 0, width - 1, height - 1));
+  attribute("lineOrder", "lineOrder", std::string(1, '\0'));
+  attribute("pixelAspectRatio", "float", std::string(reinterpret_cast<const char*>(&one), 4));
+  attribute("screenWindowCenter", "v2f", std::string(reinterpret_cast<const char*>(zero), 8));
+  attribute("screenWindowWidth", "float", std::string(reinterpret_cast<const char*>(&one), 4));
+  out += '\0';
+  const std::int64_t data = std::int64_t(out.size()) + 8 * std::int64_t(height);
+  for (int y = 0; y < height; ++y) out.append(reinterpret_cast<const char*>(&data), 8);
+  i32(0);
+  i32(6 * width);
+  out.append(std::size_t(6) * width, '\0');
+  return out;
+}
+
+// Issue 14 sect. 3: a header declaring 100000 x 100000 pixels (120 GB as float RGB) is refused in
+// one line before any allocation, not left to the kernel's out-of-memory killer.
+TEST_F(BadInputTest, HeaderClaimingTenGigapixelsIsRefusedBeforeAnyAllocation) {
+  testing::write_bytes(path("huge.exr"), exr_claiming(100000, 100000));
+  expect_user_error([&] { read_image(path("huge.exr")); }, path("huge.exr"), "more than this machine's");
+  // The same bytes with a small window are a real (black) image: the refusal is the size's.
+  testing::write_bytes(path("small.exr"), exr_claiming(64, 1));
+  EXPECT_EQ(read_image(path("small.exr")).width, 64);
+}
+
 TEST_F(BadInputTest, MissingDirectoryEmptyAndNonImage) {
   expect_user_error([&] { read_image(path("missing.exr")); }, path("missing.exr"), "no such file");
   fs::create_directory(path("folder.exr"));

@@ -1,6 +1,8 @@
 // The render executable end to end: options, the EXR it writes, one-line errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
 
 #include "common/image_io.h"
@@ -110,6 +112,47 @@ TEST_F(RenderCliTest, ErrorsAreOneLineAndNonZero) {
   EXPECT_NE(render("-D broken -o " + path("x.exr"), &log), 0);
   EXPECT_NE(log.find("-D broken"), std::string::npos) << log;
   EXPECT_FALSE(std::filesystem::exists(path("x.exr")));
+}
+
+// Issue 14 sect. 3: hostile scenes and options are refused or bounded, in one line, fast.
+TEST_F(RenderCliTest, ResourceLimitsAreOneLineAndBounded) {
+  std::string log;
+  auto one_line_error = [&](const std::string& command, const std::string& word) {
+    SCOPED_TRACE(command);
+    const auto start = std::chrono::steady_clock::now();
+    EXPECT_NE(run_command(command, &log), 0);
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 20.0);
+    EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+    EXPECT_NE(log.find(word), std::string::npos) << log;
+  };
+  const std::string render = bin_path("render") + " ";
+  write_text(path("self.xml"), R"(<scene version="0.6.0"><include filename="self.xml"/></scene>)");
+  one_line_error(render + path("self.xml") + " -o " + path("x.exr"), "nested");
+  // A PLY header declaring a billion faces over 36 bytes of data.
+  write_text(path("big.ply"), "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+                              "property float y\nproperty float z\nelement face 1000000000\n"
+                              "property list uchar int vertex_indices\nend_header\n" + std::string(36, '\0'));
+  const std::string ply = R"(<shape type="ply"><string name="filename" value="big.ply"/></shape>)";
+  write_text(path("ply.xml"), scene_xml(8, 8, "0,0,-4", "0,0,0", "0,1,0", 40, ply));
+  one_line_error(render + path("ply.xml") + " -o " + path("x.exr"), "big.ply");
+  one_line_error(render + path("s.xml") + " --spp 2 --sample-offset 9223372036854775807 -o " + path("x.exr"),
+                 "--sample-offset");
+  one_line_error(render + path("s.xml") + " --spp -5 -o " + path("x.exr"), "--spp -5");
+  one_line_error(render + path("s.xml") + " -D res=1 --crop 20,20,30,30 -o " + path("x.exr"), "--crop");
+  EXPECT_FALSE(std::filesystem::exists(path("x.exr")));
+  // 2^40 samples per pixel is a request, not an error: --time-limit bounds it to whole samples.
+  ASSERT_EQ(run_command(render + path("s.xml") + " --spp 1099511627776 --time-limit 1 -o " + path("long.exr"), &log), 0)
+      << log;
+  PartialRenderInfo info;
+  ASSERT_TRUE(load_partial_info(read_image(path("long.exr")).attributes, info));
+  EXPECT_GE(info.samples, 1);
+  // A 0-byte mesh is left out with a warning naming it; the rest of the scene renders.
+  write_text(path("empty.obj"), "");
+  const std::string empty = R"(<shape type="obj"><string name="filename" value="empty.obj"/></shape>
+  <shape type="sphere"/><emitter type="point"><point name="position" x="0" y="3" z="-3"/></emitter>)";
+  write_text(path("empty.xml"), scene_xml(8, 8, "0,0,-4", "0,0,0", "0,1,0", 40, empty));
+  ASSERT_EQ(run_command(render + path("empty.xml") + " --spp 1 -o " + path("e.exr"), &log), 0) << log;
+  EXPECT_NE(log.find("empty.obj' has no triangles: the shape is left out"), std::string::npos) << log;
 }
 
 }  // namespace

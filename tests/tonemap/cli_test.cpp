@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "common/image_io.h"
 #include "common/synthetic_sky.h"
@@ -26,6 +27,37 @@ class TonemapCli : public darkroom::testing::TempDirTest {
     return run_command(bin_path("tonemap") + " " + args, output);
   }
 };
+
+// Issue 14 sect. 3: a SIGTERM or SIGINT while the output is being written leaves no temporary
+// file and no output behind, and the exit status still names the signal (128 + its number). The
+// input is noise, so that a level-9 PNG of it takes long enough to be interrupted mid-write: the
+// script waits for the temporary file to appear, then sends the signal. (set -m: a background job
+// of a shell without job control would ignore SIGINT.)
+TEST_F(TonemapCli, SignalsMidWriteLeaveNoTemporaryFile) {
+  Image noise = Image::rgb(2400, 1600);
+  std::mt19937 random(3);
+  std::uniform_real_distribution<float> uniform(0.0f, 4.0f);
+  for (float& v : noise.pixels) v = uniform(random);
+  WriteOptions raw;
+  raw.exr_compression = "none";
+  write_image(path("noise.exr"), noise, raw);
+  for (const char* signal : {"TERM", "INT"}) {
+    SCOPED_TRACE(signal);
+    fs::create_directories(path("out"));
+    const std::string script = "set -m; " + bin_path("tonemap") + " " + path("noise.exr") +
+                               " --png-level 9 -o " + path("out/x.png") + " & pid=$!; " +
+                               "for i in $(seq 1 4000); do ls -A " + path("out") +
+                               " | grep -q tmp && break; sleep 0.005; done; ls -A " + path("out") +
+                               "; kill -" + signal + " $pid; wait $pid; echo status $?";
+    std::string log;
+    run_command("bash -c '" + script + "'", &log);
+    EXPECT_NE(log.find(".x.png.tmp-"), std::string::npos) << "the signal came too late to test:\n" << log;
+    EXPECT_NE(log.find(std::string("status ") + (signal == std::string("TERM") ? "143" : "130")), std::string::npos)
+        << log;
+    EXPECT_TRUE(fs::is_empty(path("out"))) << "left behind: " << fs::directory_iterator(path("out"))->path();
+    fs::remove_all(path("out"));
+  }
+}
 
 TEST_F(TonemapCli, AllOperatorsIntoAnOutdirNamedAfterTheInput) {
   std::string log;
