@@ -57,6 +57,12 @@ TEST_F(TonemapCli, SignalsMidWriteLeaveNoTemporaryFile) {
     EXPECT_TRUE(fs::is_empty(path("out"))) << "left behind: " << fs::directory_iterator(path("out"))->path();
     fs::remove_all(path("out"));
   }
+  // Uninterrupted, the folder holds the output and nothing else.
+  fs::create_directories(path("out"));
+  ASSERT_EQ(tonemap(path("sky.exr") + " -o " + path("out/x.png")), 0);
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(path("out"))) names.push_back(entry.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{"x.png"});
 }
 
 TEST_F(TonemapCli, AllOperatorsIntoAnOutdirNamedAfterTheInput) {
