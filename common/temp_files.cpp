@@ -23,8 +23,7 @@ char slot_path[kSlots][kPathMax];
 static_assert(std::atomic<int>::is_always_lock_free);
 
 extern "C" void remove_temp_files_and_reraise(int signal_number) {
-  for (int i = 0; i < kSlots; ++i)
-    if (slot_state[i].load(std::memory_order_acquire) == kReady) ::unlink(slot_path[i]);
+  remove_temp_files_now();
   ::signal(signal_number, SIG_DFL);
   ::raise(signal_number);
 }
@@ -44,6 +43,11 @@ void install_handler_once() {
 }
 
 }  // namespace
+
+void remove_temp_files_now() {
+  for (int i = 0; i < kSlots; ++i)
+    if (slot_state[i].load(std::memory_order_acquire) == kReady) ::unlink(slot_path[i]);
+}
 
 void register_temp_file(const std::string& path) {
   if (path.size() >= kPathMax) return;

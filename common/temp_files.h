@@ -15,5 +15,7 @@ namespace darkroom {
 void register_temp_file(const std::string& path);
 // The file was renamed into place or removed: the handler must no longer touch it.
 void unregister_temp_file(const std::string& path);
+// Removes every registered file now; async-signal-safe, for a program's own signal handler.
+void remove_temp_files_now();
 
 }  // namespace darkroom

@@ -133,6 +133,7 @@ RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
   // two of them; the per-pixel order of samples is the same whatever the pass sizes.
   std::int64_t done = 0, batch = 1;
   while (done < spp) {
+    if (settings.stop && settings.stop->load() && done > 0) break;
     double elapsed = seconds_since(start);
     std::int64_t count = std::min(batch, spp - done);
     if (settings.time_limit > 0 && done > 0) {

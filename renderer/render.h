@@ -3,6 +3,7 @@
 // the file is the caller's job (render_main.cpp).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -23,6 +24,9 @@ struct RenderSettings {
   std::optional<Window> crop;    // in pixels of the full film; x, y, width, height
   bool aov_albedo = false, aov_normal = false;
   LightStrategy strategy = LightStrategy::Mis;
+  // When set (by a signal handler, say), the render stops at the next whole-sample boundary, as
+  // at a time limit: the result holds the whole samples done, at least one.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct RenderStats {

@@ -1,5 +1,6 @@
 // render: a scene file -> a partial-sample EXR (common/partial_render.h). Options are parsed
 // here; everything else is the renderer library.
+#include <signal.h>
 #include <tbb/global_control.h>
 #include <unistd.h>
 
@@ -13,11 +14,41 @@
 #include "common/error.h"
 #include "common/version.h"
 #include "common/image_io.h"
+#include "common/temp_files.h"
 #include "renderer/bench_embree.h"
 #include "renderer/render.h"
 #include "renderer/scene/scene_parser.h"
 
 namespace {
+
+// SIGINT or SIGTERM (what Slurm sends at a time limit or preemption, before SIGKILL): the first
+// asks the render to stop at the next whole-sample boundary and write the samples it has; a second
+// aborts at once, removing a half-written output.
+std::atomic<bool> stop_requested{false};
+volatile sig_atomic_t stop_signal = 0;
+
+extern "C" void on_stop_signal(int signal_number) {
+  if (stop_requested.load()) {
+    darkroom::remove_temp_files_now();
+    ::signal(signal_number, SIG_DFL);
+    ::raise(signal_number);
+    return;
+  }
+  stop_signal = signal_number;
+  stop_requested.store(true);
+}
+
+void install_stop_signals() {
+  for (int signal_number : {SIGINT, SIGTERM}) {
+    struct sigaction current {};
+    // A signal ignored by whoever started us (nohup, a background job) stays ignored.
+    if (::sigaction(signal_number, nullptr, &current) != 0 || current.sa_handler == SIG_IGN) continue;
+    struct sigaction action {};
+    action.sa_handler = on_stop_signal;
+    sigemptyset(&action.sa_mask);
+    ::sigaction(signal_number, &action, nullptr);
+  }
+}
 
 using namespace darkroom;
 
@@ -158,12 +189,20 @@ int run(int argc, char** argv) {
   ProgressFn progress;
   bool bar = !quiet && isatty(fileno(stderr));
   if (bar) progress = print_progress;
+  settings.stop = &stop_requested;
   RenderOutput result = render_scene(scene, settings, progress);
   if (bar) std::fprintf(stderr, "\n");
   if (result.stats.non_finite > 0)
     std::fprintf(stderr, "render: warning: %lld non-finite sample values counted as 0\n",
                  (long long)result.stats.non_finite);
   write_image(output, result.image);
+  if (stop_requested.load()) {
+    const SampleRange range = result.info.ranges.front();
+    std::fprintf(stderr, "render: stopped by %s: wrote %s with samples [%lld, %lld)\n",
+                 stop_signal == SIGINT ? "SIGINT" : "SIGTERM", output.c_str(), (long long)range.begin,
+                 (long long)range.end);
+    return 128 + int(stop_signal);  // the shells' status for that signal: the task did not finish
+  }
   if (stats) {
     const RenderStats& st = result.stats;
     std::printf(
@@ -181,6 +220,7 @@ int run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   darkroom::keep_freed_memory();
+  install_stop_signals();
   try {
     return run(argc, argv);
   } catch (const std::exception& e) {

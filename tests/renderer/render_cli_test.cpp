@@ -155,5 +155,62 @@ TEST_F(RenderCliTest, ResourceLimitsAreOneLineAndBounded) {
   EXPECT_NE(log.find("empty.obj' has no triangles: the shape is left out"), std::string::npos) << log;
 }
 
+// A shell snippet that starts `command` in the background as $pid and waits until it catches
+// SIGTERM (its handler installed: a signal before that, while the dynamic loader maps
+// OpenImageIO's libraries, would find no handler yet).
+std::string start_and_wait_for_handler(const std::string& command) {
+  return "set -m; " + command + " & pid=$!; for i in $(seq 1 4000); do "
+         "cgt=$(awk \"/SigCgt/{print \\$2}\" /proc/$pid/status 2>/dev/null); "
+         "[ -n \"$cgt\" ] && (( 0x$cgt & 0x4000 )) && break; sleep 0.005; done; ";
+}
+
+// Issue 13 sect. 1: SIGTERM or SIGINT stops the render at the next whole-sample boundary and
+// writes the part it has, atomically, with its true range, then exits 128 + the signal; the
+// part is bit for bit a render of that many samples.
+TEST_F(RenderCliTest, SignalWritesTheWholeSamplesDoneAndExitsNonZero) {
+  for (const char* signal : {"TERM", "INT"}) {
+    SCOPED_TRACE(signal);
+    const std::string out = path(std::string("part-") + signal + ".exr");
+    const std::string script = start_and_wait_for_handler(bin_path("render") + " " + path("s.xml") +
+                                                          " --spp 100000000 -q -o " + out) +
+                               "sleep 0.3; kill -" + signal + " $pid; wait $pid; echo status $?";
+    std::string log;
+    run_command("bash -c '" + script + "'", &log);
+    const std::string status = std::string("status ") + (signal == std::string("TERM") ? "143" : "130");
+    EXPECT_NE(log.find(status), std::string::npos) << log;
+    EXPECT_NE(log.find("render: stopped by SIG"), std::string::npos) << log;
+    ASSERT_TRUE(std::filesystem::exists(out)) << log;
+    const Image part = read_image(out);
+    PartialRenderInfo info;
+    ASSERT_TRUE(load_partial_info(part.attributes, info));
+    ASSERT_GE(info.samples, 1);
+    ASSERT_EQ(info.ranges.size(), 1u);
+    EXPECT_EQ(info.ranges[0].begin, 0);
+    EXPECT_EQ(info.ranges[0].end, info.samples);
+    ASSERT_EQ(render("--spp " + std::to_string(info.samples) + " -q -o " + path("same.exr"), &log), 0) << log;
+    EXPECT_EQ(read_image(path("same.exr")).pixels, part.pixels);
+  }
+}
+
+// A second signal aborts at once: no output and no temporary file are left. (If the first
+// signal's part was already written when the second came, the attempt proves nothing: retried.)
+TEST_F(RenderCliTest, SecondSignalAbortsAtOnce) {
+  write_text(path("big.xml"), scene_xml(320, 240, "0,0,-4", "0,0,0", "0,1,0", 40,
+                                        R"(<shape type="sphere"/><emitter type="constant"/>)"));
+  bool aborted = false;
+  for (int attempt = 0; attempt < 3 && !aborted; ++attempt) {
+    std::filesystem::create_directories(path("out"));
+    const std::string script = start_and_wait_for_handler(bin_path("render") + " " + path("big.xml") +
+                                                          " --spp 100000000 -q -o " + path("out/x.exr")) +
+                               "sleep 1; kill -TERM $pid; sleep 0.01; kill -TERM $pid; wait $pid; echo status $?";
+    std::string log;
+    run_command("bash -c '" + script + "'", &log);
+    EXPECT_NE(log.find("status 143"), std::string::npos) << log;
+    aborted = std::filesystem::is_empty(path("out"));
+    std::filesystem::remove_all(path("out"));
+  }
+  EXPECT_TRUE(aborted) << "the second signal never found the render still running";
+}
+
 }  // namespace
 }  // namespace darkroom::testing
