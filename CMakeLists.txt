@@ -25,6 +25,7 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(fmt CONFIG REQUIRED)
 find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(JPEG REQUIRED)  # libjpeg-turbo on Debian 12
 
 # Warnings for our own targets only (never directory-wide).
 add_library(darkroom_warnings INTERFACE)

@@ -96,6 +96,17 @@ std::string attribute_text(const AttributeValue& value) {
       value);
 }
 
+std::string description_with_attributes(const Attributes& attributes) {
+  std::string listing;
+  for (const auto& [name, value] : attributes)
+    if (!encoding_attribute(name) && name != "ImageDescription")
+      listing += fmt::format("\n{}={}", name, attribute_text(value));
+  const auto description = attributes.find("ImageDescription");
+  std::string text = description == attributes.end() ? "" : attribute_text(description->second);
+  if (text.empty()) return listing.empty() ? listing : listing.substr(1);
+  return text + listing;
+}
+
 std::vector<int> channels_to_write(const std::string& path, const Image& image, Format format) {
   std::vector<int> channels;
   if (format == Format::Exr) {

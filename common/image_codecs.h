@@ -2,12 +2,13 @@
 // Internal to common/: nothing here is part of the public I/O interface (image_io.h).
 //
 // Who handles what. EXR is read and written through OpenEXR (exr_parts.cpp, exr_writer.cpp), PNG
-// written through libpng and zlib (png_writer.cpp, png_idat.cpp), PFM written by image_io.cpp. Everything else (reading
-// PNG, TIFF, JPEG, .hdr, PFM; writing TIFF, JPEG, .hdr) goes through OpenImageIO, which lives in
-// its own shared library, libdarkroom_oiio.so (oiio_codec.cpp), loaded on first use. Why: Debian's
+// written through libpng and zlib (png_writer.cpp, png_idat.cpp), JPEG through libjpeg-turbo
+// (jpeg_writer.cpp), PFM written by image_io.cpp. Everything else (reading PNG, TIFF, JPEG, .hdr,
+// PFM; writing TIFF, .hdr) goes through OpenImageIO, which lives in its own shared library,
+// libdarkroom_oiio.so (oiio_codec.cpp), loaded on first use. Why: Debian's
 // OpenImageIO pulls 262 libraries into a process (OpenCV, GDAL, OpenVDB, ffmpeg, OpenBLAS with its
 // thread pool, ...), and loading them costs 0.36 s of every run on our VMs, more than tone-mapping
-// a 16-Mpx image. EXR in, PNG or EXR out, which is the pipeline, never pays it.
+// a 16-Mpx image. EXR in; PNG, JPEG or EXR out, which is the pipeline, never pays it.
 #pragma once
 
 #include <cstdint>
@@ -36,6 +37,10 @@ bool encoding_attribute(const std::string& name);
 
 // An attribute as text; numbers in the shortest form that reads back to the same value.
 std::string attribute_text(const AttributeValue& value);
+
+// What TIFF and JPEG carry as their description: the ImageDescription attribute, then one
+// name=value line per other attribute (encoding attributes left out); empty when there is none.
+std::string description_with_attributes(const Attributes& attributes);
 
 // The channels a format stores: EXR all of them; the others R, G, B and, where the format holds
 // alpha (PNG, TIFF), A. UserError when R, G or B is missing.
@@ -69,8 +74,12 @@ void write_png(const std::string& temp, const std::string& path, const Image& im
                const WriteOptions& options, PngEncoder encoder = PngEncoder::parallel,
                int segment_rows = 0);
 
+// JPEG: 8-bit RGB at options.jpeg_quality, the description in a COM marker (jpeg_writer.cpp).
+void write_jpeg(const std::string& temp, const std::string& path, const Image& image,
+                const WriteOptions& options);
+
 // What libdarkroom_oiio.so offers: read_image for the formats OpenEXR does not read, and
-// writing TIFF, JPEG and .hdr (to `temp`, errors naming `path`).
+// writing TIFF and .hdr (to `temp`, errors naming `path`).
 struct OiioCodec {
   Image (*read)(const std::string& path, const ReadOptions& options);
   void (*write)(const std::string& temp, const std::string& path, const Image& image,

@@ -151,8 +151,10 @@ void write_image(const std::string& path, const Image& image, const WriteOptions
     case Format::Pfm:
       write_pfm(temp.path(), path, image);
       break;
-    case Format::Tiff:
     case Format::Jpeg:
+      write_jpeg(temp.path(), path, image, options);
+      break;
+    case Format::Tiff:
     case Format::Hdr:
       oiio_codec("write", path).write(temp.path(), path, image, format, options);
       break;

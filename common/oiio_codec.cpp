@@ -1,6 +1,6 @@
 // The OpenImageIO half of image_io, built as its own shared library (libdarkroom_oiio.so) and
-// loaded on first use (image_codecs.h says why): reading every format but EXR, and writing TIFF,
-// JPEG and Radiance .hdr.
+// loaded on first use (image_codecs.h says why): reading every format but EXR, and writing TIFF
+// and Radiance .hdr.
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -157,10 +157,8 @@ std::unique_ptr<OIIO::ImageInput> open_input(const std::string& path) {
 }
 
 void put_attributes(OIIO::ImageSpec& spec, const Attributes& attributes, Format format) {
-  std::string listing;  // TIFF and JPEG: every attribute as name=value in ImageDescription
   for (const auto& [name, value] : attributes) {
     if (encoding_attribute(name)) continue;
-    if (name != "ImageDescription") listing += fmt::format("\n{}={}", name, attribute_text(value));
     if (const double* d = std::get_if<double>(&value)) {
       spec.attribute(name, OIIO::TypeDesc::DOUBLE, d);  // ImageSpec has no double overload
     } else {
@@ -173,20 +171,20 @@ void put_attributes(OIIO::ImageSpec& spec, const Attributes& attributes, Format 
           value);
     }
   }
-  if ((format == Format::Tiff || format == Format::Jpeg) && !listing.empty()) {
-    std::string description = spec.get_string_attribute("ImageDescription");
-    spec.attribute("ImageDescription",
-                   description.empty() ? listing.substr(1) : description + listing);
+  // TIFF: every attribute as name=value in ImageDescription as well.
+  if (format == Format::Tiff) {
+    const std::string description = description_with_attributes(attributes);
+    if (!description.empty()) spec.attribute("ImageDescription", description);
   }
 }
 
-// TIFF (zip-compressed, 8 or 16 bits), JPEG (8 bits) and Radiance .hdr (float RGB).
+// TIFF (zip-compressed, 8 or 16 bits) and Radiance .hdr (float RGB).
 void write_oiio(const std::string& temp, const std::string& path, const Image& image, Format format,
                 const WriteOptions& options) {
-  assert(format == Format::Tiff || format == Format::Jpeg || format == Format::Hdr);
+  assert(format == Format::Tiff || format == Format::Hdr);
   const std::vector<int> channels = channels_to_write(path, image, format);
   const int n = int(channels.size());
-  const int bits = format == Format::Tiff ? options.bits : format == Format::Jpeg ? 8 : 0;
+  const int bits = format == Format::Tiff ? options.bits : 0;
   const OIIO::TypeDesc type = bits == 16  ? OIIO::TypeDesc::UINT16
                               : bits == 8 ? OIIO::TypeDesc::UINT8
                                           : OIIO::TypeDesc::FLOAT;
@@ -200,8 +198,6 @@ void write_oiio(const std::string& temp, const std::string& path, const Image& i
   put_attributes(spec, image.attributes, format);
   if (!options.colour_space.empty()) spec.attribute("oiio:ColorSpace", options.colour_space);
   if (format == Format::Tiff) spec.attribute("compression", "zip");
-  if (format == Format::Jpeg)
-    spec.attribute("compression", fmt::format("jpeg:{}", options.jpeg_quality));
   if (spec.alpha_channel >= 0) spec.attribute("oiio:UnassociatedAlpha", 1);  // straight already
 
   auto out = OIIO::ImageOutput::create(temp);

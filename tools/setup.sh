@@ -9,6 +9,7 @@ packages=(
   libopenimageio-dev libopenexr-dev libimath-dev libtbb-dev
   libcli11-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
   libembree-dev libpugixml-dev libtinyobjloader-dev zlib1g-dev libpng-dev
+  libjpeg62-turbo-dev
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(pfstools pfstmo luminance-hdr gnuplot-nox time hyperfine openimageio-tools)

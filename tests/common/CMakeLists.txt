@@ -8,6 +8,7 @@ darkroom_add_gtest(common_unit_test LABELS unit
     image_io_write_test.cpp
     image_io_errors_test.cpp
     png_encoder_test.cpp
+    jpeg_writer_test.cpp
     allocator_test.cpp
     partial_render_test.cpp
   LIBS darkroom_common PkgConfig::OIIO OpenEXR::OpenEXR Imath::Imath ZLIB::ZLIB)

@@ -1,4 +1,4 @@
-// Which codec handles what (common/image_codecs.h): EXR in and out and PNG out never load
+// Which codec handles what (common/image_codecs.h): EXR in and out, PNG and JPEG out never load
 // OpenImageIO; the other formats load its module on first use. This binary does not link
 // OpenImageIO itself, so the process holds it only if image_io loaded it. Also the native
 // writers' details that the other I/O tests do not reach: EXR's standard attribute names and
@@ -31,7 +31,7 @@ Image ramp(int width, int height, std::vector<std::string> channels) {
   return image;
 }
 
-TEST_F(CodecTest, ExrAndPngNeverLoadOpenImageIO) {
+TEST_F(CodecTest, ExrPngAndJpegWritesNeverLoadOpenImageIO) {
   ASSERT_FALSE(loaded("libdarkroom_oiio.so"));
   const Image image = ramp(33, 17, {"R", "G", "B", "A"});
   WriteOptions half;
@@ -41,6 +41,7 @@ TEST_F(CodecTest, ExrAndPngNeverLoadOpenImageIO) {
   EXPECT_EQ(read_image(path("float.exr")).pixels, image.pixels);
   EXPECT_EQ(read_image(path("half.exr")).width, 33);
   write_image(path("out.png"), image);
+  write_image(path("out.jpg"), image);  // libjpeg-turbo, not OpenImageIO's JPEG writer
   ReadOptions all;
   all.all_channels = true;
   EXPECT_EQ(read_image(path("float.exr"), all).channels, 4);
