@@ -7,6 +7,17 @@
 // the Adler-32 of the whole stream is combined from the segments'. Any inflater reads the result
 // as one stream. The reference is libpng's own serial path (write_png_serial in png_writer.cpp);
 // tests hold the two to the same filtered rows.
+//
+// Why zlib and not libdeflate (issue 14; measured with a throwaway harness: libdeflate 1.14 per
+// 2-MB segment, its final block made non-final afterwards, every stream inflated back). At the
+// default level 6 no libdeflate level is both as small as zlib and faster. On the GoldenGate
+// photograph at its own 1.1 Mpx (drago, avg filter) libdeflate's files are 4.4% larger at its
+// level 6, 3.9% at 7, 3.4% at 9, and as much with the paeth, up or adaptive filter. Upscaled to
+// 4.2 Mpx, level 7 is the first below zlib's size for drago (x0.996, 1.55 -> 0.78 s) but not for
+// durand (x1.007); level 8 is slower than zlib 6 on drago's. The cold segments (libdeflate
+// cannot prime a dictionary) are not the cause: 8-MB segments gain under 0.05%. At levels 1-3
+// libdeflate's files are 5-25% smaller than zlib's, in 0.7-1.6x zlib's time.
+//
 // Internal to common/.
 #pragma once
 
