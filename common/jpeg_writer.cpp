@@ -13,7 +13,9 @@
 #include <cstring>
 #include <vector>
 
-#include <jpeglib.h>
+// clang-format off
+#include <jpeglib.h>  // after <cstdio>: it uses FILE and size_t without including them
+// clang-format on
 
 #include "common/error.h"
 #include "common/image_codecs.h"

@@ -100,8 +100,9 @@ TEST_F(JpegWriterTest, UnwritableFilesGiveOneLineErrors) {
       path("missing/t.jpg"), "No such file");
   // A full disk: libjpeg's own write error, through its error_exit.
   if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
-  testing::expect_user_error([&] { write_jpeg("/dev/full", "full.jpg", picture(400, 300, false), WriteOptions{}); },
-                             "full.jpg");
+  testing::expect_user_error(
+      [&] { write_jpeg("/dev/full", "full.jpg", picture(400, 300, false), WriteOptions{}); },
+      "full.jpg");
 }
 
 }  // namespace
