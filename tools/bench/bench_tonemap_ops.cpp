@@ -236,6 +236,10 @@ int main(int argc, char** argv) {
                  "durand(image): result form, bilateral grid");
     report_named("durand_into", [&] { keep(durand(image, durand_params, out)); },
                  "durand(image, params, out): destination form, out reused");
+    DurandParams durand_paper;
+    durand_paper.base_floor_stops = 0;
+    report_named("durand_paper", [&] { keep(durand(image, durand_paper)); },
+                 "durand(image) with --base-floor 0: the paper's range, no floor percentile to rank");
     report_named("pipeline_reinhard-local", [&] {
                    keep(tonemap_image(image, ToneOperator::reinhard_local, settings, srgb, false));
                  },
