@@ -13,6 +13,9 @@
 #include <mutex>
 #include <set>
 
+#include <cerrno>
+#include <cstring>
+
 #include "common/error.h"
 #include "common/parallel.h"
 #include "common/simd.h"
@@ -210,6 +213,14 @@ const OiioCodec& oiio_codec(const char* verb, const std::string& path) {
     codec = entry();
   }
   return *codec;
+}
+
+void close_written_file(std::FILE*& file, const std::string& path) {
+  const bool ok = std::fflush(file) == 0 && !std::ferror(file);
+  const int saved = errno;
+  const bool closed = std::fclose(file) == 0;
+  file = nullptr;
+  if (!ok || !closed) fail("cannot write {}: {}", path, std::strerror(ok ? errno : saved));
 }
 
 }  // namespace darkroom

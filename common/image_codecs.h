@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <vector>
@@ -73,6 +74,10 @@ enum class PngEncoder { parallel, libpng };
 void write_png(const std::string& temp, const std::string& path, const Image& image,
                const WriteOptions& options, PngEncoder encoder = PngEncoder::parallel,
                int segment_rows = 0);
+
+// Closes `file` (and sets it to null) after a writer filled it: a UserError naming `path` when the
+// data did not reach the file (a full disk shows up here). For the libpng and libjpeg writers.
+void close_written_file(std::FILE*& file, const std::string& path);
 
 // JPEG: 8-bit RGB at options.jpeg_quality, the description in a COM marker (jpeg_writer.cpp).
 void write_jpeg(const std::string& temp, const std::string& path, const Image& image,

@@ -73,13 +73,7 @@ class JpegFile {
   }
   [[noreturn]] void fail_with_error() const { fail("cannot write {}: {}", path_, error_.message); }
   // Closes the file; UserError when the data did not reach it (a full disk shows up here).
-  void close() {
-    const bool ok = std::fflush(file_) == 0 && !std::ferror(file_);
-    const int saved = errno;
-    const bool closed = std::fclose(file_) == 0;
-    file_ = nullptr;
-    if (!ok || !closed) fail("cannot write {}: {}", path_, std::strerror(ok ? errno : saved));
-  }
+  void close() { close_written_file(file_, path_); }
 
  private:
   std::string path_;
