@@ -30,6 +30,7 @@ add_library(darkroom_renderer
   embree_scene.cpp
   integrator.cpp
   render.cpp
+  render_state.cpp
   bench_embree.cpp
 )
 target_include_directories(darkroom_renderer PUBLIC ${PROJECT_SOURCE_DIR})

@@ -4,6 +4,7 @@
 #include <xmmintrin.h>
 
 #include <atomic>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -21,12 +22,6 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
-
-// Per-pixel sums in double, added one sample at a time in sample order: the result depends only
-// on the samples, not on how passes or threads split them.
-struct Accumulator {
-  std::vector<double> sum, sum2, albedo, normal;
-};
 
 }  // namespace
 
@@ -56,11 +51,19 @@ RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
   PathContext context{scene, embree, lights, path_settings};
 
   const int pixels = crop.width * crop.height;
-  Accumulator acc;
-  acc.sum.assign(std::size_t(pixels) * 3, 0.0);
-  acc.sum2.assign(std::size_t(pixels) * 3, 0.0);
-  if (settings.aov_albedo) acc.albedo.assign(std::size_t(pixels) * 3, 0.0);
-  if (settings.aov_normal) acc.normal.assign(std::size_t(pixels) * 3, 0.0);
+  RenderState acc;
+  if (settings.resume) {
+    acc = *settings.resume;
+    const std::size_t n = std::size_t(pixels) * 3;
+    if (acc.sum.size() != n || acc.sum2.size() != n || acc.albedo.size() != (settings.aov_albedo ? n : 0) ||
+        acc.normal.size() != (settings.aov_normal ? n : 0) || acc.done < 0 || acc.done > spp)
+      fail("the render state to resume does not fit this render (crop, AOVs or sample count)");
+  } else {
+    acc.sum.assign(std::size_t(pixels) * 3, 0.0);
+    acc.sum2.assign(std::size_t(pixels) * 3, 0.0);
+    if (settings.aov_albedo) acc.albedo.assign(std::size_t(pixels) * 3, 0.0);
+    if (settings.aov_normal) acc.normal.assign(std::size_t(pixels) * 3, 0.0);
+  }
 
   std::atomic<std::uint64_t> rays{0};
   std::atomic<std::int64_t> non_finite{0};
@@ -68,7 +71,7 @@ RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
   std::mutex progress_mutex;
   Clock::time_point last_report = Clock::now();
   const auto start = Clock::now();
-  const double total_paths = double(spp) * pixels;
+  const double total_paths = double(spp - acc.done) * pixels;  // this run's paths (after a resume)
 
   // Samples [first, first + count) of every pixel of the crop.
   auto run_pass = [&](std::int64_t first, std::int64_t count) {
@@ -129,60 +132,77 @@ RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
         grain);
   };
 
-  // Passes of whole samples, growing while they are short, so --time-limit can stop between
-  // two of them; the per-pixel order of samples is the same whatever the pass sizes.
-  std::int64_t done = 0, batch = 1;
-  while (done < spp) {
-    if (settings.stop && settings.stop->load() && done > 0) break;
+  // The output for the first `done` samples of the range, from the sums.
+  auto make_output = [&](std::int64_t done) {
+    RenderOutput result;
+    std::vector<std::string> names = {
+        "R", "G", "B", kMoment2Channels[0], kMoment2Channels[1], kMoment2Channels[2]};
+    if (settings.aov_albedo) names.insert(names.end(), {"albedo.R", "albedo.G", "albedo.B"});
+    if (settings.aov_normal) names.insert(names.end(), {"normal.X", "normal.Y", "normal.Z"});
+    Image image(crop.width, crop.height, names);
+    image.data_window = crop;
+    image.display_window = Window{0, 0, camera.width, camera.height};
+    const double inv = 1.0 / double(done);
+    for (int i = 0; i < pixels; ++i) {
+      float* p = image.pixels.data() + std::size_t(i) * image.channels;
+      int c = 0;
+      for (int k = 0; k < 3; ++k) p[c++] = float(acc.sum[3 * std::size_t(i) + k] * inv);
+      for (int k = 0; k < 3; ++k) p[c++] = float(acc.sum2[3 * std::size_t(i) + k] * inv);
+      for (int k = 0; k < 3 && !acc.albedo.empty(); ++k)
+        p[c++] = float(acc.albedo[3 * std::size_t(i) + k] * inv);
+      for (int k = 0; k < 3 && !acc.normal.empty(); ++k)
+        p[c++] = float(acc.normal[3 * std::size_t(i) + k] * inv);
+    }
+    result.info.samples = done;
+    result.info.ranges = {SampleRange{settings.sample_offset, settings.sample_offset + done}};
+    result.info.seed = settings.seed;
+    result.info.scene_hash = scene.hash;
+    result.info.max_depth = path_settings.max_depth;
+    result.info.render_seconds = seconds_since(start);
+    store_partial_info(result.info, image.attributes);
+    result.image = std::move(image);
+    return result;
+  };
+
+  // Passes of whole samples, growing while they are short, so --time-limit, a stop request and
+  // checkpoints come between two of them; the per-pixel order of samples is the same whatever
+  // the pass sizes.
+  const std::int64_t resumed = acc.done;
+  std::int64_t batch = 1;
+  auto last_checkpoint = Clock::now();
+  while (acc.done < spp) {
+    const std::int64_t done_here = acc.done - resumed;
+    if (settings.stop && settings.stop->load() && acc.done > 0) break;
     double elapsed = seconds_since(start);
-    std::int64_t count = std::min(batch, spp - done);
-    if (settings.time_limit > 0 && done > 0) {
+    std::int64_t count = std::min(batch, spp - acc.done);
+    if (settings.time_limit > 0 && done_here > 0) {
       if (elapsed >= settings.time_limit) break;
-      double per_sample = elapsed / double(done);
+      double per_sample = elapsed / double(done_here);
       auto fits = std::int64_t((settings.time_limit - elapsed) / std::max(per_sample, 1e-9));
       if (fits < 1) break;
       count = std::min(count, fits);
     }
     auto pass_start = Clock::now();
-    run_pass(settings.sample_offset + done, count);
-    done += count;
+    run_pass(settings.sample_offset + acc.done, count);
+    acc.done += count;
     if (seconds_since(pass_start) < 0.5) batch *= 2;
+    if (settings.on_checkpoint && acc.done < spp && seconds_since(last_checkpoint) >= settings.checkpoint_seconds) {
+      settings.on_checkpoint(make_output(acc.done), acc);
+      last_checkpoint = Clock::now();
+    }
   }
-  out.stats.render_seconds = seconds_since(start);
-  out.stats.paths = done * pixels;
-  out.stats.rays = rays.load();
-  out.stats.non_finite = non_finite.load();
-  if (progress)
-    progress(double(done) / double(spp),
-             double(out.stats.paths) / std::max(out.stats.render_seconds, 1e-9), 0);
-
-  std::vector<std::string> names = {
-      "R", "G", "B", kMoment2Channels[0], kMoment2Channels[1], kMoment2Channels[2]};
-  if (settings.aov_albedo) names.insert(names.end(), {"albedo.R", "albedo.G", "albedo.B"});
-  if (settings.aov_normal) names.insert(names.end(), {"normal.X", "normal.Y", "normal.Z"});
-  Image image(crop.width, crop.height, names);
-  image.data_window = crop;
-  image.display_window = Window{0, 0, camera.width, camera.height};
-  const double inv = 1.0 / double(done);
-  for (int i = 0; i < pixels; ++i) {
-    float* p = image.pixels.data() + std::size_t(i) * image.channels;
-    int c = 0;
-    for (int k = 0; k < 3; ++k) p[c++] = float(acc.sum[3 * std::size_t(i) + k] * inv);
-    for (int k = 0; k < 3; ++k) p[c++] = float(acc.sum2[3 * std::size_t(i) + k] * inv);
-    for (int k = 0; k < 3 && !acc.albedo.empty(); ++k)
-      p[c++] = float(acc.albedo[3 * std::size_t(i) + k] * inv);
-    for (int k = 0; k < 3 && !acc.normal.empty(); ++k)
-      p[c++] = float(acc.normal[3 * std::size_t(i) + k] * inv);
-  }
-  out.info.samples = done;
-  out.info.ranges = {SampleRange{settings.sample_offset, settings.sample_offset + done}};
-  out.info.seed = settings.seed;
-  out.info.scene_hash = scene.hash;
-  out.info.max_depth = path_settings.max_depth;
-  out.info.render_seconds = out.stats.render_seconds;
-  store_partial_info(out.info, image.attributes);
-  out.image = std::move(image);
-  return out;
+  assert(acc.done > 0);  // a stop or a time limit waits for the first pass
+  const double render_seconds = seconds_since(start);
+  const std::int64_t paths = (acc.done - resumed) * pixels;
+  if (progress) progress(double(acc.done) / double(spp), double(paths) / std::max(render_seconds, 1e-9), 0);
+  RenderOutput result = make_output(acc.done);
+  result.stats = out.stats;
+  result.stats.render_seconds = render_seconds;
+  result.stats.paths = paths;
+  result.stats.rays = rays.load();
+  result.stats.non_finite = non_finite.load();
+  result.state = std::move(acc);
+  return result;
 }
 
 }  // namespace darkroom

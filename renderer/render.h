@@ -15,6 +15,16 @@
 
 namespace darkroom {
 
+// The exact state of a render after its first `done` samples: per-pixel sums in double, added one
+// sample at a time in sample order, so they depend only on the samples, not on how passes or
+// threads split them. A render resumed from it is bit for bit the uninterrupted one.
+struct RenderState {
+  std::int64_t done = 0;
+  std::vector<double> sum, sum2, albedo, normal;  // 3 per pixel of the crop; AOVs empty unless asked
+};
+
+struct RenderOutput;
+
 struct RenderSettings {
   std::int64_t spp = 0;            // 0: the scene's sampleCount
   std::int64_t sample_offset = 0;  // first sample index K: this render holds [K, K + spp)
@@ -27,6 +37,13 @@ struct RenderSettings {
   // When set (by a signal handler, say), the render stops at the next whole-sample boundary, as
   // at a time limit: the result holds the whole samples done, at least one.
   const std::atomic<bool>* stop = nullptr;
+  // Continue from this state (samples [sample_offset, sample_offset + done) already summed);
+  // its sizes must match the crop and AOVs, which the caller checks (render_state.h).
+  const RenderState* resume = nullptr;
+  // Called at whole-sample boundaries, at most every checkpoint_seconds, with the output so far
+  // and its state (render_main.cpp writes both, atomically).
+  double checkpoint_seconds = 0;
+  std::function<void(const RenderOutput&, const RenderState&)> on_checkpoint;
 };
 
 struct RenderStats {
@@ -41,6 +58,7 @@ struct RenderOutput {
   Image image;             // R, G, B, moment2.R/G/B [, albedo.R/G/B] [, normal.X/Y/Z]
   PartialRenderInfo info;  // also stored in image.attributes
   RenderStats stats;
+  RenderState state;       // the sums behind `image`, to resume from (render_state.h)
 };
 
 // Called now and then from the rendering threads (never concurrently): fraction done, samples

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -17,6 +18,7 @@
 #include "common/temp_files.h"
 #include "renderer/bench_embree.h"
 #include "renderer/render.h"
+#include "renderer/render_state.h"
 #include "renderer/scene/scene_parser.h"
 
 namespace {
@@ -98,7 +100,7 @@ int run(int argc, char** argv) {
   std::int64_t spp = 0, offset = 0;
   std::uint32_t seed = 0;
   int max_depth = -2, threads = 0;
-  double time_limit = 0;
+  double time_limit = 0, checkpoint = 0;
   std::string crop, aov;
   bool quiet = false, stats = false, bench = false;
   app.add_option("scene", scene_path, "Scene file (Mitsuba 0.6 XML as torrey reads it)")
@@ -121,6 +123,10 @@ int run(int argc, char** argv) {
   app.add_option("--time-limit", time_limit,
                  "Stop after this many seconds at a whole-sample boundary")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--checkpoint", checkpoint,
+                 "Rewrite the output and its exact state (OUT.state) every this many seconds, "
+                 "atomically; run again with the same options, the render continues from the "
+                 "state, bit for bit as if never stopped (the state is removed when done)");
   app.add_option("--crop", crop, "Render only pixels x0 <= x < x1, y0 <= y < y1 (x0,y0,x1,y1)");
   app.add_option("--aov", aov, "Extra channels: albedo, normal or albedo,normal");
   app.add_flag("-q,--quiet", quiet, "No progress bar (warnings are always printed: a misread scene must never pass silently)");
@@ -190,12 +196,39 @@ int run(int argc, char** argv) {
   bool bar = !quiet && isatty(fileno(stderr));
   if (bar) progress = print_progress;
   settings.stop = &stop_requested;
+  if (!(checkpoint >= 0)) fail("--checkpoint {}: must be >= 0 seconds", checkpoint);
+  const std::string state_path = output + ".state";
+  const RenderStateKey key{scene.hash, settings.seed, settings.sample_offset,
+                           settings.crop.value_or(Window{0, 0, scene.camera.width, scene.camera.height}),
+                           settings.aov_albedo, settings.aov_normal,
+                           settings.max_depth.value_or(scene.max_depth)};
+  RenderState resume;
+  if (checkpoint > 0 && std::filesystem::exists(state_path)) {
+    resume = read_render_state(state_path, key);
+    settings.resume = &resume;
+    std::fprintf(stderr, "render: resuming %s from its checkpoint: %lld samples done\n", output.c_str(),
+                 (long long)resume.done);
+  }
+  if (checkpoint > 0) {
+    settings.checkpoint_seconds = checkpoint;
+    settings.on_checkpoint = [&](const RenderOutput& so_far, const RenderState& state) {
+      write_image(output, so_far.image);  // mergeable as it stands
+      write_render_state(state_path, key, state);
+    };
+  }
   RenderOutput result = render_scene(scene, settings, progress);
   if (bar) std::fprintf(stderr, "\n");
   if (result.stats.non_finite > 0)
     std::fprintf(stderr, "render: warning: %lld non-finite sample values counted as 0\n",
                  (long long)result.stats.non_finite);
   write_image(output, result.image);
+  const std::int64_t wanted = settings.spp > 0 ? settings.spp : scene.sample_count;
+  if (checkpoint > 0) {
+    if (result.state.done < wanted)
+      write_render_state(state_path, key, result.state);  // stopped early: resumable
+    else
+      std::filesystem::remove(state_path);
+  }
   if (stop_requested.load()) {
     const SampleRange range = result.info.ranges.front();
     std::fprintf(stderr, "render: stopped by %s: wrote %s with samples [%lld, %lld)\n",

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "common/image_io.h"
 #include "common/partial_render.h"
@@ -210,6 +212,57 @@ TEST_F(RenderCliTest, SecondSignalAbortsAtOnce) {
     std::filesystem::remove_all(path("out"));
   }
   EXPECT_TRUE(aborted) << "the second signal never found the render still running";
+}
+
+// Issue 13 sect. 1: --checkpoint rewrites the part and its exact state atomically; a task killed
+// with SIGKILL, again and again and at any moment (checkpoints at every pass, so many kills land
+// inside a checkpoint's write), resumes from the last whole state, and the finished part is bit
+// for bit the uninterrupted render. The state goes when the range is done.
+TEST_F(RenderCliTest, CheckpointSurvivesSigkillAndResumesBitForBit) {
+  write_text(path("box.xml"), scene_xml(48, 36, "0,0,-4", "0,0,0", "0,1,0", 40,
+                                        R"(<shape type="sphere"/><emitter type="constant"/>)"));
+  const std::string common = bin_path("render") + " " + path("box.xml") + " --spp 3000 -q --seed 5 ";
+  std::string log;
+  ASSERT_EQ(run_command(common + "-o " + path("reference.exr"), &log), 0) << log;
+  const std::string resumable = common + "--checkpoint 0.001 -o " + path("part.exr");
+  int resumed = 0;
+  for (int kill = 0; kill < 6; ++kill) {
+    const std::string script = start_and_wait_for_handler(resumable) +
+                               "sleep 0." + std::to_string(2 + 3 * kill) + "; kill -KILL $pid; wait $pid; echo status $?";
+    run_command("bash -c '" + script + "'", &log);
+    if (log.find("resuming") != std::string::npos) ++resumed;
+    if (!std::filesystem::exists(path("part.exr.state"))) break;  // it finished before the kill
+  }
+  EXPECT_GE(resumed, 2) << "the kills never interrupted a checkpointed render";
+  ASSERT_EQ(run_command(resumable, &log), 0) << log;
+  EXPECT_FALSE(std::filesystem::exists(path("part.exr.state")));
+  const Image part = read_image(path("part.exr")), reference = read_image(path("reference.exr"));
+  EXPECT_EQ(part.pixels, reference.pixels);
+  PartialRenderInfo info;
+  ASSERT_TRUE(load_partial_info(part.attributes, info));
+  EXPECT_EQ(format_ranges(info.ranges), "0-3000");
+  for (const auto& entry : std::filesystem::directory_iterator(dir()))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+}
+
+// A state is resumed only by the render it belongs to, and a damaged one is refused in one line.
+TEST_F(RenderCliTest, CheckpointStateOfAnotherRenderIsRefused) {
+  const std::string out = " -q --checkpoint 0.001 -o " + path("p.exr");
+  std::string log;
+  const std::string script = start_and_wait_for_handler(bin_path("render") + " " + path("s.xml") +
+                                                        " --spp 100000000 --seed 1" + out) +
+                             "sleep 0.5; kill -TERM $pid; wait $pid";
+  run_command("bash -c '" + script + "'", &log);
+  ASSERT_TRUE(std::filesystem::exists(path("p.exr.state"))) << log;
+  EXPECT_NE(render("--spp 100000000 --seed 2" + out, &log), 0);
+  EXPECT_NE(log.find("a state of another render"), std::string::npos) << log;
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+  std::ifstream in(path("p.exr.state"), std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  in.close();
+  std::ofstream(path("p.exr.state"), std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() - 8);
+  EXPECT_NE(render("--spp 100000000 --seed 1" + out, &log), 0);
+  EXPECT_NE(log.find("truncated"), std::string::npos) << log;
 }
 
 }  // namespace
