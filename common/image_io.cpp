@@ -100,6 +100,7 @@ class TempFile {
     if (fs::is_directory(target, ec)) fail("cannot write {}: is a directory", path);
     // Keep the extension so that OIIO picks the format; cap the name below NAME_MAX.
     const std::string name = target.filename().string().substr(0, 150);
+    remove_stale_temp_files(folder.string(), "." + name + ".tmp-");  // left by a SIGKILL
     std::random_device random;
     for (int attempt = 0; attempt < 16; ++attempt) {
       const fs::path candidate = folder / fmt::format(".{}.tmp-{}-{:08x}{}", name, ::getpid(),

@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <filesystem>
 #include <cassert>
 #include <cstring>
 #include <mutex>
@@ -69,6 +71,20 @@ void unregister_temp_file(const std::string& path) {
       slot_state[i].store(kFree, std::memory_order_release);
       return;
     }
+}
+
+void remove_stale_temp_files(const std::string& folder, const std::string& prefix) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    std::size_t end = prefix.size();
+    while (end < name.size() && name[end] >= '0' && name[end] <= '9') ++end;
+    if (end == prefix.size() || end - prefix.size() > 9) continue;
+    const pid_t pid = pid_t(std::stol(name.substr(prefix.size(), end - prefix.size())));
+    if (pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;  // alive, or not ours to judge
+    std::filesystem::remove(entry.path(), ec);
+  }
 }
 
 }  // namespace darkroom

@@ -18,4 +18,9 @@ void unregister_temp_file(const std::string& path);
 // Removes every registered file now; async-signal-safe, for a program's own signal handler.
 void remove_temp_files_now();
 
+// SIGKILL cannot be caught: a process killed mid-write leaves its temporary file. Writers call
+// this before writing `target` again: it removes the files in target's folder named
+// `prefix` + <pid> + anything, whose process <pid> no longer exists (a live writer's are kept).
+void remove_stale_temp_files(const std::string& folder, const std::string& prefix);
+
 }  // namespace darkroom

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -33,6 +34,9 @@ std::size_t value_count(const RenderStateKey& k) {
 }  // namespace
 
 void write_render_state(const std::string& path, const RenderStateKey& key, const RenderState& state) {
+  const std::filesystem::path target(path);
+  remove_stale_temp_files(target.has_parent_path() ? target.parent_path().string() : ".",
+                          target.filename().string() + ".tmp-");  // left by a SIGKILL mid-write
   const std::string temp = fmt::format("{}.tmp-{}", path, ::getpid());
   register_temp_file(temp);
   std::FILE* file = std::fopen(temp.c_str(), "wb");
@@ -43,7 +47,8 @@ void write_render_state(const std::string& path, const RenderStateKey& key, cons
   const std::string header = std::string(kMagic) + "\n" + key_line(key, state.done) + "\n";
   bool ok = std::fwrite(header.data(), 1, header.size(), file) == header.size();
   for (const std::vector<double>* plane : {&state.sum, &state.sum2, &state.albedo, &state.normal})
-    ok = ok && std::fwrite(plane->data(), sizeof(double), plane->size(), file) == plane->size();
+    if (!plane->empty())  // an absent AOV's data() may be null, which fwrite must not get
+      ok = ok && std::fwrite(plane->data(), sizeof(double), plane->size(), file) == plane->size();
   ok = std::fflush(file) == 0 && ok;
   ok = ::fsync(::fileno(file)) == 0 && ok;  // on disk before the rename makes it the state
   const int saved = errno;

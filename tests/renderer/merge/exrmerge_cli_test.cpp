@@ -94,7 +94,7 @@ TEST_F(ExrmergeCli, RefusalsExitNonZeroWithOneLineNamingTheFiles) {
   EXPECT_EQ(exrmerge(fmt::format("{} {} -o {} --allow-overlap", a, overlap, out), &output), 0)
       << output;
 
-  Samples small(3, 3, 8, 1);
+  Samples small(3, 3, 16, 1);  // samples 8-16 below: 16 of them (8 read past the end: ASan)
   std::string tiny = path("tiny.exr");
   write_image(tiny, make_part_image(small, {"tiny.exr", 8, 16}));
   EXPECT_EQ(exrmerge(fmt::format("{} {} -o {} --force --allow-overlap", a, tiny, out), &output), 1);
