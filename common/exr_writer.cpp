@@ -52,8 +52,11 @@ void put_attributes(Imf::Header& header, const Attributes& attributes) {
   for (const auto& [name, value] : attributes) {
     if (encoding_attribute(name) || structural_exr_attribute(name)) continue;
     const auto& table = standard_exr_attributes();
-    const auto standard = std::find_if(table.begin(), table.end(),
-                                       [&](const StandardExrAttribute& a) { return name == a.ours; });
+    // (The lambda takes `name` by an explicit capture: clang 14, the fuzz build's compiler,
+    // cannot capture a structured binding.)
+    const auto standard = std::find_if(
+        table.begin(), table.end(),
+        [&key = name](const StandardExrAttribute& a) { return key == a.ours; });
     if (standard != table.end()) {  // EXR's own name and fixed type, whatever ours holds
       if (standard->is_float)
         header.insert(standard->exr, Imf::FloatAttribute(as_float(value)));

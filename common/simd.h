@@ -20,3 +20,27 @@
 #else
 #define DARKROOM_PIXEL_KERNEL
 #endif
+
+// GCC's __builtin_shuffle (the vector-extension permute of tonemap's kernels) for clang, which
+// has only __builtin_shufflevector with constant indices. Only the fuzz build compiles with clang
+// (tests/fuzz/); GCC builds keep the builtin. Element by element, with GCC's rule that mask
+// values count into a (and then b) modulo their total length.
+#if defined(__clang__)
+namespace darkroom::simd_detail {
+template <typename V, typename I>
+[[gnu::always_inline]] inline V shuffle(V a, V b, I mask) {
+  constexpr int n = sizeof(V) / sizeof(a[0]);
+  V r;
+  for (int i = 0; i < n; ++i) {
+    const int m = int(mask[i]) & (2 * n - 1);
+    r[i] = m < n ? a[m] : b[m - n];
+  }
+  return r;
+}
+template <typename V, typename I>
+[[gnu::always_inline]] inline V shuffle(V a, I mask) {
+  return shuffle(a, a, mask);
+}
+}  // namespace darkroom::simd_detail
+#define __builtin_shuffle(...) ::darkroom::simd_detail::shuffle(__VA_ARGS__)
+#endif

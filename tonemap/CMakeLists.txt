@@ -30,7 +30,10 @@ target_compile_options(darkroom_tonemap PUBLIC -Wno-psabi)
 # Drago's table lookup is a gather; GCC 12's generic tuning emulates gathers with scalar loads
 # (and inserts), which cost more than the arithmetic the table saves. This lets the AVX2 and
 # AVX-512 clones use vgatherdps.
-set_source_files_properties(drago.cpp PROPERTIES COMPILE_OPTIONS -mtune-ctrl=use_gather)
+# (A GCC tuning flag: clang, used only by the fuzz build, neither knows nor needs it.)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(drago.cpp PROPERTIES COMPILE_OPTIONS -mtune-ctrl=use_gather)
+endif()
 
 add_executable(tonemap tonemap_main.cpp)
 target_link_libraries(tonemap PRIVATE darkroom_tonemap CLI11::CLI11 darkroom_warnings)

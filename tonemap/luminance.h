@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "common/image.h"
+#include "common/simd.h"  // __builtin_shuffle under clang
 
 namespace darkroom {
 
