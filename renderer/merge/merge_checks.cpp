@@ -69,7 +69,9 @@ PartHeader read_part_header(const std::string& name, const Image& image) {
       fail("{}: darkroom:sampleRanges '{}' overlaps itself", name, format_ranges(info.ranges));
     in_ranges += sorted[i].count();
   }
-  if (in_ranges + header.unranged_samples != info.samples)
+  // Compared as samples - unranged (both ints: no overflow); a range may hold up to 2^63 - 1
+  // samples, and in_ranges + unranged overflowed (undefined behaviour) for such a header.
+  if (in_ranges != info.samples - header.unranged_samples)
     fail("{}: darkroom:samples is {} but darkroom:sampleRanges '{}' hold {}{}", name, info.samples,
          format_ranges(info.ranges), in_ranges,
          header.unranged_samples ? fmt::format(" (+{} unranged)", header.unranged_samples) : "");

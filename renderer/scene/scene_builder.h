@@ -12,13 +12,16 @@ namespace darkroom {
 
 struct BuildContext {
   Scene& scene;
+  std::string root;                           // load_scene's confinement folder, or empty
   std::vector<std::string> referenced_files;  // meshes and textures, for the scene hash
   std::map<const SceneObject*, int> bsdf_index;
   std::map<std::string, BitmapTexture> bitmaps;
 };
 
-// A file name of a property, resolved against the folder of the file that wrote it.
-std::string resolve_file(const Property& where_written, const std::string& filename);
+// A file name of a property, resolved against the folder of the file that wrote it; a UserError
+// when it leaves ctx.root (read_scene_xml).
+std::string resolve_file(const BuildContext& ctx, const Property& where_written,
+                         const std::string& filename);
 
 int build_bsdf(BuildContext& ctx, SceneObject& object);
 // A colour parameter that may also be a nested or referenced <texture name="...">.

@@ -9,10 +9,12 @@ namespace darkroom {
 
 namespace fs = std::filesystem;
 
-std::string resolve_file(const Property& p, const std::string& filename) {
+std::string resolve_file(const BuildContext& ctx, const Property& p, const std::string& filename) {
   fs::path file(filename);
   if (file.is_relative()) file = fs::path(p.where.file).parent_path() / file;
-  return file.lexically_normal().string();
+  const std::string path = file.lexically_normal().string();
+  check_inside_root(ctx.root, path, p.where);
+  return path;
 }
 
 namespace {
@@ -26,7 +28,7 @@ Texture build_texture(BuildContext& ctx, SceneObject& t) {
   if (t.type == "bitmap") {
     Property* p = t.find("filename");
     if (!p) fail_at(t.where, "texture 'bitmap' needs a 'filename'");
-    std::string path = resolve_file(*p, t.get_string("filename", ""));
+    std::string path = resolve_file(ctx, *p, t.get_string("filename", ""));
     if (!fs::is_regular_file(path))
       fail_at(p->where, fmt::format("texture file '{}' does not exist", path));
     auto it = ctx.bitmaps.find(path);
@@ -208,7 +210,7 @@ void build_shape(BuildContext& ctx, SceneObject& o) {
   if (o.type == "obj" || o.type == "ply") {
     Property* p = o.find("filename");
     if (!p) fail_at(o.where, fmt::format("shape '{}' needs a 'filename'", o.type));
-    std::string path = resolve_file(*p, o.get_string("filename", ""));
+    std::string path = resolve_file(ctx, *p, o.get_string("filename", ""));
     TriangleMesh mesh = o.type == "obj" ? load_obj(path, p->where) : load_ply(path, p->where);
     ctx.referenced_files.push_back(path);
     // Mitsuba flips OBJ texture coordinates by default (flipTexCoords = true).

@@ -182,11 +182,12 @@ std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t hash) {
   return hash;
 }
 
-Scene load_scene(const std::string& path, const std::map<std::string, std::string>& defines) {
-  XmlScene xml = read_scene_xml(path, defines);
+Scene load_scene(const std::string& path, const std::map<std::string, std::string>& defines,
+                 const std::string& root) {
+  XmlScene xml = read_scene_xml(path, defines, root);
   Scene scene;
   scene.warnings = xml.warnings;
-  BuildContext ctx{scene, {}, {}, {}};
+  BuildContext ctx{scene, root, {}, {}, {}};
   bool have_sensor = false, have_background = false;
   for (auto& object : xml.objects) {
     const std::string& tag = object->tag;

@@ -11,7 +11,9 @@ namespace darkroom {
 // Reads path (and its includes, meshes, textures). defines are render's -D name=value.
 // Approximations land in Scene::warnings as "file:line: ..."; anything without an honest
 // mapping, malformed XML, missing files and bad numbers are a UserError "file:line: reason".
-Scene load_scene(const std::string& path, const std::map<std::string, std::string>& defines = {});
+// root: see read_scene_xml (xml_document.h); empty = no confinement.
+Scene load_scene(const std::string& path, const std::map<std::string, std::string>& defines = {},
+                 const std::string& root = {});
 
 // FNV-1a 64 (Fowler, Noll, Vo) of bytes, continuing from `hash`: the scene-content hash.
 std::uint64_t fnv1a64(const void* data, std::size_t size,

@@ -22,6 +22,14 @@ void fail_at(const Location& where, const std::string& reason) {
   fail("{}: {}", where.str(), reason);
 }
 
+void check_inside_root(const std::string& root, const std::string& file, const Location& where) {
+  if (root.empty()) return;
+  const fs::path relative = fs::absolute(file).lexically_normal().lexically_relative(
+      fs::absolute(root).lexically_normal());
+  if (relative.empty() || *relative.begin() == "..")
+    fail_at(where, fmt::format("'{}' is outside the scene's folder", file));
+}
+
 std::vector<double> parse_numbers(const std::string& text, const Location& where) {
   std::vector<double> values;
   const char* p = text.data();
@@ -59,6 +67,9 @@ struct SourceFile {
   }
 };
 
+constexpr std::size_t kMaxValueBytes = 64 * 1024;
+constexpr int kMaxFilesRead = 1000;
+
 const std::set<std::string> kObjectTags = {
     "bsdf",       "shape",   "emitter",    "texture", "sensor", "film",      "sampler",
     "integrator", "rfilter", "background", "medium",  "phase",  "subsurface"};
@@ -71,6 +82,11 @@ class Reader {
 
   void read_file(const std::string& path, const Location* included_from, int depth) {
     if (depth > 32) fail_at(*included_from, "includes nested more than 32 deep (a cycle?)");
+    // The depth limit stops cycles, not repeats: files that each include the next twice are
+    // read 2^depth times.
+    if (++files_read_ > kMaxFilesRead)
+      fail_at(*included_from, fmt::format("more than {} files included (the same ones again "
+                                          "and again?)", kMaxFilesRead));
     auto source = std::make_unique<SourceFile>();
     source->path = path;
     std::ifstream in(path, std::ios::binary);
@@ -105,6 +121,7 @@ class Reader {
       } else if (tag == "include") {
         fs::path target = fs::path(attr(file, node, "filename", true));
         if (target.is_relative()) target = fs::path(path).parent_path() / target;
+        check_inside_root(out_.root, target.lexically_normal().string(), where);
         read_file(target.lexically_normal().string(), &where, depth + 1);
       } else if (kObjectTags.count(tag)) {
         auto object = read_object(file, node);
@@ -144,6 +161,11 @@ class Reader {
         fail_at(file.at(node),
                 fmt::format("parameter '${}' is not defined (no <default> and no -D)", key));
       result += it->second;
+      // A <default> may use earlier ones, so each line can double a value: 40 lines of
+      // value="$a$a" would ask for terabytes. No honest value comes near this.
+      if (result.size() > kMaxValueBytes)
+        fail_at(file.at(node), fmt::format("attribute '{}' is longer than {} KiB after $ "
+                                           "substitution", name, kMaxValueBytes / 1024));
       i = j - 1;
     }
     return result;
@@ -352,15 +374,17 @@ class Reader {
   }
 
   XmlScene& out_;
+  int files_read_ = 0;
   std::vector<std::unique_ptr<SourceFile>> sources_;
   std::map<std::string, std::shared_ptr<SceneObject>> ids_;
 };
 
 }  // namespace
 
-XmlScene read_scene_xml(const std::string& path,
-                        const std::map<std::string, std::string>& defines) {
+XmlScene read_scene_xml(const std::string& path, const std::map<std::string, std::string>& defines,
+                        const std::string& root) {
   XmlScene scene;
+  scene.root = root;
   Reader reader(scene, defines);
   reader.read_file(path, nullptr, 0);
   return scene;

@@ -73,10 +73,19 @@ struct XmlScene {
   std::vector<std::string> files;                     // every XML file read (for the hash)
   std::vector<std::string> warnings;
   std::map<std::string, std::string> parameters;  // after <default> and -D
+  std::string root;                               // read_scene_xml's root, for the builder
 };
 
 // Parses path and everything it includes. defines (-D name=value) override <default>.
-XmlScene read_scene_xml(const std::string& path, const std::map<std::string, std::string>& defines);
+// root: when not empty, every file the scene names (includes here; meshes and textures in the
+// builder) must lie inside that folder, else a located UserError. For scenes from untrusted
+// sources, such as the fuzz targets' inputs, which could otherwise name /dev/zero or
+// /dev/stdin. The check is lexical: links inside the folder are trusted.
+XmlScene read_scene_xml(const std::string& path, const std::map<std::string, std::string>& defines,
+                        const std::string& root = {});
+
+// UserError at `where` when root is not empty and `file` (normalised) is not inside it.
+void check_inside_root(const std::string& root, const std::string& file, const Location& where);
 
 // Parses a list of numbers separated by commas and/or whitespace; located UserError on bad text.
 std::vector<double> parse_numbers(const std::string& text, const Location& where);

@@ -37,6 +37,11 @@ TriangleMesh load_obj(const std::string& path, const Location& where) {
           ti = all_uvs ? index.texcoord_index : -1;
       if (vi < 0 || 3 * std::size_t(vi) + 2 >= attrib.vertices.size())
         fail_at(where, fmt::format("mesh '{}' has a face with a bad vertex index", path));
+      // tinyobjloader resolves vt and vn indices but does not check them against the lists.
+      if (ni >= 0 && 3 * std::size_t(ni) + 2 >= attrib.normals.size())
+        fail_at(where, fmt::format("mesh '{}' has a face with a bad normal index", path));
+      if (ti >= 0 && 2 * std::size_t(ti) + 1 >= attrib.texcoords.size())
+        fail_at(where, fmt::format("mesh '{}' has a face with a bad texture-coordinate index", path));
       auto [it, inserted] =
           vertex_of.try_emplace({vi, ni, ti}, std::uint32_t(mesh.positions.size()));
       if (inserted) {

@@ -4,7 +4,10 @@
 // other elements and properties are skipped.
 #include <algorithm>
 #include <bit>
+#include <cmath>
+#include <limits>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -13,6 +16,10 @@
 namespace darkroom {
 
 namespace {
+
+// Longest list (polygon) accepted: far beyond any real face, small enough that a corrupt count
+// cannot make us loop for minutes reading values a short file does not hold.
+constexpr double kMaxListLength = 1 << 20;
 
 struct PlyProperty {
   std::string name, type, count_type;  // count_type non-empty for lists
@@ -75,6 +82,9 @@ class PlyInput {
 }  // namespace
 
 TriangleMesh load_ply(const std::string& path, const Location& where) {
+  // As load_obj: a device such as /dev/zero would feed the header reader forever.
+  if (!std::filesystem::is_regular_file(path))
+    fail_at(where, fmt::format("mesh file '{}' does not exist or is not a regular file", path));
   std::ifstream in(path, std::ios::binary);
   if (!in) fail_at(where, fmt::format("mesh file '{}' does not exist or cannot be read", path));
   std::string line;
@@ -126,18 +136,37 @@ TriangleMesh load_ply(const std::string& path, const Location& where) {
     bool normals = is_vertex && has("nx") && has("ny") && has("nz");
     bool uvs = is_vertex && ((has("u") && has("v")) || (has("s") && has("t")) ||
                              (has("texture_u") && has("texture_v")));
+    // An element without properties occupies no bytes, so the file cannot bound its count:
+    // "element vertex 3000000000" alone would take minutes and gigabytes of (0, 0, 0).
+    if (e.properties.empty() && e.count > 0) {
+      if (is_vertex)
+        fail_at(where, fmt::format("PLY '{}': element vertex has no properties", path));
+      continue;
+    }
     for (std::int64_t i = 0; i < e.count; ++i) {
       V3f p(0), n(0);
       V2f uv(0, 0);
       for (const PlyProperty& prop : e.properties) {
         if (!prop.count_type.empty()) {
-          auto count = std::int64_t(input.read(prop.count_type));
+          // Counts and indices are checked as doubles: converting a negative, fractional or
+          // huge value to an integer type would be undefined behaviour, not an error.
+          const double count = input.read(prop.count_type);
+          if (!(count >= 0 && count <= kMaxListLength && count == std::floor(count)))
+            fail_at(where, fmt::format("PLY '{}' has a list of length {} in element '{}'", path,
+                                       count, e.name));
+          const bool indices =
+              is_face && (prop.name == "vertex_indices" || prop.name == "vertex_index");
           std::vector<std::uint32_t> poly;
-          for (std::int64_t k = 0; k < count; ++k)
-            poly.push_back(std::uint32_t(input.read(prop.type)));
-          if (is_face && (prop.name == "vertex_indices" || prop.name == "vertex_index"))
-            for (std::size_t k = 2; k < poly.size(); ++k)
-              mesh.indices.insert(mesh.indices.end(), {poly[0], poly[k - 1], poly[k]});
+          for (int k = 0; k < int(count); ++k) {
+            const double v = input.read(prop.type);
+            if (!indices) continue;
+            if (!(v >= 0 && v <= double(std::numeric_limits<std::uint32_t>::max()) &&
+                  v == std::floor(v)))
+              fail_at(where, fmt::format("PLY '{}' has a face with vertex index {}", path, v));
+            poly.push_back(std::uint32_t(v));
+          }
+          for (std::size_t k = 2; k < poly.size(); ++k)
+            mesh.indices.insert(mesh.indices.end(), {poly[0], poly[k - 1], poly[k]});
           continue;
         }
         double v = input.read(prop.type);

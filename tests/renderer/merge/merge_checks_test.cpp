@@ -152,6 +152,19 @@ TEST(MergeChecks, HeaderInconsistentWithItsRangesIsABadPart) {
                   "a.exr: attribute darkroom:samples has the wrong type");
 }
 
+// Found while writing fuzz_exr_part: a range of 2^63 - 1 samples plus unranged ones overflowed
+// the int64 sum (undefined behaviour; this test fails under the asan preset without the fix).
+TEST(MergeChecks, HugeRangeWithUnrangedSamplesIsABadPartNotAnOverflow) {
+  Samples s(4, 4, 8, 1);
+  Image image = make_part_image(s, {"a.exr", 0, 8});
+  image.attributes["darkroom:samples"] = 5;
+  image.attributes["darkroom:sampleRanges"] = std::string("0-9223372036854775807");
+  image.attributes["darkroom:unrangedSamples"] = 5;
+  EXPECT_EQ(error_of([&] { read_part_header("a.exr", image); }),
+            "a.exr: darkroom:samples is 5 but darkroom:sampleRanges '0-9223372036854775807' hold "
+            "9223372036854775807 (+5 unranged)");
+}
+
 TEST(MergeChecks, PartWithoutRangesIsUnrangedWithAWarning) {
   Samples s(4, 4, 8, 1);
   MergePart a = make_part(s, {"a.exr", 0, 4});
