@@ -9,6 +9,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(DARKROOM_NATIVE "Compile for this machine's CPU (-march=native); off keeps binaries portable" OFF)
 option(DARKROOM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(DARKROOM_BUILD_RENDERER "Build render and exrmerge (needs Embree 3)" ON)
+option(DARKROOM_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; preset fuzz)" OFF)
 
 # Executables land in build/bin/ whatever the preset (tests in build/tests/), the OpenImageIO
 # module in build/lib/, where they all look for it at run time (common/image_codecs.cpp).
@@ -41,6 +42,10 @@ add_subdirectory(tonemap)
 add_subdirectory(tools)
 if(DARKROOM_BUILD_RENDERER)
   add_subdirectory(renderer)
+endif()
+
+if(DARKROOM_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(DARKROOM_BUILD_TESTS)

@@ -2,6 +2,7 @@
 # Installs the Debian 12 packages Darkroom builds and tests with; installs nothing when all are there.
 # Usage: tools/setup.sh            (build + test dependencies)
 #        tools/setup.sh --bench    (also the peers the benchmark scripts measure against)
+#        tools/setup.sh --fuzz     (also clang and its libFuzzer/sanitizer runtimes: tools/fuzz.sh)
 set -euo pipefail
 
 packages=(
@@ -13,6 +14,9 @@ packages=(
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(pfstools pfstmo luminance-hdr gnuplot-nox time hyperfine openimageio-tools)
+fi
+if [[ "${1:-}" == "--fuzz" ]]; then
+  packages+=(clang libclang-rt-14-dev)
 fi
 
 missing=()

@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (preset fuzz: clang, ASan + UBSan, into build-fuzz/) and runs each
+# for a stated time, from the seeds of tools/fuzz_seeds.sh plus the corpus earlier runs kept.
+# Usage: tools/fuzz.sh [SECONDS per target, default 180] [TARGET...]   (default: every target)
+#        FUZZ_JOBS=2 tools/fuzz.sh ...   runs two targets at a time (default 1: the machine is shared)
+# Prints per target: wall and CPU seconds, executions, executions/s, corpus size, peak RSS, and the
+# findings. Exits non-zero on any crash, leak, timeout or out-of-memory; the reproducer is kept in
+# build-fuzz/artifacts/<target>/ (replay: build-fuzz/fuzz/<target> FILE).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+seconds=${1:-180}
+shift || true
+build=$root/build-fuzz
+all_targets=(fuzz_scene fuzz_ply fuzz_obj fuzz_exr_part fuzz_image_read fuzz_tonemap_options)
+targets=("$@")
+[[ ${#targets[@]} -gt 0 ]] || targets=("${all_targets[@]}")
+
+tools/setup.sh --fuzz
+cmake --preset fuzz > /dev/null
+# The programs make seeds (partial renders, images in every format).
+cmake --build --preset fuzz -j 2 --target darkroom_fuzzers render exrmerge tonemap hdrgen
+tools/fuzz_seeds.sh "$build"
+
+# Largest input per target: a scene with its meshes, a small image (larger ones only decode more
+# pixels, and slow the search down), a few lines of options.
+max_len() {
+  case $1 in
+    fuzz_image_read | fuzz_exr_part) echo 65536 ;;
+    fuzz_tonemap_options) echo 4096 ;;
+    *) echo 65536 ;;
+  esac
+}
+
+run_one() {
+  local t=$1 log=$build/logs/$1.log
+  mkdir -p "$build/corpus/$t" "$build/artifacts/$t" "$build/logs"
+  local dict=()
+  [[ -f tests/fuzz/$t.dict ]] && dict=(-dict="tests/fuzz/$t.dict")
+  # -rss_limit_mb: an input may not need more than 2 GB (ASan's shadow included); -timeout: no
+  # single input may take 60 s. The slowest inputs seen take ~3 s of CPU (OpenEXR allocating an
+  # attribute of the size a header claims), but libFuzzer's clock is wall time, and a nice'd
+  # target on a busy 2-core machine gets a fraction of a core: 10 s gave false timeouts.
+  # -max_len bounds inputs.
+  local start status=0
+  start=$(date +%s.%N)
+  local TIMEFORMAT='%U %S'
+  { time nice -n 10 "$build/fuzz/$t" "$build/corpus/$t" "$build/seeds/$t" "${dict[@]}" \
+      -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=60 -max_len="$(max_len "$t")" -close_fd_mask=1 \
+      -artifact_prefix="$build/artifacts/$t/" -print_final_stats=1 > "$log" 2>&1; } \
+    2> "$log.cpu" || status=$?
+  local wall cpu execs rate rss found
+  wall=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN {print b - a}')
+  cpu=$(awk '{print $1 + $2}' "$log.cpu")
+  execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
+  rss=$(sed -n 's/^stat::peak_rss_mb: *//p' "$log" | tail -1)
+  # libFuzzer stops at its first finding and names the file it wrote it to (slow-unit-* files
+  # are only the slowest inputs so far, not findings).
+  found=$(grep -c -E 'Test unit written to .*/(crash|leak|timeout|oom)-' "$log" || true)
+  printf '%-22s wall %6.0f s  cpu %6.0f s  execs %10s  %6s exec/s  corpus %5s  rss %5s MB  findings %s%s\n' \
+    "$t" "$wall" "$cpu" "${execs:-?}" "${rate:-?}" "$(ls "$build/corpus/$t" | wc -l)" "${rss:-?}" \
+    "$found" "$([[ $status -ne 0 ]] && echo " (exit $status; see ${log#"$root"/})")"
+  [[ $status -eq 0 && $found -eq 0 ]]
+}
+
+# The targets write each input to a file (tests/fuzz/fuzz_support.h): in memory, in a folder of
+# this run's own, removed at the end with whatever a crashed target left.
+TMPDIR=$(mktemp -d "$([[ -d /dev/shm ]] && echo /dev/shm || echo "${TMPDIR:-/tmp}")/darkroom-fuzz.XXXXXX")
+export TMPDIR
+trap 'rm -rf "$TMPDIR"' EXIT
+
+jobs=${FUZZ_JOBS:-1}
+failed=0
+pids=()
+for t in "${targets[@]}"; do
+  run_one "$t" &
+  pids+=($!)
+  if [[ ${#pids[@]} -ge $jobs ]]; then
+    wait "${pids[0]}" || failed=1
+    pids=("${pids[@]:1}")
+  fi
+done
+for p in "${pids[@]}"; do wait "$p" || failed=1; done
+if [[ $failed -ne 0 ]]; then
+  echo "fuzz: findings above; reproducers in ${build#"$root"/}/artifacts/" >&2
+  exit 1
+fi
