@@ -17,7 +17,7 @@ add_library(darkroom_common
 target_include_directories(darkroom_common PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(darkroom_common
   PUBLIC TBB::tbb fmt::fmt
-  PRIVATE darkroom_warnings OpenEXR::OpenEXR Imath::Imath PNG::PNG ZLIB::ZLIB JPEG::JPEG
+  PRIVATE darkroom_warnings OpenEXR::OpenEXR OpenEXR::OpenEXRCore Imath::Imath PNG::PNG ZLIB::ZLIB JPEG::JPEG
           ${CMAKE_DL_LIBS})
 # Bit-identical results from every clone of a pixel kernel (common/simd.h): no FMA contraction.
 target_compile_options(darkroom_common PRIVATE -ffp-contract=off)

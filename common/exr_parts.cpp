@@ -16,6 +16,7 @@
 #include <ImfInputPart.h>
 #include <ImfTiledInputPart.h>
 #include <ImfThreading.h>
+#include <openexr.h>
 
 #include <algorithm>
 #include <cassert>
@@ -131,7 +132,37 @@ bool structural_exr_attribute(const std::string& name) {
   return structural.count(name) > 0;
 }
 
+namespace {
+
+// OpenEXR 3.1's C++ reader allocates each header attribute at the size the header claims before
+// reading it: a 1.4 KB file (fuzz_exr_part) made tonemap and exrmerge take 1.9 GB and 7 s to
+// say "early end of file". The C core of the same library checks every size against the file and
+// reports each malformed item through its error handler (and may still succeed, leniently): the
+// first report refuses the file before the C++ reader sees it.
+void check_exr_header(const std::string& path) {
+  std::string first_error;
+  exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+  init.user_data = &first_error;
+  init.error_handler_fn = [](exr_const_context_t context, exr_result_t, const char* message) {
+    void* user = nullptr;
+    if (exr_get_user_data(context, &user) == EXR_ERR_SUCCESS && user) {
+      auto& first = *static_cast<std::string*>(user);
+      if (first.empty()) first = message ? message : "unknown error";
+    }
+  };
+  exr_context_t context = nullptr;
+  const exr_result_t result = exr_start_read(&context, path.c_str(), &init);
+  if (context) exr_finish(&context);
+  if (!first_error.empty())
+    fail("cannot read {}: malformed EXR header: {}", path, one_line(first_error));
+  if (result != EXR_ERR_SUCCESS)
+    fail("cannot read {}: {}", path, exr_get_default_error_message(result));
+}
+
+}  // namespace
+
 std::vector<PartInfo> exr_parts(const std::string& path) {
+  check_exr_header(path);
   std::vector<PartInfo> parts;
   try {
     Imf::MultiPartInputFile file(path.c_str());

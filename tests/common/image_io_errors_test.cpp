@@ -179,5 +179,24 @@ TEST_F(BadInputTest, UnknownPartAndNoColourChannels) {
   expect_user_error([&] { read_image(two); }, two, "no colour channels");
 }
 
+
+// fuzz_exr_part: a header attribute claiming 1.9 GB in a 1.4 KB file made OpenEXR's C++ reader
+// allocate (and zero) all of it, seconds and gigabytes before its "early end of file". Here a
+// string attribute of a real file claims 256 MB: refused from the header, without the allocation.
+TEST_F(BadInputTest, HeaderAttributeLargerThanTheFile) {
+  Image image = Image::rgb(4, 4);
+  image.attributes["darkroom:probe"] = std::string("abc");
+  write_image(path("good.exr"), image);
+  std::string bytes = testing::read_bytes(path("good.exr"));
+  const std::string key("darkroom:probe\0string\0", 22);
+  const std::size_t at = bytes.find(key);
+  ASSERT_NE(at, std::string::npos);
+  ASSERT_EQ(bytes.substr(at + key.size(), 4), std::string("\3\0\0\0", 4));  // little-endian 3
+  bytes.replace(at + key.size(), 4, std::string("\0\0\0\x10", 4));        // 0x10000000
+  testing::write_bytes(path("huge_attribute.exr"), bytes);
+  expect_user_error([&] { read_image(path("huge_attribute.exr")); }, path("huge_attribute.exr"),
+                    "malformed EXR header: Attribute 'darkroom:probe', type 'string': Invalid size");
+}
+
 }  // namespace
 }  // namespace darkroom
