@@ -41,12 +41,14 @@ run_one() {
   # single input may take 60 s. The slowest inputs seen take ~3 s of CPU (OpenEXR allocating an
   # attribute of the size a header claims), but libFuzzer's clock is wall time, and a nice'd
   # target on a busy 2-core machine gets a fraction of a core: 10 s gave false timeouts.
-  # -max_len bounds inputs.
+  # -malloc_limit_mb: a header may claim a huge image or attribute, which our readers (and
+  # OpenEXR) allocate lazily and refuse when the data runs out: that is bounded by the RSS limit,
+  # not by the size of one malloc. -max_len bounds inputs.
   local start status=0
   start=$(date +%s.%N)
   local TIMEFORMAT='%U %S'
   { time nice -n 10 "$build/fuzz/$t" "$build/corpus/$t" "$build/seeds/$t" "${dict[@]}" \
-      -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=60 -max_len="$(max_len "$t")" -close_fd_mask=1 \
+      -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=16384 -timeout=60 -max_len="$(max_len "$t")" -close_fd_mask=1 \
       -artifact_prefix="$build/artifacts/$t/" -print_final_stats=1 > "$log" 2>&1; } \
     2> "$log.cpu" || status=$?
   local wall cpu execs rate rss found
@@ -70,18 +72,21 @@ TMPDIR=$(mktemp -d "$([[ -d /dev/shm ]] && echo /dev/shm || echo "${TMPDIR:-/tmp
 export TMPDIR
 trap 'rm -rf "$TMPDIR"' EXIT
 
+# Leaks inside Debian's libraries that are not ours to fix (each explained in the file).
+export LSAN_OPTIONS=suppressions=$root/tests/fuzz/lsan.supp:print_suppressions=0
+
 jobs=${FUZZ_JOBS:-1}
 failed=0
-pids=()
+running=0
 for t in "${targets[@]}"; do
-  run_one "$t" &
-  pids+=($!)
-  if [[ ${#pids[@]} -ge $jobs ]]; then
-    wait "${pids[0]}" || failed=1
-    pids=("${pids[@]:1}")
+  if [[ $running -ge $jobs ]]; then  # a slot frees when any target ends (one may stop early)
+    wait -n || failed=1
+    running=$((running - 1))
   fi
+  run_one "$t" &
+  running=$((running + 1))
 done
-for p in "${pids[@]}"; do wait "$p" || failed=1; done
+for _ in $(seq "$running"); do wait -n || failed=1; done
 if [[ $failed -ne 0 ]]; then
   echo "fuzz: findings above; reproducers in ${build#"$root"/}/artifacts/" >&2
   exit 1
