@@ -41,14 +41,16 @@ run_one() {
   # single input may take 60 s. The slowest inputs seen take ~3 s of CPU (OpenEXR allocating an
   # attribute of the size a header claims), but libFuzzer's clock is wall time, and a nice'd
   # target on a busy 2-core machine gets a fraction of a core: 10 s gave false timeouts.
-  # -malloc_limit_mb: a header may claim a huge image or attribute, which our readers (and
-  # OpenEXR) allocate lazily and refuse when the data runs out: that is bounded by the RSS limit,
-  # not by the size of one malloc. -max_len bounds inputs.
+  # -malloc_limit_mb (1 TB) and allocator_may_return_null (below): a header may claim a huge
+  # image, which our readers allocate lazily (untouched pages cost nothing) and refuse when the
+  # data runs out, or whose allocation fails and becomes a UserError (common/exr_parts.cpp,
+  # unfilled_image): the RSS limit bounds what is really used, not the size of one malloc, and
+  # a failed malloc must throw bad_alloc as it does outside ASan. -max_len bounds inputs.
   local start status=0
   start=$(date +%s.%N)
   local TIMEFORMAT='%U %S'
   { time nice -n 10 "$build/fuzz/$t" "$build/corpus/$t" "$build/seeds/$t" "${dict[@]}" \
-      -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=16384 -timeout=60 -max_len="$(max_len "$t")" -close_fd_mask=1 \
+      -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=1048576 -timeout=60 -max_len="$(max_len "$t")" -close_fd_mask=1 \
       -artifact_prefix="$build/artifacts/$t/" -print_final_stats=1 > "$log" 2>&1; } \
     2> "$log.cpu" || status=$?
   local wall cpu execs rate rss found
@@ -74,6 +76,7 @@ trap 'rm -rf "$TMPDIR"' EXIT
 
 # Leaks inside Debian's libraries that are not ours to fix (each explained in the file).
 export LSAN_OPTIONS=suppressions=$root/tests/fuzz/lsan.supp:print_suppressions=0
+export ASAN_OPTIONS=allocator_may_return_null=1
 
 jobs=${FUZZ_JOBS:-1}
 failed=0
