@@ -48,10 +48,12 @@ void build_sensor(Scene& scene, SceneObject& s) {
     if (f.type != "hdrfilm")
       warn(scene, f.where,
            fmt::format("film '{}' treated as 'hdrfilm' (float EXR output)", f.type));
-    camera.width = int(f.get_integer("width", 768));
-    camera.height = int(f.get_integer("height", 576));
-    if (camera.width <= 0 || camera.height <= 0 || camera.width > 16384 || camera.height > 16384)
-      fail_at(f.where, fmt::format("film size {}x{} is not valid", camera.width, camera.height));
+    // Checked as read (int64): a width of 2^32 + 1 must not become 1 in an int.
+    const std::int64_t width = f.get_integer("width", 768), height = f.get_integer("height", 576);
+    if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
+      fail_at(f.where, fmt::format("film size {}x{} is not valid (1 to 16384 pixels a side)", width, height));
+    camera.width = int(width);
+    camera.height = int(height);
     // Output-format settings: the EXR we write is decided by render's -o.
     for (const char* n : {"fileFormat", "pixelFormat", "componentFormat", "banner",
                           "highQualityEdges", "attachLog"})

@@ -116,6 +116,11 @@ TEST_F(RenderCliTest, ErrorsAreOneLineAndNonZero) {
   EXPECT_FALSE(std::filesystem::exists(path("x.exr")));
 }
 
+std::string testing_read(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
 // Issue 14 sect. 3: hostile scenes and options are refused or bounded, in one line, fast.
 TEST_F(RenderCliTest, ResourceLimitsAreOneLineAndBounded) {
   std::string log;
@@ -141,6 +146,12 @@ TEST_F(RenderCliTest, ResourceLimitsAreOneLineAndBounded) {
                  "--sample-offset");
   one_line_error(render + path("s.xml") + " --spp -5 -o " + path("x.exr"), "--spp -5");
   one_line_error(render + path("s.xml") + " -D res=1 --crop 20,20,30,30 -o " + path("x.exr"), "--crop");
+  // A film side of 2^32 + 1 is refused as read, not truncated to 1 pixel.
+  write_text(path("wide.xml"), scene_xml(16, 12, "0,0,-4", "0,0,0", "0,1,0", 40, "<shape type=\"sphere\"/>"));
+  std::string wide = testing_read(path("wide.xml"));
+  wide.replace(wide.find("value=\"16\""), 10, "value=\"4294967297\"");
+  write_text(path("wide.xml"), wide);
+  one_line_error(render + path("wide.xml") + " -o " + path("x.exr"), "4294967297");
   EXPECT_FALSE(std::filesystem::exists(path("x.exr")));
   // 2^40 samples per pixel is a request, not an error: --time-limit bounds it to whole samples.
   ASSERT_EQ(run_command(render + path("s.xml") + " --spp 1099511627776 --time-limit 1 -o " + path("long.exr"), &log), 0)
