@@ -75,7 +75,7 @@ export TMPDIR
 trap 'rm -rf "$TMPDIR"' EXIT
 
 # Leaks inside Debian's libraries that are not ours to fix (each explained in the file).
-export LSAN_OPTIONS=suppressions=$root/tests/fuzz/lsan.supp:print_suppressions=0
+export LSAN_OPTIONS=suppressions=$root/tools/lsan.supp:print_suppressions=0
 export ASAN_OPTIONS=allocator_may_return_null=1
 
 jobs=${FUZZ_JOBS:-1}

@@ -30,12 +30,7 @@ Image cornell_box(int res, int spp, std::uint32_t seed) {
 
 TEST(RenderedScaleConsistency, CornellBoxWithItsBlackBackground) {
   const Image rgb = cornell_box(96, 16, 1);
-  std::size_t black = 0;
-  for (std::size_t i = 0; i < rgb.pixel_count(); ++i) {
-    const float* p = rgb.pixels.data() + 3 * i;
-    black += p[0] == 0 && p[1] == 0 && p[2] == 0;
-  }
-  const double fraction = double(black) / double(rgb.pixel_count());
+  const double fraction = double(testing::black_pixels(rgb)) / double(rgb.pixel_count());
   std::printf("[ measured ] Cornell box 96x96, 16 spp: %.1f%% black pixels\n", 100 * fraction);
   EXPECT_GT(fraction, 0.02) << "the render has too few black pixels to test";
   for (const testing::OperatorPath& path : testing::every_operator_path())

@@ -62,13 +62,8 @@ TEST(PipelineOnSharedImages, LosslessCompressionsGiveIdenticalOutputs) {
   }
 }
 
-bool is_black(const float* p) { return p[0] == 0 && p[1] == 0 && p[2] == 0; }
-
-std::size_t black_pixels(const Image& image) {
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < image.pixel_count(); ++i) n += is_black(image.pixels.data() + i * image.channels);
-  return n;
-}
+using testing::black_pixels;
+using testing::is_black;
 
 // A camera's black clip: the pixels darker than the `percent` percentile of luminance set to 0.
 void clip_darkest_to_black(Image& image, double percent) {

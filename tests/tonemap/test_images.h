@@ -51,6 +51,14 @@ inline Image synthetic_hdr(int width, int height, double low_stop = -8.0, double
   return image;
 }
 
+// R, G and B all exactly 0.
+inline bool is_black(const float* p) { return p[0] == 0 && p[1] == 0 && p[2] == 0; }
+inline std::size_t black_pixels(const Image& image) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < image.pixel_count(); ++i) n += is_black(image.pixels.data() + i * image.channels);
+  return n;
+}
+
 inline Image scaled(const Image& image, float factor) {
   Image out = image;
   for (float& v : out.pixels) v *= factor;
