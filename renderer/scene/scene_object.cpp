@@ -13,7 +13,7 @@ const T& expect(Property& p, const char* type_name) {
   p.used = true;
   const T* v = std::get_if<T>(&p.value);
   if (!v)
-    fail_at(p.where, fmt::format("parameter '{}' must be {}, not <{}>", p.name, type_name, p.tag));
+    fail_at(p.where, fmt::format("parameter '{}' must be {}, not <{}>", p.spelled, type_name, p.tag));
   return *v;
 }
 
@@ -91,7 +91,7 @@ void SceneObject::report_unused(std::vector<std::string>& warnings) {
   for (const Property& p : properties)
     if (!p.used)
       warnings.push_back(fmt::format("{}: {} '{}': parameter '{}' is not supported; ignored",
-                                     p.where.str(), tag, type, p.name));
+                                     p.where.str(), tag, type, p.spelled));
 }
 
 }  // namespace darkroom

@@ -40,10 +40,10 @@ Texture build_texture(BuildContext& ctx, SceneObject& t) {
     float uscale = float(t.get_float("uscale", 1)), vscale = float(t.get_float("vscale", 1));
     bitmap.scale = V2f(uscale, vscale);
     bitmap.offset = V2f(float(t.get_float("uoffset", 0)), float(t.get_float("voffset", 0)));
-    std::string filter = t.get_string("filterType", "bilinear");
+    std::string filter = t.get_string("filter_type", "bilinear");
     if (filter != "bilinear")
       warn(ctx, t.where, fmt::format("filterType '{}' not supported; used bilinear", filter));
-    std::string wrap = t.get_string("wrapMode", "repeat");
+    std::string wrap = t.get_string("wrap_mode", "repeat");
     if (wrap != "repeat")
       warn(ctx, t.where, fmt::format("wrapMode '{}' not supported; used repeat", wrap));
     if (t.has("gamma")) {
@@ -82,20 +82,20 @@ BsdfModel build_model(BuildContext& ctx, SceneObject& o) {
   if (type == "conductor") {
     warn(ctx, o.where,
          "bsdf 'conductor' mapped to a mirror with Schlick Fresnel (specularReflectance as F0)");
-    for (const char* ignored : {"material", "eta", "k", "extEta"})
+    for (const char* ignored : {"material", "eta", "k", "ext_eta"})
       if (Property* p = o.find(ignored)) p->used = true;
-    return MirrorBsdf{build_texture_parameter(ctx, o, "specularReflectance", Color(1))};
+    return MirrorBsdf{build_texture_parameter(ctx, o, "specular_reflectance", Color(1))};
   }
   if (type == "plastic") {
     PlasticBsdf p;
     // torrey names the base colour `reflectance`, Mitsuba `diffuseReflectance`.
     p.diffuse = build_texture_parameter(
-        ctx, o, o.has("reflectance") ? "reflectance" : "diffuseReflectance", Color(0.5f));
-    p.specular = o.get_color("specularReflectance", Color(1));
+        ctx, o, o.has("reflectance") ? "reflectance" : "diffuse_reflectance", Color(0.5f));
+    p.specular = o.get_color("specular_reflectance", Color(1));
     if (o.has("eta")) {
       p.eta = float(o.get_float("eta", 1.5));
     } else {
-      p.eta = float(o.get_float("intIOR", 1.49) / o.get_float("extIOR", 1.000277));
+      p.eta = float(o.get_float("int_ior", 1.49) / o.get_float("ext_ior", 1.000277));
     }
     if (o.has("nonlinear")) {
       o.get_boolean("nonlinear", false);
@@ -111,10 +111,10 @@ BsdfModel build_model(BuildContext& ctx, SceneObject& o) {
   };
   if (type == "phong") {
     // Mitsuba's phong has diffuse + specular parts; torrey's a single lobe of `reflectance`.
-    const char* name = o.has("specularReflectance") ? "specularReflectance" : "reflectance";
-    if (o.has("diffuseReflectance"))
+    const char* name = o.has("specular_reflectance") ? "specular_reflectance" : "reflectance";
+    if (o.has("diffuse_reflectance"))
       warn(ctx, o.where, "phong 'diffuseReflectance' not supported (single lobe); ignored");
-    if (Property* p = o.find("diffuseReflectance")) p->used = true;
+    if (Property* p = o.find("diffuse_reflectance")) p->used = true;
     return PhongBsdf{build_texture_parameter(ctx, o, name, Color(0.5f)), exponent(30)};
   }
   if (type == "blinn" || type == "blinnphong" || type == "blinn_phong")
@@ -206,7 +206,7 @@ void transform_mesh(TriangleMesh& mesh, const M44f& m) {
 void build_shape(BuildContext& ctx, SceneObject& o) {
   Shape shape;
   bool empty = false;  // a mesh file with no triangle: nothing to trace or to sample as a light
-  M44f to_world = o.get_transform("toWorld", M44f());
+  M44f to_world = o.get_transform("to_world", M44f());
   if (o.type == "obj" || o.type == "ply") {
     Property* p = o.find("filename");
     if (!p) fail_at(o.where, fmt::format("shape '{}' needs a 'filename'", o.type));
@@ -214,9 +214,9 @@ void build_shape(BuildContext& ctx, SceneObject& o) {
     TriangleMesh mesh = o.type == "obj" ? load_obj(path, p->where) : load_ply(path, p->where);
     ctx.referenced_files.push_back(path);
     // Mitsuba flips OBJ texture coordinates by default (flipTexCoords = true).
-    if (o.type == "obj" && o.get_boolean("flipTexCoords", true))
+    if (o.type == "obj" && o.get_boolean("flip_tex_coords", true))
       for (V2f& uv : mesh.uvs) uv.y = 1 - uv.y;
-    if (o.get_boolean("faceNormals", false)) mesh.normals.clear();
+    if (o.get_boolean("face_normals", false)) mesh.normals.clear();
     transform_mesh(mesh, to_world);
     empty = mesh.triangle_count() == 0;
     if (empty)
@@ -248,7 +248,7 @@ void build_shape(BuildContext& ctx, SceneObject& o) {
             fmt::format("shape type '{}' is not supported (obj, ply, sphere, rectangle, cube)",
                         o.type));
   }
-  shape.flip_normals = o.get_boolean("flipNormals", false);
+  shape.flip_normals = o.get_boolean("flip_normals", false);
 
   auto bsdfs = o.children_with("bsdf");
   if (bsdfs.size() > 1) fail_at(o.where, "a shape takes one BSDF");

@@ -20,20 +20,20 @@ void build_sensor(Scene& scene, SceneObject& s) {
     fail_at(s.where, fmt::format("sensor '{}' is not supported (perspective)", s.type));
   if (s.type == "thinlens") {
     warn(scene, s.where, "sensor 'thinlens' rendered as 'perspective' (no depth of field)");
-    for (const char* n : {"apertureRadius", "focusDistance"})
+    for (const char* n : {"aperture_radius", "focus_distance"})
       if (Property* p = s.find(n)) p->used = true;
   }
   Camera& camera = scene.camera;
-  camera.to_world = s.get_transform("toWorld", M44f());
-  if (s.has("focalLength")) fail_at(s.where, "focalLength is not supported; give 'fov' in degrees");
+  camera.to_world = s.get_transform("to_world", M44f());
+  if (s.has("focal_length")) fail_at(s.where, "focalLength is not supported; give 'fov' in degrees");
   // Without fov Mitsuba assumes a 50 mm lens on 35 mm film: 2 atan(18 / 50) = 39.6 deg along x.
   if (!s.has("fov"))
     warn(scene, s.where, "no 'fov': used 39.6 degrees (a 50 mm lens on 36 mm film)");
   double fov = s.get_float("fov", 2 * std::atan(18.0 / 50.0) * 180 / kPi);
   if (!(fov > 0 && fov < 180))
     fail_at(s.where, fmt::format("fov {} is not in (0, 180) degrees", fov));
-  std::string axis = s.get_string("fovAxis", "x");
-  for (const char* n : {"nearClip", "farClip", "shutterOpen", "shutterClose"})
+  std::string axis = s.get_string("fov_axis", "x");
+  for (const char* n : {"near_clip", "far_clip", "shutter_open", "shutter_close"})
     if (Property* p = s.find(n)) {
       p->used = true;
       warn(scene, p->where, fmt::format("sensor '{}' not supported; ignored", n));
@@ -55,10 +55,10 @@ void build_sensor(Scene& scene, SceneObject& s) {
     camera.width = int(width);
     camera.height = int(height);
     // Output-format settings: the EXR we write is decided by render's -o.
-    for (const char* n : {"fileFormat", "pixelFormat", "componentFormat", "banner",
-                          "highQualityEdges", "attachLog"})
+    for (const char* n : {"file_format", "pixel_format", "component_format", "banner",
+                          "high_quality_edges", "attach_log"})
       if (Property* p = f.find(n)) p->used = true;
-    if (f.has("cropOffsetX") || f.has("cropWidth"))
+    if (f.has("crop_offset_x") || f.has("crop_width"))
       warn(scene, f.where, "film crop ignored; use render --crop");
     for (auto& rf : f.children_with("rfilter")) {
       if (rf->type != "box")
@@ -89,7 +89,7 @@ void build_sensor(Scene& scene, SceneObject& s) {
     if (sampler->type != "independent")
       warn(scene, sampler->where,
            fmt::format("sampler '{}' replaced by independent random samples", sampler->type));
-    scene.sample_count = sampler->get_integer("sampleCount", 4);
+    scene.sample_count = sampler->get_integer("sample_count", 4);
     if (scene.sample_count <= 0) fail_at(sampler->where, "sampleCount must be positive");
     for (Property& p : sampler->properties)
       if (!p.used && sampler->type != "independent") p.used = true;  // e.g. scramble, dimension
@@ -116,12 +116,12 @@ void build_integrator(Scene& scene, SceneObject& i) {
          fmt::format("integrator '{}' rendered by unidirectional path tracing (same expectation)",
                      i.type));
   }
-  scene.max_depth = int(i.get_integer("maxDepth", -1));
+  scene.max_depth = int(i.get_integer("max_depth", -1));
   if (scene.max_depth < -1 || scene.max_depth == 0)
     fail_at(i.where, "maxDepth must be -1 or positive");
-  if (Property* p = i.find("rrDepth")) p->used = true;
-  if (Property* p = i.find("strictNormals")) p->used = true;
-  if (Property* p = i.find("hideEmitters")) {
+  if (Property* p = i.find("rr_depth")) p->used = true;
+  if (Property* p = i.find("strict_normals")) p->used = true;
+  if (Property* p = i.find("hide_emitters")) {
     p->used = true;
     warn(scene, p->where, "hideEmitters not supported; emitters are visible");
   }
@@ -134,14 +134,14 @@ void build_integrator(Scene& scene, SceneObject& i) {
 void build_emitter(Scene& scene, SceneObject& e) {
   if (e.type == "point") {
     PointLight light;
-    M44f to_world = e.get_transform("toWorld", M44f());
+    M44f to_world = e.get_transform("to_world", M44f());
     light.position = transform_point(to_world, e.get_point("position", V3f(0, 0, 0)));
     light.intensity = e.get_color("intensity", Color(1));
-    if (Property* p = e.find("samplingWeight")) p->used = true;
+    if (Property* p = e.find("sampling_weight")) p->used = true;
     scene.point_lights.push_back(light);
   } else if (e.type == "constant") {
     scene.background = e.get_color("radiance", Color(1));
-    if (Property* p = e.find("samplingWeight")) p->used = true;
+    if (Property* p = e.find("sampling_weight")) p->used = true;
   } else if (e.type == "area") {
     fail_at(e.where, "an 'area' emitter must be inside a <shape>");
   } else {

@@ -57,6 +57,7 @@ struct SourceFile {
   std::string path, text;
   std::vector<std::size_t> line_starts;
   pugi::xml_document doc;
+  bool mitsuba3 = false;  // <scene version="2.x"> or "3.x": parameter names are snake_case
   int line_of(std::ptrdiff_t offset) const {
     auto it = std::upper_bound(line_starts.begin(), line_starts.end(),
                                std::size_t(std::max<std::ptrdiff_t>(offset, 0)));
@@ -73,6 +74,38 @@ constexpr int kMaxFilesRead = 1000;
 const std::set<std::string> kObjectTags = {
     "bsdf",       "shape",   "emitter",    "texture", "sensor", "film",      "sampler",
     "integrator", "rfilter", "background", "medium",  "phase",  "subsurface"};
+
+// Mitsuba 0.x/1.x files (torrey's dialect; also files without a version) name parameters in
+// camelCase, Mitsuba 2 and 3 in snake_case. Names are kept in Mitsuba 3's spelling, so 0.6 names
+// are translated as Mitsuba 3's own upgrade script does: a lower-case letter or digit followed by
+// an upper-case one gains an underscore, runs of capitals stay one word (intIOR -> int_ior).
+std::string snake_case_name(const std::string& name) {
+  std::string out;
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    const char c = name[i];
+    const bool upper = std::isupper(static_cast<unsigned char>(c));
+    if (upper && i > 0 &&
+        (std::islower(static_cast<unsigned char>(name[i - 1])) ||
+         std::isdigit(static_cast<unsigned char>(name[i - 1]))))
+      out += '_';
+    out += char(std::tolower(static_cast<unsigned char>(c)));
+  }
+  return out;
+}
+
+bool is_mitsuba3_version(const std::string& version, const Location& where) {
+  if (version.empty()) return false;
+  int major = 0;
+  auto [end, ec] = std::from_chars(version.data(), version.data() + version.size(), major);
+  if (ec != std::errc() || (end != version.data() + version.size() && *end != '.'))
+    fail_at(where, fmt::format("scene version '{}' is not a version number", version));
+  if (major > 3) fail_at(where, fmt::format("scene version '{}' is newer than Mitsuba 3", version));
+  return major >= 2;
+}
+
+std::string parameter_name(const SourceFile& file, const std::string& name) {
+  return file.mitsuba3 ? name : snake_case_name(name);
+}
 
 class Reader {
  public:
@@ -109,6 +142,7 @@ class Reader {
     pugi::xml_node root = source->doc.child("scene");
     if (!root) fail("{}:1: the root element is not <scene>", path);
     SourceFile& file = *source;
+    file.mitsuba3 = is_mitsuba3_version(attr(file, root, "version", false), file.at(root));
     sources_.push_back(std::move(source));
     for (pugi::xml_node node : root.children()) {
       if (node.type() != pugi::node_element) continue;
@@ -309,12 +343,14 @@ class Reader {
     object->type = attr(file, node, "type", false);
     object->id = attr(file, node, "id", false);
     object->where = file.at(node);
+    object->mitsuba3 = file.mitsuba3;
     for (pugi::xml_node child : node.children()) {
       if (child.type() != pugi::node_element) continue;
       std::string tag = child.name();
       Location where = file.at(child);
       if (kObjectTags.count(tag)) {
-        object->children.push_back({attr(file, child, "name", false), read_object(file, child)});
+        object->children.push_back(
+            {parameter_name(file, attr(file, child, "name", false)), read_object(file, child)});
         continue;
       }
       if (tag == "ref") {
@@ -322,13 +358,14 @@ class Reader {
         auto it = ids_.find(id);
         if (it == ids_.end())
           fail_at(where, fmt::format("<ref id=\"{}\"> names no object defined before it", id));
-        object->children.push_back({attr(file, child, "name", false), it->second});
+        object->children.push_back({parameter_name(file, attr(file, child, "name", false)), it->second});
         continue;
       }
       Property p;
       p.tag = tag;
       p.where = where;
-      p.name = attr(file, child, "name", true);
+      p.spelled = attr(file, child, "name", true);
+      p.name = parameter_name(file, p.spelled);
       warn_unknown_attributes(file, child);
       if (tag == "float") {
         auto v = parse_numbers(attr(file, child, "value", true), where);

@@ -1,4 +1,4 @@
-// Reading the Mitsuba 0.6 XML dialect (the one torrey reads) into generic objects with typed,
+// Reading Mitsuba scene XML — the 0.6 dialect (torrey's) and Mitsuba 3's — into generic objects with typed,
 // located properties: <default>/$name substitution (overridden by -D), <include>, <ref>, and
 // every value element (float, integer, boolean, string, rgb, srgb, spectrum, point, vector,
 // transform). Turning objects into BSDFs, shapes etc. is scene_parser.cpp's job; every object
@@ -30,7 +30,9 @@ struct ColorValue {
 };
 
 struct Property {
-  std::string name, tag;  // tag: float, integer, boolean, string, rgb, point, vector, transform
+  // name in Mitsuba 3's snake_case spelling (0.6 files' camelCase translated), spelled as written;
+  // tag: float, integer, boolean, string, rgb, point, vector, transform
+  std::string name, spelled, tag;
   Location where;
   std::variant<double, std::int64_t, bool, std::string, ColorValue, V3f, M44f> value;
   bool used = false;
@@ -46,6 +48,7 @@ struct ObjectChild {
 struct SceneObject {
   std::string tag, type, id;
   Location where;
+  bool mitsuba3 = false;  // read from a Mitsuba 2/3 file: where torrey and Mitsuba differ, Mitsuba's meaning
   std::vector<Property> properties;
   std::vector<ObjectChild> children;
   bool reported = false;  // unused properties already reported (shared objects are built once)

@@ -157,6 +157,46 @@ TEST_F(ParserTest, CameraFollowsMitsubaConventions) {
   EXPECT_EQ(right, 0);
 }
 
+TEST_F(ParserTest, VersionSelectsHowParameterNamesAreRead) {
+  // One scene in both spellings: 0.6's camelCase and Mitsuba 3's snake_case give the same scene.
+  const std::string body = R"(
+  <integrator type="path"><integer name="{}" value="3"/></integrator>
+  <sensor type="perspective"><float name="fov" value="40"/><string name="{}" value="y"/>
+    <sampler type="independent"><integer name="{}" value="7"/></sampler></sensor>
+  <shape type="sphere"><transform name="{}"><translate x="2"/></transform>
+    <boolean name="{}" value="true"/></shape>
+</scene>)";
+  auto scene_in = [&](const std::string& version, const std::vector<std::string>& names) {
+    write_text(path("s.xml"), fmt::format("<scene version=\"{}\">", version) +
+                                  fmt::format(fmt::runtime(body), names[0], names[1], names[2],
+                                              names[3], names[4]));
+    return load_scene(path("s.xml"));
+  };
+  const std::vector<std::string> camel = {"maxDepth", "fovAxis", "sampleCount", "toWorld",
+                                          "flipNormals"};
+  const std::vector<std::string> snake = {"max_depth", "fov_axis", "sample_count", "to_world",
+                                          "flip_normals"};
+  for (const auto& [version, names] :
+       std::vector<std::pair<std::string, std::vector<std::string>>>{
+           {"0.6.0", camel}, {"3.0.0", snake}, {"2.1.0", snake}}) {
+    Scene scene = scene_in(version, names);
+    EXPECT_EQ(scene.max_depth, 3) << version;
+    EXPECT_EQ(scene.sample_count, 7) << version;
+    EXPECT_NEAR(scene.camera.tan_half_y, std::tan(20 * kPi / 180), 1e-6) << version;
+    EXPECT_NEAR(std::get<Sphere>(scene.shapes[0].geometry).center.x, 2, 1e-6) << version;
+    EXPECT_TRUE(scene.shapes[0].flip_normals) << version;
+    EXPECT_TRUE(scene.warnings.empty()) << version << ": " << scene.warnings[0];
+  }
+  // A 0.6 name in a Mitsuba 3 file is not silently read: it is reported, as written, with its line.
+  Scene scene = scene_in("3.0.0", camel);
+  EXPECT_EQ(scene.max_depth, -1);
+  ASSERT_FALSE(scene.warnings.empty());
+  EXPECT_NE(scene.warnings[0].find("s.xml:2:"), std::string::npos) << scene.warnings[0];
+  EXPECT_NE(scene.warnings[0].find("'maxDepth'"), std::string::npos) << scene.warnings[0];
+  EXPECT_NE(error_of("<scene version=\"4.0.0\"/>").find("newer than Mitsuba 3"), std::string::npos);
+  EXPECT_NE(error_of("<scene version=\"x\"/>").find("not a version number"), std::string::npos);
+}
+
 TEST_F(ParserTest, TransformsRotateCounterClockwise) {
   // rotate 90 deg about z maps +x to +y (right-handed, as Mitsuba).
   write_text(path("s.xml"), R"(<scene><shape type="sphere"><transform name="toWorld">

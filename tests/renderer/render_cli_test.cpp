@@ -232,7 +232,7 @@ TEST_F(RenderCliTest, SecondSignalAbortsAtOnce) {
 TEST_F(RenderCliTest, CheckpointSurvivesSigkillAndResumesBitForBit) {
   write_text(path("box.xml"), scene_xml(48, 36, "0,0,-4", "0,0,0", "0,1,0", 40,
                                         R"(<shape type="sphere"/><emitter type="constant"/>)"));
-  const std::string common = bin_path("render") + " " + path("box.xml") + " --spp 3000 -q --seed 5 ";
+  const std::string common = bin_path("render") + " " + path("box.xml") + " --spp 12000 -q --seed 5 ";
   std::string log;
   ASSERT_EQ(run_command(common + "-o " + path("reference.exr"), &log), 0) << log;
   const std::string resumable = common + "--checkpoint 0.001 -o " + path("part.exr");
@@ -251,7 +251,7 @@ TEST_F(RenderCliTest, CheckpointSurvivesSigkillAndResumesBitForBit) {
   EXPECT_EQ(part.pixels, reference.pixels);
   PartialRenderInfo info;
   ASSERT_TRUE(load_partial_info(part.attributes, info));
-  EXPECT_EQ(format_ranges(info.ranges), "0-3000");
+  EXPECT_EQ(format_ranges(info.ranges), "0-12000");
   for (const auto& entry : std::filesystem::directory_iterator(dir()))
     EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
 }
