@@ -138,11 +138,15 @@ namespace {
 // reading it: a 1.4 KB file (fuzz_exr_part) made tonemap and exrmerge take 1.9 GB and 7 s to
 // say "early end of file". The C core of the same library checks every size against the file and
 // reports each malformed item through its error handler (and may still succeed, leniently): the
-// first report refuses the file before the C++ reader sees it.
+// first report refuses the file before the C++ reader sees it. Strict header parsing, because the
+// lenient parse gave up quietly on a 494-byte file (tests/fuzz/regressions/) whose string
+// attribute claims 1.9 GB and reported nothing, while the C++ reader then allocated it; every
+// valid EXR of ../shared/hdr (every compression, multipart, v1.7) passes the strict parse.
 void check_exr_header(const std::string& path) {
   std::string first_error;
   exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
   init.user_data = &first_error;
+  init.flags |= EXR_CONTEXT_FLAG_STRICT_HEADER;
   init.error_handler_fn = [](exr_const_context_t context, exr_result_t, const char* message) {
     void* user = nullptr;
     if (exr_get_user_data(context, &user) == EXR_ERR_SUCCESS && user) {

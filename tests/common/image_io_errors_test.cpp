@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <chrono>
 #include <random>
 
 #include "common/image_io.h"
@@ -85,6 +86,37 @@ TEST_F(BadInputTest, HeaderClaimingTenGigapixelsIsRefusedBeforeAnyAllocation) {
   // The same bytes with a small window are a real (black) image: the refusal is the size's.
   testing::write_bytes(path("small.exr"), exr_claiming(64, 1));
   EXPECT_EQ(read_image(path("small.exr")).width, 64);
+}
+
+// Issue 14 sect. 3, found by fuzz_exr_part: 494 bytes whose string attribute claims 1.9 GB made
+// OpenEXR's C++ reader allocate it (6-10 s, 1.9 GB resident) before saying "early end of file".
+// Now the strict header parse of OpenEXR's C core refuses the file first, in one line. The
+// reproducer is checked by time: the allocation alone took seconds.
+TEST_F(BadInputTest, HeaderAttributeClaimingGigabytesIsRefusedAtOnce) {
+  auto refused_at_once = [&](const std::string& file) {
+    const auto start = std::chrono::steady_clock::now();
+    expect_user_error([&] { read_image(file); }, file, "malformed EXR header");
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0)
+        << file;
+  };
+  const std::string reproducer =
+      DARKROOM_SOURCE_DIR "/tests/fuzz/regressions/exr-string-attribute-claims-1.9GB.exr";
+  ASSERT_TRUE(fs::exists(reproducer));
+  refused_at_once(reproducer);
+  // The plain form of the claim, made by hand: a valid small image plus a string attribute
+  // declaring 1.9 GB (the core's lenient parse already reported this one; the reproducer needs
+  // the strict parse).
+  std::string bytes = exr_claiming(64, 1);
+  const std::string last = std::string("screenWindowWidth\0float\0", 24);
+  const std::size_t header_end = bytes.find(last) + last.size() + 4 + 4;
+  ASSERT_EQ(bytes[header_end], '\0');
+  std::string attribute = std::string("note\0string\0", 12);
+  const std::int32_t claimed = 0x72616403;
+  attribute.append(reinterpret_cast<const char*>(&claimed), 4);
+  attribute += "abc";
+  bytes.insert(header_end, attribute);
+  testing::write_bytes(path("claims.exr"), bytes);
+  refused_at_once(path("claims.exr"));
 }
 
 TEST_F(BadInputTest, MissingDirectoryEmptyAndNonImage) {
