@@ -10,6 +10,7 @@ find_package(tinyobjloader CONFIG REQUIRED)
 add_library(darkroom_renderer
   color.cpp
   texture.cpp
+  texture/perlin_noise.cpp
   camera.cpp
   bsdf/bsdf.cpp
   bsdf/diffuse.cpp
