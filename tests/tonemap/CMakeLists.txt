@@ -2,6 +2,7 @@
 darkroom_add_gtest(tonemap_unit_test LABELS unit
   SOURCES
     luminance_test.cpp
+    display_compare_test.cpp
     bad_pixels_test.cpp
     reinhard_global_test.cpp
     drago_test.cpp
