@@ -83,4 +83,25 @@ Image make_synthetic_sky(const SyntheticSkyParams& params) {
   return image;
 }
 
+Image make_latlong_sky(const LatLongSkyParams& params) {
+  Image image = Image::rgb(params.width, params.height);
+  for (int y = 0; y < params.height; ++y) {
+    // Row centre's polar angle from +y: elevation = pi/2 - theta.
+    const double theta = (double(y) + 0.5) / double(params.height) * 3.14159265358979323846;
+    const double sin_elevation = std::cos(theta);
+    float rgb[3];
+    for (int c = 0; c < 3; ++c) {
+      if (sin_elevation > 0) {
+        const double t = std::sqrt(sin_elevation);
+        rgb[c] = float(params.horizon[c] * (1 - t) + params.zenith[c] * t);
+      } else {
+        rgb[c] = params.ground[c];
+      }
+    }
+    for (int x = 0; x < params.width; ++x)
+      for (int c = 0; c < 3; ++c) image.pixel(x, y)[c] = rgb[c];
+  }
+  return image;
+}
+
 }  // namespace darkroom

@@ -12,6 +12,7 @@ darkroom_add_gtest(common_unit_test LABELS unit
     allocator_test.cpp
     partial_render_test.cpp
     temp_files_test.cpp
+    synthetic_sky_test.cpp
   LIBS darkroom_common PkgConfig::OIIO OpenEXR::OpenEXR Imath::Imath ZLIB::ZLIB)
 # Not linked to OpenImageIO: it checks that image_io loads OpenImageIO only when a format needs it.
 darkroom_add_gtest(common_codecs_test LABELS unit
