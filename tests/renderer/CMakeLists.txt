@@ -3,9 +3,18 @@ add_subdirectory(merge)
 # The renderer library's tests: analytic (furnaces, direct lighting, BSDF properties), parser
 # errors, determinism and partial-render equality; all in memory except the CLI ones.
 darkroom_add_gtest(renderer_test LABELS unit
-  SOURCES bsdf_test.cpp furnace_test.cpp direct_lighting_test.cpp determinism_test.cpp
-          parser_test.cpp shared_scenes_test.cpp render_test_util.cpp tonemap_render_test.cpp
-          fuzz_regression_test.cpp perlin_noise_test.cpp
+  SOURCES
+    bsdf_test.cpp
+    furnace_test.cpp
+    direct_lighting_test.cpp
+    determinism_test.cpp
+    parser_test.cpp
+    shared_scenes_test.cpp
+    render_test_util.cpp
+    tonemap_render_test.cpp
+    fuzz_regression_test.cpp
+    perlin_noise_test.cpp
+    distribution_test.cpp
   LIBS darkroom_renderer darkroom_tonemap)
 
 # End-to-end: the render executable, its options, the file it writes.

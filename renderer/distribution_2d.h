@@ -1,0 +1,55 @@
+// Piecewise-constant distributions for importance sampling tabulated functions (an environment
+// map's luminance): a 1-D one by inverting its CDF, and a 2-D one on [0, 1)^2 as a marginal
+// over rows times a conditional over the columns of the chosen row (pbrt-v3 section 13.6.7).
+// Densities are with respect to area on [0, 1) (or length on [0, 1) in 1-D).
+#pragma once
+
+#include <vector>
+
+#include "renderer/math.h"
+
+namespace darkroom {
+
+class Distribution1D {
+ public:
+  Distribution1D() = default;
+  // n >= 1 non-negative values, one per cell of width 1/n. All zero: integral() == 0, and
+  // sampling falls back to uniform (a caller with integral 0 should not sample at all).
+  explicit Distribution1D(std::vector<float> values);
+
+  std::size_t size() const { return values_.size(); }
+  // Mean of the values: the integral of the step function over [0, 1).
+  double integral() const { return integral_; }
+  // x in [0, 1) with density pdf(x); *cell = the cell holding x.
+  float sample(float u, float* pdf, std::size_t* cell = nullptr) const;
+  float pdf(float x) const;
+  // Probability of cell i (its value / sum).
+  float cell_probability(std::size_t i) const;
+
+ private:
+  std::vector<float> values_;
+  std::vector<double> cdf_;  // size n + 1, cdf_[0] = 0, cdf_[n] = 1
+  double integral_ = 0;
+};
+
+class Distribution2D {
+ public:
+  Distribution2D() = default;
+  // values: rows of `columns` values each, row-major (values[row * columns + column]); row r
+  // covers y in [r / rows, (r + 1) / rows).
+  Distribution2D(const std::vector<float>& values, std::size_t columns, std::size_t rows);
+
+  double integral() const { return marginal_.integral(); }
+  std::size_t columns() const { return columns_; }
+  std::size_t rows() const { return rows_; }
+  // A point of [0, 1)^2 (x = column direction) with density *pdf; pdf == 0 when integral() == 0.
+  V2f sample(const V2f& u, float* pdf) const;
+  float pdf(const V2f& p) const;
+
+ private:
+  std::size_t columns_ = 0, rows_ = 0;
+  std::vector<Distribution1D> conditional_;  // one per row
+  Distribution1D marginal_;                  // over rows, from the rows' integrals
+};
+
+}  // namespace darkroom
