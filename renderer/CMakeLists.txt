@@ -27,6 +27,8 @@ add_library(darkroom_renderer
   scene/scene_object.cpp
   scene/scene_parser.cpp
   scene/scene_objects.cpp
+  scene/scene_emitters.cpp
+  emitter/envmap.cpp
   distribution_2d.cpp
   lights.cpp
   embree_scene.cpp

@@ -25,6 +25,16 @@ bool visible(const PathContext& ctx, const V3f& o, const V3f& d, float dist, int
          hit.t > dist * 0.99f;
 }
 
+// MIS weight of an emitter found by a BSDF-sampled ray, light_pdf being the density with which
+// light sampling produces the same point: 1 after a delta bounce (light sampling cannot).
+float bsdf_hit_weight(const PathSettings& settings, bool previous_delta, float previous_pdf,
+                      float light_pdf) {
+  if (previous_delta) return 1;
+  if (settings.strategy == LightStrategy::LightOnly) return light_pdf > 0 ? 0 : 1;
+  if (settings.strategy == LightStrategy::Mis) return power_heuristic(previous_pdf, light_pdf);
+  return 1;
+}
+
 }  // namespace
 
 PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Rng& rng) {
@@ -45,8 +55,12 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Rng& rng) {
     ++result.rays;
     if (ctx.ray_log) ctx.ray_log->push_back({o, d, kInfinity, false});
     if (!ctx.embree.intersect(o, d, kInfinity, hit)) {
-      // The background is never light-sampled, so BSDF sampling carries it at full weight.
-      if (max_depth < 0 || depth <= max_depth) result.radiance += throughput * scene.background;
+      // The background and the env map, light-sampled too: each weighted against its light pdf.
+      if (max_depth < 0 || depth <= max_depth)
+        for (const EscapedLight& e : ctx.lights.escaped(d))
+          if (!is_black(e.radiance))
+            result.radiance +=
+                throughput * e.radiance * bsdf_hit_weight(settings, previous_delta, previous_pdf, e.pdf);
       break;
     }
     const Shape& shape = scene.shapes[hit.shape];
@@ -54,14 +68,9 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Rng& rng) {
     V3f wo_world = -d;
 
     if (shape.emissive() && dot(sp.ng, wo_world) > 0 && (max_depth < 0 || depth <= max_depth)) {
-      float weight = 1;
-      if (!previous_delta) {
-        if (settings.strategy == LightStrategy::LightOnly)
-          weight = 0;
-        else if (settings.strategy == LightStrategy::Mis)
-          weight = power_heuristic(previous_pdf, ctx.lights.pdf(hit.shape, previous_point, sp));
-      }
-      result.radiance += throughput * shape.emission * weight;
+      float light_pdf = previous_delta ? 0 : ctx.lights.pdf(hit.shape, previous_point, sp);
+      result.radiance +=
+          throughput * shape.emission * bsdf_hit_weight(settings, previous_delta, previous_pdf, light_pdf);
     }
     if (shape.bsdf < 0) break;
     const Bsdf& bsdf = scene.bsdfs[shape.bsdf];
@@ -84,12 +93,13 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Rng& rng) {
         Color f = bsdf_eval(bsdf, wo, wi, sp.uv) * std::fabs(wi.z);
         if (!is_black(f)) {
           V3f origin = offset_ray_origin(sp.p, dot(ls.wi, sp.ng) > 0 ? sp.ng : -sp.ng);
-          V3f to_light = ls.point - origin;
-          float dist = to_light.length();
+          // Lights at infinity: the shadow ray is unbounded.
+          V3f to_light = ls.infinite ? ls.wi : ls.point - origin;
+          float dist = ls.infinite ? kInfinity : to_light.length();
+          V3f dir = ls.infinite ? ls.wi : to_light / dist;
           ++result.rays;
-          if (ctx.ray_log && dist > 0)
-            ctx.ray_log->push_back({origin, to_light / dist, dist * (1 - 1e-4f), true});
-          if (dist > 0 && visible(ctx, origin, to_light / dist, dist, ls.shape, result.rays)) {
+          if (ctx.ray_log && dist > 0) ctx.ray_log->push_back({origin, dir, dist * (1 - 1e-4f), true});
+          if (dist > 0 && visible(ctx, origin, dir, dist, ls.shape, result.rays)) {
             float weight = 1;
             if (!ls.delta && settings.strategy == LightStrategy::Mis)
               weight = power_heuristic(ls.pdf, bsdf_pdf(bsdf, wo, wi, sp.uv));

@@ -1,5 +1,5 @@
 // The path tracer: iterative (never recursive, so no depth overflows the stack), next-event
-// estimation on area and point lights combined with BSDF sampling by multiple importance
+// estimation on every light (lights.h) combined with BSDF sampling by multiple importance
 // sampling (Veach 1997, ch. 9, power heuristic), Russian roulette after a few bounces.
 #pragma once
 

@@ -1,5 +1,7 @@
 #include "renderer/lights.h"
 
+#include <Imath/ImathBox.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -23,7 +25,29 @@ float area_to_solid_angle(float pdf_area, const V3f& ref, const V3f& p, const V3
   return cos_l > 0 ? pdf_area * dist2 / cos_l : 0;
 }
 
+constexpr float kUniformSpherePdf = 1 / (4 * kPi);
+
 }  // namespace
+
+void scene_bounding_sphere(const Scene& scene, V3f& center, float& radius) {
+  Imath::Box3f box;
+  for (const Shape& shape : scene.shapes) {
+    if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry)) {
+      for (const V3f& p : mesh->positions) box.extendBy(p);
+    } else {
+      const auto& s = std::get<Sphere>(shape.geometry);
+      box.extendBy(s.center - V3f(s.radius));
+      box.extendBy(s.center + V3f(s.radius));
+    }
+  }
+  if (box.isEmpty()) {
+    center = V3f(0);
+    radius = 0;
+    return;
+  }
+  center = box.center();
+  radius = (box.max - box.min).length() / 2;
+}
 
 LightSet::LightSet(const Scene& scene) : scene_(scene), shape_light_(scene.shapes.size(), -1) {
   std::vector<float> power;
@@ -31,7 +55,7 @@ LightSet::LightSet(const Scene& scene) : scene_(scene), shape_light_(scene.shape
     const Shape& shape = scene.shapes[i];
     if (!shape.emissive()) continue;
     Light light;
-    light.shape = int(i);
+    light.index = int(i);
     light.area = shape_area(shape);
     if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry)) {
       double sum = 0;
@@ -47,14 +71,37 @@ LightSet::LightSet(const Scene& scene) : scene_(scene), shape_light_(scene.shape
     power.push_back(luminance(shape.emission) * lights_.back().area * kPi);
   }
   for (std::size_t i = 0; i < scene.point_lights.size(); ++i) {
-    Light light;
-    light.point = int(i);
-    lights_.push_back(light);
+    lights_.push_back(Light{Kind::Point, int(i), {}, 0});
     power.push_back(luminance(scene.point_lights[i].intensity) * 4 * kPi);
+  }
+  for (std::size_t i = 0; i < scene.spot_lights.size(); ++i) {
+    const SpotLight& spot = scene.spot_lights[i];
+    lights_.push_back(Light{Kind::Spot, int(i), {}, 0});
+    power.push_back(luminance(spot.intensity) * spot_falloff_solid_angle(spot) *
+                    (spot.texture ? luminance(texture_mean(*spot.texture)) : 1.0f));
+  }
+  // Lights at infinity: the power that crosses the scene's bounding disk.
+  V3f center;
+  float radius = 0;
+  scene_bounding_sphere(scene, center, radius);
+  const float disk = kPi * radius * radius;
+  for (std::size_t i = 0; i < scene.directional_lights.size(); ++i) {
+    lights_.push_back(Light{Kind::Directional, int(i), {}, 0});
+    power.push_back(disk * luminance(scene.directional_lights[i].irradiance));
+  }
+  if (!is_black(scene.background)) {
+    background_light_ = int(lights_.size());
+    lights_.push_back(Light{Kind::Background, -1, {}, 0});
+    power.push_back(disk * 4 * kPi * luminance(scene.background));
+  }
+  if (scene.envmap && scene.envmap->distribution.integral() > 0) {
+    envmap_light_ = int(lights_.size());
+    lights_.push_back(Light{Kind::Envmap, -1, {}, 0});
+    power.push_back(disk * float(envmap_luminance_integral(*scene.envmap)));
   }
   double total = 0;
   for (float& p : power) {
-    p = std::max(p, 0.0f);
+    p = std::isfinite(p) ? std::max(p, 0.0f) : 0.0f;
     total += p;
   }
   double sum = 0;
@@ -78,20 +125,69 @@ LightSample LightSet::sample(const V3f& ref, float u_select, const V2f& u) const
   const Light& light = lights_[index];
   float choice = pmf_[index];
   if (choice <= 0) return ls;
-  if (light.point >= 0) {
-    const PointLight& pl = scene_.point_lights[light.point];
-    V3f d = pl.position - ref;
-    float dist2 = dot(d, d);
-    if (dist2 <= 0) return ls;
-    ls.distance = std::sqrt(dist2);
-    ls.wi = d / ls.distance;
-    ls.point = pl.position;
-    ls.radiance = pl.intensity / dist2;
-    ls.pdf = choice;
-    ls.delta = true;
-    return ls;
+  switch (light.kind) {
+    case Kind::Shape:
+      ls = sample_shape(light, ref, u);
+      break;
+    case Kind::Point:
+    case Kind::Spot: {
+      bool spot = light.kind == Kind::Spot;
+      V3f position = spot ? scene_.spot_lights[light.index].position
+                          : scene_.point_lights[light.index].position;
+      V3f d = position - ref;
+      float dist2 = dot(d, d);
+      if (dist2 <= 0) return ls;
+      ls.distance = std::sqrt(dist2);
+      ls.wi = d / ls.distance;
+      ls.point = position;
+      ls.delta = true;
+      ls.pdf = 1;
+      if (!spot) {
+        ls.radiance = scene_.point_lights[light.index].intensity / dist2;
+        break;
+      }
+      const SpotLight& s = scene_.spot_lights[light.index];
+      V3f local = normalize(transform_vector(s.to_local, -ls.wi));
+      float falloff = spot_falloff(s, local);
+      if (falloff <= 0) return LightSample{};
+      Color intensity = s.intensity;
+      if (s.texture) {
+        float t = std::tan(s.cutoff_angle) * local.z;
+        intensity *= eval_texture(*s.texture, V2f(0.5f + 0.5f * local.x / t, 0.5f + 0.5f * local.y / t));
+      }
+      ls.radiance = intensity * (falloff / dist2);
+      break;
+    }
+    case Kind::Directional: {
+      const DirectionalLight& dl = scene_.directional_lights[light.index];
+      ls.wi = -dl.direction;
+      ls.radiance = dl.irradiance;
+      ls.delta = ls.infinite = true;
+      ls.pdf = 1;
+      break;
+    }
+    case Kind::Background:
+      ls.wi = sample_uniform_sphere(u);
+      ls.radiance = scene_.background;
+      ls.infinite = true;
+      ls.pdf = kUniformSpherePdf;
+      break;
+    case Kind::Envmap: {
+      EnvmapSample s = sample_envmap(*scene_.envmap, u);
+      ls.wi = s.direction;
+      ls.radiance = s.radiance;
+      ls.infinite = true;
+      ls.pdf = s.pdf;
+      break;
+    }
   }
-  const Shape& shape = scene_.shapes[light.shape];
+  ls.pdf *= choice;
+  return ls;
+}
+
+LightSample LightSet::sample_shape(const Light& light, const V3f& ref, const V2f& u) const {
+  LightSample ls;
+  const Shape& shape = scene_.shapes[light.index];
   SurfacePoint sp;
   float pdf_sa = 0;
   if (const auto* sphere = std::get_if<Sphere>(&shape.geometry)) {
@@ -136,8 +232,8 @@ LightSample LightSet::sample(const V3f& ref, float u_select, const V2f& u) const
   ls.normal = sp.ng;
   // One-sided emitters: light leaves the front side only.
   ls.radiance = dot(sp.ng, ls.wi) < 0 ? shape.emission : Color(0);
-  ls.pdf = pdf_sa * choice;
-  ls.shape = light.shape;
+  ls.pdf = pdf_sa;
+  ls.shape = light.index;
   return ls;
 }
 
@@ -157,6 +253,17 @@ float LightSet::pdf(int shape_index, const V3f& ref, const SurfacePoint& on_ligh
     }
   }
   return pmf_[index] * area_to_solid_angle(1 / light.area, ref, on_light.p, on_light.ng);
+}
+
+std::array<EscapedLight, 2> LightSet::escaped(const V3f& d) const {
+  std::array<EscapedLight, 2> out;
+  out[0].radiance = scene_.background;
+  if (background_light_ >= 0) out[0].pdf = pmf_[background_light_] * kUniformSpherePdf;
+  if (scene_.envmap) {
+    out[1].radiance = envmap_radiance(*scene_.envmap, d);
+    if (envmap_light_ >= 0) out[1].pdf = pmf_[envmap_light_] * envmap_pdf(*scene_.envmap, d);
+  }
+  return out;
 }
 
 }  // namespace darkroom

@@ -1,7 +1,14 @@
-// Light sampling for next-event estimation: area emitters (emissive shapes) and point lights,
-// chosen half by power and half uniformly, with the solid-angle pdfs MIS needs.
+// Light sampling for next-event estimation: area emitters (emissive shapes), point and spot
+// lights, directional lights, the constant background and the environment map, chosen half in
+// proportion to power and half uniformly, with the solid-angle pdfs MIS needs.
+//
+// Power estimates (luminance, W): area pi Le A; point 4 pi I; spot I times the falloff's solid
+// angle; and for the lights at infinity, what crosses the disk of the scene's bounding sphere
+// (radius R, as pbrt and Mitsuba do): directional pi R^2 E, constant pi R^2 4 pi Le, envmap
+// pi R^2 times the integral of its luminance over the sphere.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "renderer/scene.h"
@@ -9,13 +16,21 @@
 namespace darkroom {
 
 struct LightSample {
-  V3f wi;              // unit direction from the reference point to the light
-  float distance = 0;  // to the sampled point
-  V3f point, normal;   // on the light (normal unused for point lights)
+  V3f wi{0, 0, 0};     // unit direction from the reference point to the light
+  float distance = 0;  // to the sampled point (unused when infinite)
+  V3f point{0, 0, 0}, normal{0, 0, 0};  // on the light (normal unused for point lights)
   Color radiance{0};   // Le arriving at the reference point (I / d^2 for a point light)
   float pdf = 0;       // solid angle density including the light choice; choice prob. if delta
   bool delta = false;
-  int shape = -1;  // the emissive shape sampled, or -1 for a point light
+  bool infinite = false;  // at infinity (background, env map, directional): shadow ray unbounded
+  int shape = -1;         // the emissive shape sampled, or -1
+};
+
+// What a ray leaving the scene collects from one light at infinity, with the density with which
+// light sampling would have chosen that direction (0 when it is not light-sampled).
+struct EscapedLight {
+  Color radiance{0};
+  float pdf = 0;
 };
 
 class LightSet {
@@ -29,19 +44,29 @@ class LightSet {
   // Density (solid angle, including the light choice) with which sample() from ref would have
   // produced the point `on_light` of emissive shape `shape`.
   float pdf(int shape, const V3f& ref, const SurfacePoint& on_light) const;
+  // The background and the env map along direction d (unit), each with its light-sampling pdf.
+  std::array<EscapedLight, 2> escaped(const V3f& d) const;
+  // Probability of choosing light i (for tests).
+  float choice_probability(std::size_t i) const { return pmf_[i]; }
 
  private:
+  enum class Kind { Shape, Point, Spot, Directional, Background, Envmap };
   struct Light {
-    int shape = -1;  // emissive shape, or -1 for point light `point`
-    int point = -1;
+    Kind kind = Kind::Shape;
+    int index = -1;                   // into scene.shapes / point_lights / spot_ / directional_
     std::vector<float> triangle_cdf;  // meshes: cumulative triangle areas, normalised
     float area = 0;
   };
+  LightSample sample_shape(const Light& light, const V3f& ref, const V2f& u) const;
   const Scene& scene_;
   std::vector<Light> lights_;
   std::vector<float> cdf_;  // cumulative light choice probabilities
   std::vector<float> pmf_;
   std::vector<int> shape_light_;  // shape index -> light index or -1
+  int background_light_ = -1, envmap_light_ = -1;
 };
+
+// Centre and radius of a sphere around every shape (radius 0 for an empty scene).
+void scene_bounding_sphere(const Scene& scene, V3f& center, float& radius);
 
 }  // namespace darkroom

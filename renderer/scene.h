@@ -2,11 +2,15 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <variant>
 #include <vector>
 
 #include "renderer/bsdf/bsdf.h"
+#include "renderer/emitter/directional.h"
+#include "renderer/emitter/envmap.h"
+#include "renderer/emitter/spot.h"
 #include "renderer/math.h"
 
 namespace darkroom {
@@ -53,7 +57,12 @@ struct Scene {
   std::vector<Bsdf> bsdfs;
   std::vector<Shape> shapes;
   std::vector<PointLight> point_lights;
-  Color background{0};            // radiance of rays that leave the scene (torrey's <background>)
+  std::vector<SpotLight> spot_lights;
+  std::vector<DirectionalLight> directional_lights;
+  // Radiance of rays that leave the scene: a constant (Mitsuba's `constant`, torrey's
+  // <background>) plus an optional environment map.
+  Color background{0};
+  std::shared_ptr<const EnvironmentMap> envmap;
   std::int64_t sample_count = 4;  // the sampler's sampleCount (Mitsuba's default 4): default --spp
   int max_depth = -1;             // Mitsuba's: 1 = emitters seen directly, -1 = unbounded
   std::vector<std::string> warnings;  // "file:line: ..." for everything mapped approximately

@@ -28,5 +28,7 @@ int build_bsdf(BuildContext& ctx, SceneObject& object);
 Texture build_texture_parameter(BuildContext& ctx, SceneObject& owner, const std::string& name,
                                 const Color& fallback);
 void build_shape(BuildContext& ctx, SceneObject& object);
+// A free-standing <emitter> (scene_emitters.cpp).
+void build_emitter(BuildContext& ctx, SceneObject& object);
 
 }  // namespace darkroom

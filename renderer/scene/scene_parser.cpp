@@ -131,27 +131,6 @@ void build_integrator(Scene& scene, SceneObject& i) {
     for (Property& p : i.properties) p.used = true;
 }
 
-void build_emitter(Scene& scene, SceneObject& e) {
-  if (e.type == "point") {
-    PointLight light;
-    M44f to_world = e.get_transform("to_world", M44f());
-    light.position = transform_point(to_world, e.get_point("position", V3f(0, 0, 0)));
-    light.intensity = e.get_color("intensity", Color(1));
-    if (Property* p = e.find("sampling_weight")) p->used = true;
-    scene.point_lights.push_back(light);
-  } else if (e.type == "constant") {
-    scene.background = e.get_color("radiance", Color(1));
-    if (Property* p = e.find("sampling_weight")) p->used = true;
-  } else if (e.type == "area") {
-    fail_at(e.where, "an 'area' emitter must be inside a <shape>");
-  } else {
-    fail_at(
-        e.where,
-        fmt::format("emitter '{}' is not supported (area, point, constant, <background>)", e.type));
-  }
-  e.report_unused(scene.warnings);
-}
-
 std::string hash_scene(const std::vector<std::string>& files,
                        const std::map<std::string, std::string>& defines) {
   std::uint64_t h = fnv1a64(nullptr, 0);
@@ -213,7 +192,7 @@ Scene load_scene(const std::string& path, const std::map<std::string, std::strin
         if (have_background) warn(scene, object->where, "a second background replaces the first");
         have_background = true;
       }
-      build_emitter(scene, *object);
+      build_emitter(ctx, *object);
     } else if (tag == "background") {
       // torrey's extension: the radiance of rays that leave the scene.
       if (have_background) warn(scene, object->where, "a second background replaces the first");

@@ -15,6 +15,7 @@ darkroom_add_gtest(renderer_test LABELS unit
     fuzz_regression_test.cpp
     perlin_noise_test.cpp
     distribution_test.cpp
+    envmap_test.cpp
   LIBS darkroom_renderer darkroom_tonemap)
 
 # End-to-end: the render executable, its options, the file it writes.

@@ -77,21 +77,35 @@ TEST_F(FurnaceTest, EnclosureAgreesForEveryLightStrategy) {
 
 TEST_F(FurnaceTest, DiffuseSphereInUniformBackgroundReflectsItsAlbedo) {
   // The sphere fills the view (angular radius asin(1/3) = 19.5 deg > half the fov). A convex
-  // diffuse object in radiance 1 returns exactly rho; cosine sampling makes every sample equal
-  // to rho, so the bound is float rounding only.
+  // diffuse object in radiance 1 returns exactly rho at every depth. BSDF sampling alone makes
+  // every sample equal to rho (the bound is float rounding); light sampling the background
+  // (uniform sphere) alone or by MIS must agree within the stated bound.
   std::string body = R"(
   <shape type="sphere"><float name="radius" value="1"/>
     <bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.3, 0.05"/></bsdf></shape>
   <background><rgb name="radiance" value="1, 1, 1"/></background>)";
-  write_text(path("sphere.xml"), scene_xml(8, 8, "0,0,-3", "0,0,0", "0,1,0", 20, body));
-  Scene scene = load_scene(path("sphere.xml"));
-  RenderSettings settings;
-  settings.spp = 16;
-  RenderOutput out = render_scene(scene, settings);
-  const double rho[3] = {0.7, 0.3, 0.05};
-  for (int c = 0; c < 3; ++c) {
-    ChannelStats s = channel_stats(out.image, c);
-    EXPECT_NEAR(s.mean, rho[c], kSigmas * s.standard_error + kRounding) << c;
+  for (int depth : {2, -1}) {
+    write_text(path("sphere.xml"), scene_xml(8, 8, "0,0,-3", "0,0,0", "0,1,0", 20, body, depth));
+    Scene scene = load_scene(path("sphere.xml"));
+    for (LightStrategy strategy :
+         {LightStrategy::Mis, LightStrategy::BsdfOnly, LightStrategy::LightOnly}) {
+      RenderSettings settings;
+      settings.spp = 64;
+      settings.strategy = strategy;
+      RenderOutput out = render_scene(scene, settings);
+      const double rho[3] = {0.7, 0.3, 0.05};
+      for (int c = 0; c < 3; ++c) {
+        ChannelStats s = channel_stats(out.image, c);
+        if (c == 0)
+          fmt::print("background furnace depth {} strategy {}: {:.6f} +- {:.6f} (exact 0.7)\n", depth,
+                     int(strategy), s.mean, s.standard_error);
+        EXPECT_NEAR(s.mean, rho[c], kSigmas * s.standard_error + kRounding)
+            << "depth " << depth << " strategy " << int(strategy) << " channel " << c;
+        if (strategy == LightStrategy::BsdfOnly) {
+          EXPECT_LT(s.standard_error, 1e-6);
+        }
+      }
+    }
   }
 }
 
@@ -106,6 +120,7 @@ TEST_F(FurnaceTest, TwoSidedOneSidedAndNonEmittingBackFaces) {
     write_text(path("back.xml"), scene_xml(4, 4, "0,0,-1", "0,0,0", "0,1,0", 30, body));
     RenderSettings settings;
     settings.spp = 8;
+    settings.strategy = LightStrategy::BsdfOnly;  // exact: every cosine sample sees radiance 1
     RenderOutput out = render_scene(load_scene(path("back.xml")), settings);
     EXPECT_NEAR(channel_stats(out.image, 0).mean, two_sided ? 0.5 : 0.0, 1e-5) << two_sided;
   }

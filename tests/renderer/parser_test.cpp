@@ -46,7 +46,7 @@ TEST_F(ParserTest, BadNumberMissingMeshUnknownTypesAndUndefinedParameters) {
   EXPECT_NE(e.find("nope.obj"), std::string::npos) << e;
   e = error_of("<scene>\n<bsdf type=\"dielectric\" id=\"x\"/></scene>");
   EXPECT_NE(e.find("s.xml:2: bsdf type 'dielectric' is not supported"), std::string::npos) << e;
-  e = error_of("<scene>\n<emitter type=\"spot\"/></scene>");
+  e = error_of("<scene>\n<emitter type=\"projector\"/></scene>");
   EXPECT_NE(e.find("s.xml:2:"), std::string::npos) << e;
   e = error_of(
       "<scene>\n<shape type=\"sphere\"><float name=\"radius\" value=\"$r\"/></shape></scene>");
@@ -248,6 +248,9 @@ TEST_F(ParserTest, CheckerboardAndBitmapTextures) {
     write_text(path("s.xml"), scene_xml(8, 8, "0,0,4", "0,0,0", "0,1,0", 28.0725f, body, 2));
     RenderSettings settings;
     settings.spp = 64;
+    // BSDF sampling alone: cosine sampling under a constant background gives every sample the
+    // albedo exactly (light sampling the background would add noise, not change the mean).
+    settings.strategy = LightStrategy::BsdfOnly;
     return render_scene(load_scene(path("s.xml")), settings).image;
   };
   Image checker = render_rectangle(R"(<texture type="checkerboard" name="reflectance">
