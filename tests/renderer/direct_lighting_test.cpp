@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "renderer/lights.h"
 #include "tests/renderer/render_test_util.h"
 #include "tests/support/test_support.h"
 
@@ -78,6 +79,72 @@ TEST_F(DirectLightingTest, RectangleLightFormFactor) {
     <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
     <emitter type="area"><rgb name="radiance" value="3"/></emitter></shape>)");
   expect_all_strategies(scene, exact, 16384);
+}
+
+TEST_F(DirectLightingTest, DirectionalLightIrradianceTimesCosine) {
+  // E cos(alpha) on the plane for light travelling at alpha from straight down, given by
+  // `direction` or (Mitsuba's alternative) a to_world taking +z to that direction.
+  const double alpha = 35 * kPi / 180, e = 2.5;
+  std::string d = fmt::format("{},0,{}", std::sin(alpha), -std::cos(alpha));
+  for (const std::string& emitter :
+       {fmt::format(R"(<emitter type="directional"><vector name="direction" value="{}"/>
+          <rgb name="irradiance" value="2.5"/></emitter>)", d),
+        fmt::format(R"(<emitter type="directional"><transform name="toWorld">
+          <lookat origin="0,0,0" target="{}" up="0,1,0"/></transform>
+          <rgb name="irradiance" value="2.5"/></emitter>)", d)}) {
+    Scene scene = plane_scene(emitter);
+    ASSERT_EQ(scene.directional_lights.size(), 1u);
+    expect_all_strategies(scene, kRho / kPi * e * std::cos(alpha), 16, /*bsdf_only_too=*/false);
+  }
+  // An occluder between the light and the point: nothing arrives.
+  Scene shadowed = plane_scene(fmt::format(R"(<emitter type="directional"><vector name="direction" value="{}"/></emitter>
+    <shape type="sphere"><point name="center" x="{}" y="0" z="{}"/><float name="radius" value="0.5"/></shape>)",
+                                           d, -2 * std::sin(alpha), 2 * std::cos(alpha)));
+  EXPECT_EQ(centre(shadowed, LightStrategy::Mis, 16).mean, 0.0);
+}
+
+TEST_F(DirectLightingTest, SpotLightInverseSquareAndFalloff) {
+  // Spot at p aimed at t; the origin (the point seen) at angle psi off the axis, distance r,
+  // incidence cos(theta) = h / r: E = I falloff(psi) cos(theta) / r^2, with Mitsuba's falloff
+  // 1 inside beam_width, (cutoff - psi) / (cutoff - beam) between, 0 beyond the cutoff.
+  const double intensity = 7, h = 3;
+  auto spot = [&](double x, double aim_x, const std::string& angles) {
+    return fmt::format(R"(<emitter type="spot"><rgb name="intensity" value="7"/>{}
+      <transform name="toWorld"><lookat origin="{},0,{}" target="{},0,0" up="0,1,0"/></transform></emitter>)",
+                       angles, x, h, aim_x);
+  };
+  // Aimed at the origin from (2, 0, 3): falloff 1.
+  double r2 = 4 + h * h;
+  expect_all_strategies(plane_scene(spot(2, 0, "")), kRho / kPi * intensity * (h / std::sqrt(r2)) / r2,
+                        16, false);
+  // Straight above, the axis tilted by psi = 20 degrees: half way between beam 10 and cutoff 30.
+  const std::string angles = R"(<float name="cutoffAngle" value="30"/><float name="beamWidth" value="10"/>)";
+  double psi = 20 * kPi / 180;
+  expect_all_strategies(plane_scene(spot(0, h * std::tan(psi), angles)),
+                        kRho / kPi * intensity * 0.5 / (h * h), 16, false);
+  // Tilted by 35 degrees: outside the cutoff.
+  EXPECT_EQ(centre(plane_scene(spot(0, h * std::tan(35 * kPi / 180), angles)), LightStrategy::Mis, 16).mean,
+            0.0);
+  // Mitsuba's defaults: cutoff 20 degrees, beam 3/4 of it.
+  Scene scene = plane_scene(spot(0, 0, ""));
+  EXPECT_NEAR(scene.spot_lights[0].cutoff_angle, 20 * kPi / 180, 1e-6);
+  EXPECT_NEAR(scene.spot_lights[0].beam_width, 15 * kPi / 180, 1e-6);
+}
+
+TEST_F(DirectLightingTest, LightChoiceByPowerWithTheSceneRadiusForLightsAtInfinity) {
+  // Plane [-100, 100]^2: bounding radius R = 100 sqrt(2). Powers: point 4 pi I, directional
+  // pi R^2 E, constant background 4 pi^2 R^2 Le; each choice = half by power, half uniform.
+  Scene scene = plane_scene(R"(<emitter type="point"><point name="position" x="0" y="0" z="2"/>
+    <rgb name="intensity" value="1000"/></emitter>
+    <emitter type="directional"><vector name="direction" value="0,0,-1"/><rgb name="irradiance" value="0.1"/></emitter>
+    <emitter type="constant"><rgb name="radiance" value="0.001"/></emitter>)");
+  LightSet lights(scene);
+  ASSERT_EQ(lights.size(), 3u);
+  const double r2 = 2e4;
+  const double power[3] = {4 * kPi * 1000, kPi * r2 * 0.1, 4 * kPi * kPi * r2 * 0.001};
+  const double total = power[0] + power[1] + power[2];
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(lights.choice_probability(i), 0.5 * power[i] / total + 0.5 / 3, 1e-5) << i;
 }
 
 }  // namespace
