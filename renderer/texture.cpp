@@ -12,21 +12,53 @@ namespace darkroom {
 
 namespace {
 
+V2f apply_to_uv(const M44f& to_uv, const V2f& uv) {
+  V3f p = transform_point(to_uv, V3f(uv.x, uv.y, 0));
+  return V2f(p.x, p.y);
+}
+
+// A texel index along an axis of n texels, for any integer i, by the wrap mode.
+int wrap_index(int i, int n, TextureWrap wrap) {
+  switch (wrap) {
+    case TextureWrap::Clamp:
+      return std::clamp(i, 0, n - 1);
+    case TextureWrap::Mirror: {
+      int m = ((i % (2 * n)) + 2 * n) % (2 * n);
+      return m < n ? m : 2 * n - 1 - m;
+    }
+    case TextureWrap::Repeat:
+      break;
+  }
+  return ((i % n) + n) % n;
+}
+
 Color bitmap_lookup(const BitmapTexture& t, const V2f& uv_in) {
   if (t.width == 0 || t.height == 0) return Color(0);
-  V2f uv(uv_in.x * t.scale.x + t.offset.x, uv_in.y * t.scale.y + t.offset.y);
-  // Texel centres at half-integers; v = 0 is the bottom row (the image is stored top row first).
-  float x = (uv.x - std::floor(uv.x)) * t.width - 0.5f;
-  float y = (1 - (uv.y - std::floor(uv.y))) * t.height - 0.5f;
-  int x0 = int(std::floor(x)), y0 = int(std::floor(y));
-  float fx = x - x0, fy = y - y0;
+  V2f uv = apply_to_uv(t.to_uv, uv_in);
+  // Far outside [0, 1) float has no fraction left; keep the index arithmetic in int range.
+  if (!(std::fabs(uv.x) < 1e6f && std::fabs(uv.y) < 1e6f)) return Color(0);
   auto texel = [&](int xi, int yi) {
-    xi = ((xi % t.width) + t.width) % t.width;
-    yi = ((yi % t.height) + t.height) % t.height;
-    return (*t.texels)[std::size_t(yi) * t.width + xi];
+    return (*t.texels)[std::size_t(wrap_index(yi, t.height, t.wrap)) * t.width +
+                       wrap_index(xi, t.width, t.wrap)];
   };
+  if (t.filter == TextureFilter::Nearest)
+    return texel(int(std::floor(uv.x * float(t.width))), int(std::floor(uv.y * float(t.height))));
+  // Texel centres at half-integers.
+  float x = uv.x * float(t.width) - 0.5f, y = uv.y * float(t.height) - 0.5f;
+  int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+  float fx = x - float(x0), fy = y - float(y0);
   return (texel(x0, y0) * (1 - fx) + texel(x0 + 1, y0) * fx) * (1 - fy) +
          (texel(x0, y0 + 1) * (1 - fx) + texel(x0 + 1, y0 + 1) * fx) * fy;
+}
+
+Color checkerboard_lookup(const CheckerboardTexture& t, const V2f& uv_in) {
+  V2f uv = apply_to_uv(t.to_uv, uv_in);
+  auto upper_half = [&](float x) {
+    float whole = t.truncate ? std::trunc(x) : std::floor(x);
+    float f = x - whole;
+    return t.truncate && x < 0 ? f <= -0.5f : f > 0.5f;
+  };
+  return upper_half(uv.x) == upper_half(uv.y) ? t.color0 : t.color1;
 }
 
 }  // namespace
@@ -40,9 +72,7 @@ Color eval_texture(const Texture& texture, const V2f& uv) {
         } else if constexpr (std::is_same_v<T, BitmapTexture>) {
           return bitmap_lookup(t, uv);
         } else {
-          float u = uv.x * t.scale.x + t.offset.x, v = uv.y * t.scale.y + t.offset.y;
-          bool even = ((long long)std::floor(u) + (long long)std::floor(v)) % 2 == 0;
-          return even ? t.color0 : t.color1;
+          return checkerboard_lookup(t, uv);
         }
       },
       texture);
@@ -65,21 +95,23 @@ Color texture_mean(const Texture& texture) {
       texture);
 }
 
-BitmapTexture load_bitmap_texture(const std::string& path) {
+BitmapTexture load_bitmap_texture(const std::string& path, bool raw) {
   OIIO::ImageBuf buffer(path);
   if (!buffer.read(0, 0, true, OIIO::TypeDesc::FLOAT))
     fail("{}: cannot read texture: {}", path, buffer.geterror());
   const OIIO::ImageSpec& spec = buffer.spec();
-  bool encoded = spec.format.basetype == OIIO::TypeDesc::UINT8 ||
-                 spec.format.basetype == OIIO::TypeDesc::UINT16;
+  // The file's own sample type: spec() describes the float copy read() made of it.
+  const OIIO::TypeDesc stored = buffer.nativespec().format;
+  bool encoded = !raw && (stored.basetype == OIIO::TypeDesc::UINT8 ||
+                          stored.basetype == OIIO::TypeDesc::UINT16);
   std::string space = spec.get_string_attribute("oiio:ColorSpace");
   if (space == "Linear" || space == "linear") encoded = false;
   int channels = spec.nchannels;
-  std::vector<float> raw(std::size_t(spec.width) * spec.height * channels);
-  buffer.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, raw.data());
+  std::vector<float> values(std::size_t(spec.width) * spec.height * channels);
+  buffer.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, values.data());
   auto texels = std::make_shared<std::vector<Color>>(std::size_t(spec.width) * spec.height);
   for (std::size_t i = 0; i < texels->size(); ++i) {
-    const float* p = raw.data() + i * channels;
+    const float* p = values.data() + i * channels;
     Color c = channels >= 3 ? Color(p[0], p[1], p[2]) : Color(p[0]);
     (*texels)[i] = encoded ? srgb_to_linear(c) : c;
   }

@@ -23,6 +23,18 @@ void warn(BuildContext& ctx, const Location& where, const std::string& text) {
   ctx.scene.warnings.push_back(fmt::format("{}: {}", where.str(), text));
 }
 
+// The uv transform of a texture: Mitsuba 3's to_uv (its 2-D affine part: the transform applied to
+// (u, v, 0)); in 0.6 files also uscale, vscale, uoffset, voffset (uv * scale + offset, after to_uv).
+M44f texture_uv_transform(SceneObject& t) {
+  M44f to_uv = t.get_transform("to_uv", M44f());
+  if (t.mitsuba3) return to_uv;  // uscale & co. are 0.6 parameters (unused ones are reported)
+  M44f legacy;
+  legacy.setScale(V3f(float(t.get_float("uscale", 1)), float(t.get_float("vscale", 1)), 1));
+  legacy[3][0] = float(t.get_float("uoffset", 0));
+  legacy[3][1] = float(t.get_float("voffset", 0));
+  return to_uv * legacy;  // row vectors: to_uv first
+}
+
 Texture build_texture(BuildContext& ctx, SceneObject& t) {
   Texture result;
   if (t.type == "bitmap") {
@@ -31,32 +43,52 @@ Texture build_texture(BuildContext& ctx, SceneObject& t) {
     std::string path = resolve_file(ctx, *p, t.get_string("filename", ""));
     if (!fs::is_regular_file(path))
       fail_at(p->where, fmt::format("texture file '{}' does not exist", path));
-    auto it = ctx.bitmaps.find(path);
+    const bool raw = t.get_boolean("raw", false);
+    const std::string key = path + (raw ? "\n(raw)" : "");
+    auto it = ctx.bitmaps.find(key);
     if (it == ctx.bitmaps.end()) {
-      it = ctx.bitmaps.emplace(path, load_bitmap_texture(path)).first;
+      it = ctx.bitmaps.emplace(key, load_bitmap_texture(path, raw)).first;
       ctx.referenced_files.push_back(path);
     }
     BitmapTexture bitmap = it->second;
-    float uscale = float(t.get_float("uscale", 1)), vscale = float(t.get_float("vscale", 1));
-    bitmap.scale = V2f(uscale, vscale);
-    bitmap.offset = V2f(float(t.get_float("uoffset", 0)), float(t.get_float("voffset", 0)));
+    bitmap.to_uv = texture_uv_transform(t);
     std::string filter = t.get_string("filter_type", "bilinear");
-    if (filter != "bilinear")
-      warn(ctx, t.where, fmt::format("filterType '{}' not supported; used bilinear", filter));
+    if (filter == "nearest") {
+      bitmap.filter = TextureFilter::Nearest;
+    } else if (filter == "ewa" || filter == "trilinear") {  // Mitsuba 0.6's MIP-mapped filters
+      warn(ctx, t.where, fmt::format("filterType '{}' mapped to bilinear (no MIP-mapping)", filter));
+    } else if (filter != "bilinear") {
+      fail_at(t.where, fmt::format("filter_type '{}' is not bilinear or nearest", filter));
+    }
     std::string wrap = t.get_string("wrap_mode", "repeat");
-    if (wrap != "repeat")
-      warn(ctx, t.where, fmt::format("wrapMode '{}' not supported; used repeat", wrap));
+    if (wrap == "mirror") {
+      bitmap.wrap = TextureWrap::Mirror;
+    } else if (wrap == "clamp") {
+      bitmap.wrap = TextureWrap::Clamp;
+    } else if (wrap == "zero" || wrap == "one") {  // Mitsuba 0.6's constant borders
+      bitmap.wrap = TextureWrap::Clamp;
+      warn(ctx, t.where, fmt::format("wrapMode '{}' mapped to clamp", wrap));
+    } else if (wrap != "repeat") {
+      fail_at(t.where, fmt::format("wrap_mode '{}' is not repeat, mirror or clamp", wrap));
+    }
     if (t.has("gamma")) {
       t.get_float("gamma", 0);
-      warn(ctx, t.where, "gamma not supported; LDR files decoded as sRGB, HDR files as linear");
+      warn(ctx, t.where, "gamma not supported; LDR files decoded as sRGB (or kept with raw), HDR as linear");
     }
+    std::string format = t.get_string("format", "auto");  // storage precision: ours is float
+    if (format != "auto" && format != "variant" && format != "fp16")
+      fail_at(t.where, fmt::format("format '{}' is not auto, variant or fp16", format));
+    if (Property* accel = t.find("accel")) accel->used = true;  // GPU texture units: no meaning here
     result = bitmap;
   } else if (t.type == "checkerboard") {
     CheckerboardTexture c;
+    for (const char* name : {"color0", "color1"})
+      if (!t.children_with("texture", name).empty())
+        fail_at(t.where, fmt::format("checkerboard '{}' as a texture is not supported; give a colour", name));
     c.color0 = t.get_color("color0", c.color0);
     c.color1 = t.get_color("color1", c.color1);
-    c.scale = V2f(float(t.get_float("uscale", 1)), float(t.get_float("vscale", 1)));
-    c.offset = V2f(float(t.get_float("uoffset", 0)), float(t.get_float("voffset", 0)));
+    c.to_uv = texture_uv_transform(t);
+    c.truncate = !t.mitsuba3;
     result = c;
   } else {
     fail_at(t.where,

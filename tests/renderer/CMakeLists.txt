@@ -16,6 +16,7 @@ darkroom_add_gtest(renderer_test LABELS unit
     perlin_noise_test.cpp
     distribution_test.cpp
     envmap_test.cpp
+    texture_test.cpp
   LIBS darkroom_renderer darkroom_tonemap)
 
 # End-to-end: the render executable, its options, the file it writes.
