@@ -19,6 +19,17 @@ add_library(darkroom_renderer
   bsdf/phong.cpp
   bsdf/blinn_phong.cpp
   bsdf/blinn_microfacet.cpp
+  bsdf/fresnel.cpp
+  bsdf/microfacet.cpp
+  bsdf/ior.cpp
+  bsdf/conductor_table.cpp
+  bsdf/dielectric.cpp
+  bsdf/thin_dielectric.cpp
+  bsdf/rough_dielectric.cpp
+  bsdf/conductor.cpp
+  bsdf/rough_conductor.cpp
+  bsdf/mitsuba_plastic.cpp
+  bsdf/rough_plastic.cpp
   shape/triangle_mesh.cpp
   shape/sphere.cpp
   shape/obj_loader.cpp
@@ -30,6 +41,7 @@ add_library(darkroom_renderer
   scene/scene_emitters.cpp
   emitter/envmap.cpp
   distribution_2d.cpp
+  scene/bsdf_objects.cpp
   lights.cpp
   embree_scene.cpp
   integrator.cpp

@@ -1,16 +1,25 @@
 // BSDFs: plain parameter structs in a variant (lajolla style), one model per file in bsdf/.
 //
-// Every model works in the local shading frame (z = shading normal) on the front side: the
-// dispatchers below take care of sides (Mitsuba's convention: a BSDF is black seen from the back
-// unless wrapped in `twosided`) and of reflection-only (wi on wo's side).
-//   eval   -> f(wo, wi), the BSDF value *without* the cosine (so eval(wo, wi) == eval(wi, wo));
+// Every model works in the local shading frame (z = shading normal). wo points back along the
+// path (towards the camera), wi is the sampled direction (towards the light): Mitsuba's si.wi is
+// our wo. Reflection-only models see the front side only: the dispatchers below take care of
+// sides (Mitsuba's convention: a BSDF is black seen from the back unless wrapped in `twosided`)
+// and of reflection-only (wi on wo's side). Models with kTransmits (the dielectrics) are
+// two-sided by nature and get wo and wi on either side, as Mitsuba's dielectrics.
+//   eval   -> f(wo, wi), the BSDF value *without* the cosine. Reflection: eval(wo, wi) ==
+//             eval(wi, wo). Transmission carries Mitsuba's radiance scaling (1/eta^2 on entering
+//             a denser medium), so there eval(wo, wi) / n(wo)^2 == eval(wi, wo) / n(wi)^2, n the
+//             IOR on each direction's side (Veach 1997, eq. 5.14);
 //   pdf    -> solid-angle density of sample() producing wi (its non-delta part);
-//   sample -> wi with weight = f cos / pdf (or the delta lobe's weight), pdf and a delta flag.
+//   sample -> wi with weight = f |cos| / pdf (or the delta lobe's weight), pdf and a delta flag.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <variant>
+#include <vector>
 
+#include "renderer/bsdf/microfacet.h"
 #include "renderer/math.h"
 #include "renderer/texture.h"
 
@@ -59,12 +68,96 @@ struct BlinnMicrofacetBsdf {
   float exponent = 30;
 };
 
-using BsdfModel = std::variant<DiffuseBsdf, MirrorBsdf, PlasticBsdf, PhongBsdf, BlinnPhongBsdf,
-                               BlinnMicrofacetBsdf>;
+// ---- Mitsuba 3's models (defaults: Mitsuba 3's plugin documentation) ----
+inline const Texture kWhite{ConstantTexture{Color(1)}};
+inline constexpr float kBk7OverAir = float(1.5046 / 1.000277);
+inline constexpr float kPolypropyleneOverAir = float(1.49 / 1.000277);
+
+// Smooth dielectric interface (`dielectric`): reflection with probability F (exact Fresnel),
+// else refraction with weight 1/eta^2 across the interface. eta = int_ior / ext_ior.
+struct DielectricBsdf {
+  static constexpr bool kTransmits = true;
+  float eta = kBk7OverAir;
+  Texture specular_reflectance = kWhite, specular_transmittance = kWhite;
+};
+
+// A thin dielectric sheet (`thindielectric`): the two interfaces' reflections summed in closed
+// form, R' = R + T R T + ... = 2R / (1 + R); the rest passes straight through (wi = -wo).
+struct ThinDielectricBsdf {
+  static constexpr bool kTransmits = true;
+  float eta = kBk7OverAir;
+  Texture specular_reflectance = kWhite, specular_transmittance = kWhite;
+};
+
+// Rough dielectric interface (`roughdielectric`; Walter et al. 2007, "Microfacet Models for
+// Refraction through Rough Surfaces", eq. 20 and 21, with Mitsuba's radiance scaling).
+struct RoughDielectricBsdf {
+  static constexpr bool kTransmits = true;
+  float eta = kBk7OverAir;
+  Roughness roughness;
+  Texture specular_reflectance = kWhite, specular_transmittance = kWhite;
+};
+
+// Smooth conductor (`conductor`): a mirror with exact Fresnel of the complex IOR eta + i k
+// (RGB). eta = 0, k = 1 is Mitsuba's material "none", a 100% mirror.
+struct ConductorBsdf {
+  Color eta{0}, k{1};
+  Texture specular_reflectance = kWhite;
+};
+
+// Rough conductor (`roughconductor`): Torrance-Sparrow with the microfacet distribution,
+// separable Smith masking G1(wo) G1(wi) and the conductor's Fresnel (Walter et al. 2007, eq. 20).
+struct RoughConductorBsdf {
+  Color eta{0}, k{1};
+  Roughness roughness;
+  Texture specular_reflectance = kWhite;
+};
+
+// Mitsuba 3's smooth `plastic`: a delta coat lobe F(wo) specular_reflectance over a diffuse base
+// seen through the coat, with the internal reflections of the base summed as a geometric series:
+// rho / (1 - Fdr) (linear) or rho / (1 - rho Fdr) (`nonlinear`), times (1 - F(wo)) (1 - F(wi)) /
+// eta^2 (Mitsuba 3 plastic.cpp; Fdr = the diffuse Fresnel reflectance seen from inside).
+// Call prepare() after setting the parameters.
+struct MitsubaPlasticBsdf {
+  Texture diffuse{ConstantTexture{Color(0.5f)}};
+  Texture specular = kWhite;
+  float eta = kPolypropyleneOverAir;
+  bool nonlinear = false;
+  // Derived by prepare():
+  float fdr_internal = 0;               // Fdr(1 / eta)
+  float specular_sampling_weight = 0.5f;  // mean(specular) / (mean(diffuse) + mean(specular))
+};
+
+// Mitsuba 3's `roughplastic`: a rough dielectric coat (isotropic, constant alpha) over a diffuse
+// base; the base is lit through the coat's rough transmittance T(cos), tabulated over 64 cosines,
+// and its internal reflections use the coat's hemispherical internal reflectance (Mitsuba 3
+// roughplastic.cpp). Call prepare() after setting the parameters.
+struct RoughPlasticBsdf {
+  Texture diffuse{ConstantTexture{Color(0.5f)}};
+  Texture specular = kWhite;
+  float eta = kPolypropyleneOverAir;
+  bool nonlinear = false;
+  Microfacet distribution;
+  // Derived by prepare():
+  std::shared_ptr<const std::vector<float>> external_transmittance;  // T at cos = i / 63
+  float internal_reflectance = 0;
+  float specular_sampling_weight = 0.5f;
+};
+
+void prepare(MitsubaPlasticBsdf& plastic);
+void prepare(RoughPlasticBsdf& plastic);
+
+using BsdfModel =
+    std::variant<DiffuseBsdf, MirrorBsdf, PlasticBsdf, PhongBsdf, BlinnPhongBsdf,
+                 BlinnMicrofacetBsdf, DielectricBsdf, ThinDielectricBsdf, RoughDielectricBsdf,
+                 ConductorBsdf, RoughConductorBsdf, MitsubaPlasticBsdf, RoughPlasticBsdf>;
 
 struct Bsdf {
   BsdfModel model;
   bool two_sided = false;  // Mitsuba's `twosided` wrapper: the front-side model on both sides
+  // Mitsuba's `mask`: with probability 1 - opacity (its luminance, clamped to [0, 1]) the path
+  // passes straight through (a delta "null" lobe of weight 1), else the model scatters.
+  std::optional<Texture> opacity;
 };
 
 struct BsdfSample {
@@ -107,6 +200,23 @@ float pdf(const BlinnMicrofacetBsdf&, const V3f& wo, const V3f& wi, const V2f& u
 std::optional<BsdfSample> sample(const BlinnMicrofacetBsdf&, const V3f& wo, const V2f& uv,
                                  const V2f& u, float u_lobe);
 
+// Mitsuba 3's models (the dielectrics get wo and wi on either side, the others the front).
+#define DARKROOM_DECLARE_BSDF(T)                                                              \
+  Color eval(const T&, const V3f& wo, const V3f& wi, const V2f& uv);                          \
+  float pdf(const T&, const V3f& wo, const V3f& wi, const V2f& uv);                           \
+  std::optional<BsdfSample> sample(const T&, const V3f& wo, const V2f& uv, const V2f& u,      \
+                                   float u_lobe);
+DARKROOM_DECLARE_BSDF(DielectricBsdf)
+DARKROOM_DECLARE_BSDF(ThinDielectricBsdf)
+DARKROOM_DECLARE_BSDF(RoughDielectricBsdf)
+DARKROOM_DECLARE_BSDF(ConductorBsdf)
+DARKROOM_DECLARE_BSDF(RoughConductorBsdf)
+DARKROOM_DECLARE_BSDF(MitsubaPlasticBsdf)
+DARKROOM_DECLARE_BSDF(RoughPlasticBsdf)
+#undef DARKROOM_DECLARE_BSDF
+// Probability that sample() picks the delta coat lobe of Mitsuba's plastic for this wo.
+float plastic_specular_probability(const MitsubaPlasticBsdf&, float cos_wo);
+
 // Dispatchers over any side: wo and wi in the local frame of the surface's front side.
 Color bsdf_eval(const Bsdf& bsdf, const V3f& wo, const V3f& wi, const V2f& uv);
 float bsdf_pdf(const Bsdf& bsdf, const V3f& wo, const V3f& wi, const V2f& uv);
@@ -114,6 +224,8 @@ std::optional<BsdfSample> bsdf_sample(const Bsdf& bsdf, const V3f& wo, const V2f
                                       float u_lobe);
 // True when the BSDF has only delta lobes (light sampling cannot help).
 bool bsdf_is_delta(const Bsdf& bsdf);
+// True when the model refracts or passes light to the other side (not allowed in `twosided`).
+bool bsdf_transmits(const BsdfModel& model);
 // A colour for the albedo AOV: the model's reflectance parameter at uv.
 Color bsdf_albedo(const Bsdf& bsdf, const V2f& uv);
 

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,5 +31,11 @@ Texture build_texture_parameter(BuildContext& ctx, SceneObject& owner, const std
 void build_shape(BuildContext& ctx, SceneObject& object);
 // A free-standing <emitter> (scene_emitters.cpp).
 void build_emitter(BuildContext& ctx, SceneObject& object);
+
+// Mitsuba's dielectric, thindielectric, roughdielectric, conductor, roughconductor, roughplastic
+// and (in Mitsuba 3 files) plastic (bsdf_objects.cpp); nullopt for any other type.
+std::optional<BsdfModel> build_mitsuba_bsdf(BuildContext& ctx, SceneObject& object);
+// An IOR parameter: a number, or one of Mitsuba's names (find_ior); fallback_name when absent.
+double read_ior(SceneObject& object, const std::string& name, const std::string& fallback_name);
 
 }  // namespace darkroom

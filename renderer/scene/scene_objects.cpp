@@ -108,16 +108,10 @@ SceneObject& inner_bsdf(SceneObject& o) {
 
 BsdfModel build_model(BuildContext& ctx, SceneObject& o) {
   const std::string& type = o.type;
+  if (auto model = build_mitsuba_bsdf(ctx, o)) return *model;
   if (type == "diffuse")
     return DiffuseBsdf{build_texture_parameter(ctx, o, "reflectance", Color(0.5f))};
   if (type == "mirror") return MirrorBsdf{build_texture_parameter(ctx, o, "reflectance", Color(1))};
-  if (type == "conductor") {
-    warn(ctx, o.where,
-         "bsdf 'conductor' mapped to a mirror with Schlick Fresnel (specularReflectance as F0)");
-    for (const char* ignored : {"material", "eta", "k", "ext_eta"})
-      if (Property* p = o.find(ignored)) p->used = true;
-    return MirrorBsdf{build_texture_parameter(ctx, o, "specular_reflectance", Color(1))};
-  }
   if (type == "plastic") {
     PlasticBsdf p;
     // torrey names the base colour `reflectance`, Mitsuba `diffuseReflectance`.
@@ -127,7 +121,7 @@ BsdfModel build_model(BuildContext& ctx, SceneObject& o) {
     if (o.has("eta")) {
       p.eta = float(o.get_float("eta", 1.5));
     } else {
-      p.eta = float(o.get_float("int_ior", 1.49) / o.get_float("ext_ior", 1.000277));
+      p.eta = float(read_ior(o, "int_ior", "polypropylene") / read_ior(o, "ext_ior", "air"));
     }
     if (o.has("nonlinear")) {
       o.get_boolean("nonlinear", false);
@@ -156,8 +150,9 @@ BsdfModel build_model(BuildContext& ctx, SceneObject& o) {
     return BlinnMicrofacetBsdf{build_texture_parameter(ctx, o, "reflectance", Color(1)),
                                exponent(30)};
   fail_at(o.where,
-          fmt::format("bsdf type '{}' is not supported (diffuse, mirror, plastic, phong, blinn, "
-                      "blinn_microfacet, twosided)",
+          fmt::format("bsdf type '{}' is not supported (diffuse, dielectric, thindielectric, "
+                      "roughdielectric, conductor, roughconductor, plastic, roughplastic, "
+                      "twosided, mask; torrey's mirror, phong, blinn, blinn_microfacet)",
                       type));
 }
 
@@ -179,12 +174,24 @@ int build_bsdf(BuildContext& ctx, SceneObject& object) {
   if (cached != ctx.bsdf_index.end()) return cached->second;
   Bsdf bsdf;
   SceneObject* model = &object;
-  if (object.type == "twosided") {
-    bsdf.two_sided = true;
-    model = &inner_bsdf(object);
-    object.report_unused(ctx.scene.warnings);
+  // The wrappers, in either order: twosided (both faces) and mask (opacity).
+  while (model->type == "twosided" || model->type == "mask") {
+    if (model->type == "twosided") {
+      if (bsdf.two_sided) fail_at(model->where, "a twosided inside a twosided");
+      bsdf.two_sided = true;
+    } else {
+      if (bsdf.opacity) fail_at(model->where, "a mask inside a mask is not supported");
+      bsdf.opacity = build_texture_parameter(ctx, *model, "opacity", Color(0.5f));
+    }
+    SceneObject& inner = inner_bsdf(*model);
+    model->report_unused(ctx.scene.warnings);
+    model = &inner;
   }
   bsdf.model = build_model(ctx, *model);
+  if (bsdf.two_sided && bsdf_transmits(bsdf.model))
+    fail_at(object.where, fmt::format("twosided cannot wrap '{}': dielectrics are two-sided by "
+                                      "nature (Mitsuba 3 refuses it too)",
+                                      model->type));
   model->report_unused(ctx.scene.warnings);
   int index = int(ctx.scene.bsdfs.size());
   ctx.scene.bsdfs.push_back(std::move(bsdf));
@@ -289,7 +296,7 @@ void build_shape(BuildContext& ctx, SceneObject& o) {
   } else {
     // Mitsuba's default: a diffuse BSDF of reflectance 0.5.
     shape.bsdf = int(ctx.scene.bsdfs.size());
-    ctx.scene.bsdfs.push_back(Bsdf{DiffuseBsdf{}, false});
+    ctx.scene.bsdfs.push_back(Bsdf{DiffuseBsdf{}, false, std::nullopt});
   }
   for (auto& emitter : o.children_with("emitter")) {
     if (emitter->type != "area")

@@ -17,6 +17,7 @@ darkroom_add_gtest(renderer_test LABELS unit
     distribution_test.cpp
     envmap_test.cpp
     texture_test.cpp
+    bsdf_mitsuba_test.cpp
   LIBS darkroom_renderer darkroom_tonemap)
 
 # End-to-end: the render executable, its options, the file it writes.

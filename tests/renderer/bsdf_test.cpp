@@ -1,8 +1,13 @@
-// Properties every BSDF must have, for several exponents and incidence angles:
-//   sampled weight == eval * cos / pdf and sampled pdf == pdf(); reciprocity;
-//   integral of pdf over the hemisphere == the fraction of successful non-delta samples;
-//   albedo (integral of f cos) <= 1; a chi-square goodness-of-fit test of sample() against
-//   pdf() on (theta, phi) bins, as Mitsuba's test suite does (Pearson's test, pooled bins).
+// Properties every BSDF must have, for several parameters and incidence angles (from below
+// too, for the models that transmit):
+//   sampled weight == eval * |cos| / pdf and sampled pdf == pdf(); reciprocity, generalised
+//   across a refracting interface to eval(a, b) / n(a)^2 == eval(b, a) / n(b)^2 (radiance
+//   scaling; n the IOR on each direction's side);
+//   integral of pdf over the sphere == the fraction of successful non-delta samples;
+//   albedo <= 1: the integral of f |cos|, plus the delta lobes' mean weight, with the radiance
+//   scaling undone (n(wi)^2 / n(wo)^2) so that it is the fraction of power scattered;
+//   a chi-square goodness-of-fit test of sample() against pdf() on (theta, phi) bins, as
+//   Mitsuba's test suite does (Pearson's test, pooled bins).
 #include "renderer/bsdf/bsdf.h"
 
 #include <gtest/gtest.h>
@@ -22,20 +27,70 @@ struct Case {
   Bsdf bsdf;
 };
 
+Bsdf one_sided(BsdfModel model) { return Bsdf{std::move(model), false, std::nullopt}; }
+
+Roughness roughness(MicrofacetType type, float alpha_u, float alpha_v) {
+  return Roughness{type, ConstantTexture{Color(alpha_u)}, ConstantTexture{Color(alpha_v)}};
+}
+
 std::vector<Case> cases() {
   Texture white = ConstantTexture{Color(1)};
   Texture grey = ConstantTexture{Color(0.5f, 0.7f, 0.9f)};
-  return {
-      {"diffuse", Bsdf{DiffuseBsdf{white}, false}},
-      {"plastic", Bsdf{PlasticBsdf{grey, Color(1), 1.5f}, false}},
-      {"phong3", Bsdf{PhongBsdf{white, 3}, false}},
-      {"phong40", Bsdf{PhongBsdf{white, 40}, false}},
-      {"blinn10", Bsdf{BlinnPhongBsdf{white, 10}, false}},
-      {"blinn120", Bsdf{BlinnPhongBsdf{white, 120}, false}},
-      {"microfacet8", Bsdf{BlinnMicrofacetBsdf{white, 8}, false}},
-      {"microfacet200", Bsdf{BlinnMicrofacetBsdf{white, 200}, false}},
-      {"twosided_phong", Bsdf{PhongBsdf{grey, 10}, true}},
+  const auto beckmann = MicrofacetType::Beckmann, ggx = MicrofacetType::Ggx;
+  std::vector<Case> list = {
+      {"diffuse", one_sided(DiffuseBsdf{white})},
+      {"plastic", one_sided(PlasticBsdf{grey, Color(1), 1.5f})},
+      {"phong3", one_sided(PhongBsdf{white, 3})},
+      {"phong40", one_sided(PhongBsdf{white, 40})},
+      {"blinn10", one_sided(BlinnPhongBsdf{white, 10})},
+      {"blinn120", one_sided(BlinnPhongBsdf{white, 120})},
+      {"microfacet8", one_sided(BlinnMicrofacetBsdf{white, 8})},
+      {"microfacet200", one_sided(BlinnMicrofacetBsdf{white, 200})},
+      {"twosided_phong", Bsdf{PhongBsdf{grey, 10}, true, std::nullopt}},
+      {"dielectric", one_sided(DielectricBsdf{1.5f, white, white})},
+      {"thindielectric", one_sided(ThinDielectricBsdf{1.5f, white, grey})},
+      {"roughdielectric_beckmann", one_sided(RoughDielectricBsdf{1.5f, roughness(beckmann, 0.3f, 0.3f), white, white})},
+      {"roughdielectric_ggx", one_sided(RoughDielectricBsdf{1.5f, roughness(ggx, 0.2f, 0.2f), white, white})},
+      {"roughdielectric_ggx_aniso", one_sided(RoughDielectricBsdf{1.33f, roughness(ggx, 0.15f, 0.45f), white, grey})},
+      {"roughdielectric_beckmann_below1", one_sided(RoughDielectricBsdf{0.7f, roughness(beckmann, 0.4f, 0.4f), white, white})},
+      {"conductor_au", one_sided(ConductorBsdf{Color(0.143f, 0.375f, 1.442f), Color(3.983f, 2.386f, 1.603f), white})},
+      {"roughconductor_beckmann", one_sided(RoughConductorBsdf{Color(0.2f, 0.92f, 1.1f), Color(3.9f, 2.45f, 2.14f), roughness(beckmann, 0.2f, 0.2f), white})},
+      {"roughconductor_ggx_none", one_sided(RoughConductorBsdf{Color(0), Color(1), roughness(ggx, 0.5f, 0.5f), white})},
+      {"roughconductor_beckmann_aniso", one_sided(RoughConductorBsdf{Color(0), Color(1), roughness(beckmann, 0.1f, 0.35f), grey})},
+      {"roughconductor_ggx_aniso", Bsdf{RoughConductorBsdf{Color(1.66f, 0.88f, 0.52f), Color(9.2f, 6.3f, 4.8f), roughness(ggx, 0.3f, 0.08f), white}, true, std::nullopt}},
+      {"mask_diffuse", Bsdf{DiffuseBsdf{grey}, false, Texture{ConstantTexture{Color(0.3f)}}}},
   };
+  MitsubaPlasticBsdf plastic;
+  plastic.diffuse = grey;
+  plastic.eta = 1.5f;
+  prepare(plastic);
+  list.push_back({"mitsuba_plastic", one_sided(plastic)});
+  plastic.nonlinear = true;
+  plastic.eta = 1.7f;
+  prepare(plastic);
+  list.push_back({"mitsuba_plastic_nonlinear", one_sided(plastic)});
+  RoughPlasticBsdf rough;
+  rough.diffuse = grey;
+  rough.eta = 1.5f;
+  rough.distribution = Microfacet{beckmann, 0.2f, 0.2f};
+  prepare(rough);
+  list.push_back({"roughplastic_beckmann", one_sided(rough)});
+  rough.diffuse = white;
+  rough.specular = grey;
+  rough.eta = 1.49f;
+  rough.nonlinear = true;
+  rough.distribution = Microfacet{ggx, 0.4f, 0.4f};
+  prepare(rough);
+  list.push_back({"roughplastic_ggx_nonlinear", one_sided(rough)});
+  return list;
+}
+
+// The IOR on a direction's side: 1 above, eta below, for the refracting models; 1 otherwise.
+float side_ior(const Bsdf& bsdf, const V3f& w) {
+  if (w.z >= 0) return 1;
+  if (const auto* d = std::get_if<DielectricBsdf>(&bsdf.model)) return d->eta;
+  if (const auto* d = std::get_if<RoughDielectricBsdf>(&bsdf.model)) return d->eta;
+  return 1;
 }
 
 V3f direction(float theta, float phi) {
@@ -45,11 +100,22 @@ V3f direction(float theta, float phi) {
 const float kThetas[] = {0.01f, 0.5f, 1.0f, 1.35f};  // incidence angles (radians)
 const V2f kUv(0.5f, 0.5f);
 
-// Midpoint rule over the hemisphere in (theta, phi): d omega = sin(theta) dtheta dphi. Fine in
-// theta because the sharpest lobes here are ~0.1 rad wide.
+// Incidence directions: the angles above, and mirrored below for models that transmit.
+std::vector<V3f> incidences(const Case& c) {
+  std::vector<V3f> w;
+  for (float theta : kThetas) w.push_back(direction(theta, 0.3f));
+  if (bsdf_transmits(c.bsdf.model))
+    for (float theta : kThetas) w.push_back(direction(kPi - theta, 0.3f));
+  return w;
+}
+
+// Midpoint rule over the hemisphere (or the whole sphere) in (theta, phi): d omega =
+// sin(theta) dtheta dphi. Fine in theta because the sharpest lobes here are ~0.1 rad wide.
 template <typename Fn>
-double integrate_hemisphere(Fn&& fn, int n_theta = 1024, int n_phi = 512) {
-  double sum = 0, dt = (kPi / 2) / n_theta, dp = 2 * kPi / n_phi;
+double integrate_directions(Fn&& fn, bool sphere, int n_theta = 1024, int n_phi = 512) {
+  if (sphere) n_theta *= 2;
+  double theta_max = sphere ? kPi : kPi / 2;
+  double sum = 0, dt = theta_max / n_theta, dp = 2 * kPi / n_phi;
   for (int i = 0; i < n_theta; ++i) {
     float theta = float((i + 0.5) * dt);
     for (int j = 0; j < n_phi; ++j)
@@ -58,61 +124,85 @@ double integrate_hemisphere(Fn&& fn, int n_theta = 1024, int n_phi = 512) {
   return sum * dt * dp;
 }
 
+std::optional<BsdfSample> draw(const Bsdf& bsdf, const V3f& wo, std::uint32_t seed, int i) {
+  Rng rng(seed, 0, std::uint64_t(i));
+  float u_lobe = rng.next_float();
+  V2f u(rng.next_float(), rng.next_float());
+  return bsdf_sample(bsdf, wo, kUv, u, u_lobe);
+}
+
 TEST(BsdfTest, SampleWeightIsEvalTimesCosOverPdf) {
   for (const Case& c : cases())
-    for (float theta : kThetas) {
-      V3f wo = direction(theta, 0.3f);
+    for (const V3f& wo : incidences(c)) {
       for (int i = 0; i < 2000; ++i) {
-        Rng rng(1, 0, std::uint64_t(i));
-        float u_lobe = rng.next_float();
-        V2f u(rng.next_float(), rng.next_float());
-        auto s = bsdf_sample(c.bsdf, wo, kUv, u, u_lobe);
+        auto s = draw(c.bsdf, wo, 1, i);
         if (!s || s->delta) continue;
         Color f = bsdf_eval(c.bsdf, wo, s->wi, kUv);
         float pdf = bsdf_pdf(c.bsdf, wo, s->wi, kUv);
-        ASSERT_NEAR(s->pdf, pdf, 1e-3f * pdf) << c.name << " theta " << theta;
+        ASSERT_NEAR(s->pdf, pdf, 1e-3f * pdf) << c.name << " wo.z " << wo.z;
         for (int k = 0; k < 3; ++k)
-          ASSERT_NEAR(s->weight[k], f[k] * s->wi.z / pdf, 1e-3f * s->weight[k] + 1e-6f)
-              << c.name << " theta " << theta;
+          ASSERT_NEAR(s->weight[k], f[k] * std::fabs(s->wi.z) / pdf, 1e-3f * s->weight[k] + 1e-6f)
+              << c.name << " wo.z " << wo.z << " wi.z " << s->wi.z;
       }
     }
 }
 
 TEST(BsdfTest, Reciprocity) {
-  for (const Case& c : cases())
+  for (const Case& c : cases()) {
+    const bool sphere = bsdf_transmits(c.bsdf.model);
     for (int i = 0; i < 1000; ++i) {
       Rng rng(2, 0, std::uint64_t(i));
-      V3f a = direction(rng.next_float() * 1.5f, rng.next_float() * 6.28f);
-      V3f b = direction(rng.next_float() * 1.5f, rng.next_float() * 6.28f);
-      Color fab = bsdf_eval(c.bsdf, a, b, kUv), fba = bsdf_eval(c.bsdf, b, a, kUv);
+      float range = sphere ? kPi : 1.5f;
+      V3f a = direction(rng.next_float() * range, rng.next_float() * 6.28f);
+      V3f b = direction(rng.next_float() * range, rng.next_float() * 6.28f);
+      if (std::fabs(a.z) < 0.02f || std::fabs(b.z) < 0.02f) continue;
+      float na = side_ior(c.bsdf, a), nb = side_ior(c.bsdf, b);
+      Color fab = bsdf_eval(c.bsdf, a, b, kUv) / (na * na);
+      Color fba = bsdf_eval(c.bsdf, b, a, kUv) / (nb * nb);
+      // Across the interface the generalised half vector wo + eta wi is computed from either end
+      // in float, with cancellation in (wo.m + eta wi.m)^2: 1e-3 there, 1e-4 on one side.
+      const float tolerance = a.z * b.z < 0 ? 1e-3f : 1e-4f;
       for (int k = 0; k < 3; ++k)
-        ASSERT_NEAR(fab[k], fba[k], 1e-4f * std::max(fab[k], 1e-3f)) << c.name;
+        ASSERT_NEAR(fab[k], fba[k], tolerance * std::max(fab[k], 1e-3f))
+            << c.name << " a.z " << a.z << " b.z " << b.z;
     }
+  }
 }
 
 TEST(BsdfTest, PdfIntegratesToTheSampledFractionAndEnergyIsConserved) {
   for (const Case& c : cases())
-    for (float theta : kThetas) {
-      V3f wo = direction(theta, 0.3f);
-      double pdf_integral =
-          integrate_hemisphere([&](const V3f& wi) { return bsdf_pdf(c.bsdf, wo, wi, kUv); });
-      double albedo = integrate_hemisphere([&](const V3f& wi) {
-        return double(max_component(bsdf_eval(c.bsdf, wo, wi, kUv))) * wi.z;
-      });
-      // The fraction of sample() calls that return a non-delta direction.
+    for (const V3f& wo : incidences(c)) {
+      const bool sphere = bsdf_transmits(c.bsdf.model);
+      const float n_wo = side_ior(c.bsdf, wo);
+      double pdf_integral = integrate_directions(
+          [&](const V3f& wi) { return bsdf_pdf(c.bsdf, wo, wi, kUv); }, sphere);
+      double albedo = integrate_directions(
+          [&](const V3f& wi) {
+            float n = side_ior(c.bsdf, wi) / n_wo;
+            return double(max_component(bsdf_eval(c.bsdf, wo, wi, kUv))) * std::fabs(wi.z) * n * n;
+          },
+          sphere);
+      // The fraction of sample() calls that return a non-delta direction, and the delta lobes'
+      // share of the albedo (their mean weight over all calls, radiance scaling undone).
       const int n = 200000;
-      int smooth = 0, delta = 0;
+      int smooth = 0;
+      double delta_sum = 0, delta_sum2 = 0;
       for (int i = 0; i < n; ++i) {
-        Rng rng(3, 0, std::uint64_t(i));
-        float u_lobe = rng.next_float();
-        V2f u(rng.next_float(), rng.next_float());
-        auto s = bsdf_sample(c.bsdf, wo, kUv, u, u_lobe);
-        if (s) ++(s->delta ? delta : smooth);
+        auto s = draw(c.bsdf, wo, 3, i);
+        if (!s) continue;
+        if (!s->delta) {
+          ++smooth;
+          continue;
+        }
+        float scale = side_ior(c.bsdf, s->wi) / n_wo;
+        double w = max_component(s->weight) * scale * scale;
+        delta_sum += w;
+        delta_sum2 += w * w;
       }
       double fraction = double(smooth) / n;
       double binomial = std::sqrt(fraction * (1 - fraction) / n);
-      EXPECT_NEAR(pdf_integral, fraction, 4 * binomial + 2e-3) << c.name << " theta " << theta;
-      if (theta < 0.1f && delta == 0) {
+      EXPECT_NEAR(pdf_integral, fraction, 4 * binomial + 2e-3) << c.name << " wo.z " << wo.z;
+      if (wo.z > 0.99f && smooth == n) {
         // At normal incidence the only loss is of half vectors beyond 45 degrees (wi = reflect(wo,
         // h) would point below the horizon): (cos 45)^(n+1) for Blinn-Phong's pdf(h) ~ cos^n, (cos
         // 45)^(n+2) for the microfacet's D(h) cos; none for diffuse and Phong.
@@ -121,14 +211,22 @@ TEST(BsdfTest, PdfIntegratesToTheSampledFractionAndEnergyIsConserved) {
           expected -= std::pow(std::sqrt(0.5), b->exponent + 1);
         if (const auto* m = std::get_if<BlinnMicrofacetBsdf>(&c.bsdf.model))
           expected -= std::pow(std::sqrt(0.5), m->exponent + 2);
-        EXPECT_NEAR(pdf_integral, expected, 2e-3) << c.name;
+        if (std::holds_alternative<DiffuseBsdf>(c.bsdf.model) ||
+            std::holds_alternative<PhongBsdf>(c.bsdf.model) ||
+            std::holds_alternative<BlinnPhongBsdf>(c.bsdf.model) ||
+            std::holds_alternative<BlinnMicrofacetBsdf>(c.bsdf.model)) {
+          EXPECT_NEAR(pdf_integral, expected, 2e-3) << c.name;
+        }
       }
-      double delta_albedo = 0;
+      double delta_albedo = delta_sum / n;
+      double delta_error = std::sqrt(std::max(0.0, delta_sum2 / n - delta_albedo * delta_albedo) / n);
       if (const auto* p = std::get_if<PlasticBsdf>(&c.bsdf.model)) {
-        delta_albedo = plastic_specular_probability(*p, wo.z);
+        delta_albedo = plastic_specular_probability(*p, wo.z);  // exact: weight 1 per choice
+        delta_error = 0;
       }
-      EXPECT_LE(albedo + delta_albedo, 1.0 + 5e-3) << c.name << " theta " << theta;
-      if (std::holds_alternative<DiffuseBsdf>(c.bsdf.model)) {
+      EXPECT_LE(albedo + delta_albedo, 1.0 + 5e-3 + 4 * delta_error)
+          << c.name << " wo.z " << wo.z << " smooth " << albedo << " delta " << delta_albedo;
+      if (std::holds_alternative<DiffuseBsdf>(c.bsdf.model) && !c.bsdf.opacity) {
         EXPECT_NEAR(albedo, 1.0, 1e-4);
       }
     }
@@ -142,25 +240,24 @@ double chi2_quantile(int k, double z) {
 }
 
 TEST(BsdfTest, ChiSquareOfSamplingAgainstPdf) {
-  const int n_theta = 16, n_phi = 32, sub = 8, n_samples = 200000;
+  const int n_phi = 32, sub = 8, n_samples = 200000;
   for (const Case& c : cases())
-    for (float theta : kThetas) {
-      V3f wo = direction(theta, 0.3f);
+    for (const V3f& wo : incidences(c)) {
+      const bool sphere = bsdf_transmits(c.bsdf.model);
+      const int n_theta = sphere ? 32 : 16;
+      const double theta_max = sphere ? kPi : kPi / 2;
       std::vector<double> observed(n_theta * n_phi, 0), expected(n_theta * n_phi, 0);
       for (int i = 0; i < n_samples; ++i) {
-        Rng rng(4, 0, std::uint64_t(i));
-        float u_lobe = rng.next_float();
-        V2f u(rng.next_float(), rng.next_float());
-        auto s = bsdf_sample(c.bsdf, wo, kUv, u, u_lobe);
+        auto s = draw(c.bsdf, wo, 4, i);
         if (!s || s->delta) continue;
         float t = std::acos(std::clamp(s->wi.z, -1.0f, 1.0f));
         float p = std::atan2(s->wi.y, s->wi.x);
         if (p < 0) p += 2 * kPi;
-        int bt = std::min(int(t / (kPi / 2) * n_theta), n_theta - 1),
+        int bt = std::min(int(t / theta_max * n_theta), n_theta - 1),
             bp = std::min(int(p / (2 * kPi) * n_phi), n_phi - 1);
         observed[bt * n_phi + bp] += 1;
       }
-      const double dt = (kPi / 2) / n_theta, dp = 2 * kPi / n_phi;
+      const double dt = theta_max / n_theta, dp = 2 * kPi / n_phi;
       for (int bt = 0; bt < n_theta; ++bt)
         for (int bp = 0; bp < n_phi; ++bp) {
           double sum = 0;
@@ -189,14 +286,15 @@ TEST(BsdfTest, ChiSquareOfSamplingAgainstPdf) {
       } else {
         EXPECT_LT(pooled_obs, 20) << c.name << ": samples where the pdf says almost none";
       }
-      // Significance 1e-4 per test (z = 3.719): ~36 tests, so a correct sampler fails rarely.
+      if (bins < 2) continue;  // delta-only models: nothing to compare
+      // Significance 1e-4 per test (z = 3.719): ~150 tests, so a correct sampler fails rarely.
       double limit = chi2_quantile(std::max(bins - 1, 1), 3.719);
-      EXPECT_LT(chi2, limit) << c.name << " theta " << theta << " bins " << bins;
+      EXPECT_LT(chi2, limit) << c.name << " wo.z " << wo.z << " bins " << bins;
     }
 }
 
 TEST(BsdfTest, MirrorReflectsWithSchlickFresnel) {
-  Bsdf mirror{MirrorBsdf{ConstantTexture{Color(0.5f)}}, false};
+  Bsdf mirror = one_sided(MirrorBsdf{ConstantTexture{Color(0.5f)}});
   V3f wo = direction(1.0f, 0.3f);
   auto s = bsdf_sample(mirror, wo, kUv, V2f(0.3f, 0.6f), 0.5f);
   ASSERT_TRUE(s);

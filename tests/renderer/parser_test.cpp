@@ -44,8 +44,8 @@ TEST_F(ParserTest, BadNumberMissingMeshUnknownTypesAndUndefinedParameters) {
       "value=\"nope.obj\"/></shape></scene>");
   EXPECT_NE(e.find("s.xml:3:"), std::string::npos) << e;
   EXPECT_NE(e.find("nope.obj"), std::string::npos) << e;
-  e = error_of("<scene>\n<bsdf type=\"dielectric\" id=\"x\"/></scene>");
-  EXPECT_NE(e.find("s.xml:2: bsdf type 'dielectric' is not supported"), std::string::npos) << e;
+  e = error_of("<scene>\n<bsdf type=\"hair\" id=\"x\"/></scene>");
+  EXPECT_NE(e.find("s.xml:2: bsdf type 'hair' is not supported"), std::string::npos) << e;
   e = error_of("<scene>\n<emitter type=\"projector\"/></scene>");
   EXPECT_NE(e.find("s.xml:2:"), std::string::npos) << e;
   e = error_of(
