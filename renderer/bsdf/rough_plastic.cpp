@@ -79,7 +79,7 @@ void prepare(RoughPlasticBsdf& b) {
     (*table)[i] = float(rough_interface_albedo(b.distribution, w, b.eta, true, 64));
     // Mitsuba's estimate of the hemispherical internal reflectance: 2 mean(R(mu) mu) over the
     // same 64 cosines (the coat seen from inside has eta < 1: total internal reflection).
-    internal += rough_interface_albedo(b.distribution, w, 1 / b.eta, false, 128) * w.z;
+    internal += rough_interface_albedo(b.distribution, w, 1 / b.eta, false, 64) * w.z;
   }
   b.external_transmittance = std::move(table);
   b.internal_reflectance = float(2 * internal / kTableSize);

@@ -126,5 +126,93 @@ TEST_F(FurnaceTest, TwoSidedOneSidedAndNonEmittingBackFaces) {
   }
 }
 
+// Mitsuba's materials in the white furnace: a sphere filling the view in a uniform background
+// of radiance 1, unbounded depth. A lossless material reflects and transmits everything, so
+// the image is 1; the dielectrics' radiance scaling (1/eta^2 entering, eta^2 leaving) cancels
+// along every path that leaves the sphere.
+class MaterialFurnaceTest : public TempDirTest {
+ protected:
+  ChannelStats furnace(const std::string& bsdf, int spp, bool mitsuba3 = false) {
+    std::string body = "<shape type=\"sphere\"><float name=\"radius\" value=\"1\"/>" + bsdf +
+                       "</shape><background><rgb name=\"radiance\" value=\"1\"/></background>";
+    // fov 40 > the sphere's 39 degrees: every incidence angle, grazing ones included, is seen.
+    std::string xml = scene_xml(16, 16, "0,0,-3", "0,0,0", "0,1,0", 40, body);
+    if (mitsuba3) {
+      for (auto [from, to] : {std::pair{"version=\"0.6.0\"", "version=\"3.0.0\""},
+                              {"maxDepth", "max_depth"}, {"toWorld", "to_world"},
+                              {"sampleCount", "sample_count"}, {"lookAt", "lookat"}})
+        xml.replace(xml.find(from), std::string(from).size(), to);
+    }
+    write_text(path("furnace.xml"), xml);
+    Scene scene = load_scene(path("furnace.xml"));
+    EXPECT_TRUE(scene.warnings.empty()) << scene.warnings.front();
+    RenderSettings settings;
+    settings.spp = spp;
+    settings.seed = 11;
+    RenderOutput out = render_scene(scene, settings);
+    ChannelStats s = channel_stats(out.image, 1);
+    fmt::print("furnace {}: {:.6f} +- {:.6f}\n", bsdf, s.mean, s.standard_error);
+    return s;
+  }
+};
+
+TEST_F(MaterialFurnaceTest, LosslessMaterialsGiveOne) {
+  // Every path's weight is exactly 1 (Fresnel picks the lobe, scaling cancels) until Russian
+  // roulette's rare paths inside the glass: the bound is 4 standard errors plus rounding.
+  for (const char* bsdf :
+       {R"(<bsdf type="dielectric"/>)",
+        R"(<bsdf type="dielectric"><string name="intIOR" value="diamond"/></bsdf>)",
+        R"(<bsdf type="thindielectric"/>)", R"(<bsdf type="conductor"><string name="material" value="none"/></bsdf>)",
+        R"(<bsdf type="mask"><float name="opacity" value="0.4"/><bsdf type="twosided"><bsdf type="diffuse"><rgb name="reflectance" value="1"/></bsdf></bsdf></bsdf>)"}) {
+    ChannelStats s = furnace(bsdf, 64);
+    EXPECT_NEAR(s.mean, 1.0, kSigmas * s.standard_error + kRounding) << bsdf;
+  }
+}
+
+TEST_F(MaterialFurnaceTest, RoughGlassIsCloseToOne) {
+  // Walter et al.'s single-scattering microfacet model loses the energy of light scattered
+  // more than once between microfacets, and GGX's long tails lose more than Beckmann's (8% of
+  // GGX's normals at alpha 0.3 lie beyond 45 degrees). Measured at 256 spp, 16x16 pixels:
+  // GGX 0.1: 0.9519 +- 0.0014, Beckmann 0.1: 0.9910 +- 0.0017, GGX 0.5: 0.6575 +- 0.0015.
+  struct Case {
+    const char* bsdf;
+    double max_loss;
+  };
+  for (const Case& c : {
+           Case{R"(<bsdf type="roughdielectric"><string name="distribution" value="ggx"/><float name="alpha" value="0.1"/></bsdf>)", 0.07},
+           Case{R"(<bsdf type="roughdielectric"><float name="alpha" value="0.1"/></bsdf>)", 0.02},
+           Case{R"(<bsdf type="roughdielectric"><string name="distribution" value="ggx"/><float name="alpha" value="0.5"/></bsdf>)", 0.4},
+       }) {
+    ChannelStats s = furnace(c.bsdf, 256);
+    EXPECT_LE(s.mean, 1.0 + kSigmas * s.standard_error) << c.bsdf;
+    EXPECT_GE(s.mean, 1.0 - c.max_loss) << c.bsdf;
+  }
+}
+
+// The rough mirror loses to single scattering as the rough glass does (measured at 128 spp,
+// 16x16: GGX 0.1: 0.9780 +- 0.0006, Beckmann 0.1: 0.9960 +- 0.0003, GGX 0.3: 0.8837 +- 0.0014);
+// Mitsuba's smooth plastic with a white base is exactly 1 (FresnelTest.DiffuseReflectance-
+// Balance; measured 1.00005 +- 0.0005), its rough plastic lower (0.9455 +- 0.0005 at alpha 0.2:
+// the coat's own loss, and a base term that ignores the coat's masking, as Mitsuba's).
+TEST_F(MaterialFurnaceTest, RoughMirrorAndPlasticsStayBelowOne) {
+  struct Case {
+    const char* bsdf;
+    double max_loss;
+    bool mitsuba3;
+  };
+  for (const Case& c : {
+           Case{R"(<bsdf type="roughconductor"><string name="material" value="none"/><string name="distribution" value="ggx"/><float name="alpha" value="0.1"/></bsdf>)", 0.03, false},
+           Case{R"(<bsdf type="roughconductor"><string name="material" value="none"/><float name="alpha" value="0.1"/></bsdf>)", 0.005, false},
+           Case{R"(<bsdf type="roughconductor"><string name="material" value="none"/><string name="distribution" value="ggx"/><float name="alpha" value="0.3"/></bsdf>)", 0.15, false},
+           Case{R"(<bsdf type="plastic"><rgb name="diffuse_reflectance" value="1"/></bsdf>)", 1e-3, true},
+           Case{R"(<bsdf type="plastic"><rgb name="diffuse_reflectance" value="1"/><boolean name="nonlinear" value="true"/></bsdf>)", 1e-3, true},
+           Case{R"(<bsdf type="roughplastic"><rgb name="diffuse_reflectance" value="1"/><float name="alpha" value="0.2"/></bsdf>)", 0.1, true},
+       }) {
+    ChannelStats s = furnace(c.bsdf, 128, c.mitsuba3);
+    EXPECT_LE(s.mean, 1.0 + kSigmas * s.standard_error + kRounding) << c.bsdf;
+    EXPECT_GE(s.mean, 1.0 - c.max_loss - kSigmas * s.standard_error) << c.bsdf;
+  }
+}
+
 }  // namespace
 }  // namespace darkroom::testing
