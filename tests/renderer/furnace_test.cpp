@@ -214,5 +214,36 @@ TEST_F(MaterialFurnaceTest, RoughMirrorAndPlasticsStayBelowOne) {
   }
 }
 
+TEST_F(MaterialFurnaceTest, TransmissionAgreesForEveryLightStrategy) {
+  // A rough glass and a rough gold sphere inside an emitting enclosure: light sampling through
+  // the transmissive lobe (shadow rays leaving from the far side) and BSDF sampling estimate
+  // the same depth-limited integral, so the three strategies agree within their errors.
+  std::string body = R"(
+  <shape type="sphere"><float name="radius" value="4"/><boolean name="flipNormals" value="true"/>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
+    <emitter type="area"><rgb name="radiance" value="1"/></emitter></shape>
+  <shape type="sphere"><float name="radius" value="1"/><point name="center" x="-0.6" y="0" z="0"/>
+    <bsdf type="roughdielectric"><string name="distribution" value="ggx"/><float name="alpha" value="0.3"/></bsdf></shape>
+  <shape type="sphere"><float name="radius" value="0.5"/><point name="center" x="1" y="0" z="0"/>
+    <bsdf type="roughconductor"><string name="material" value="Au"/><float name="alpha" value="0.2"/></bsdf></shape>)";
+  write_text(path("strategies.xml"), scene_xml(8, 8, "0,0,-3", "0,0,0", "0,1,0", 60, body, 4));
+  Scene scene = load_scene(path("strategies.xml"));
+  double mean[3], error[3];
+  int i = 0;
+  for (LightStrategy strategy :
+       {LightStrategy::Mis, LightStrategy::BsdfOnly, LightStrategy::LightOnly}) {
+    RenderSettings settings;
+    settings.spp = 256;
+    settings.strategy = strategy;
+    ChannelStats s = channel_stats(render_scene(scene, settings).image, 0);
+    fmt::print("rough glass and gold, depth 4, strategy {}: {:.5f} +- {:.5f}\n", int(strategy),
+               s.mean, s.standard_error);
+    mean[i] = s.mean;
+    error[i++] = s.standard_error;
+  }
+  for (int k = 1; k < 3; ++k)
+    EXPECT_NEAR(mean[k], mean[0], kSigmas * std::hypot(error[k], error[0]) + kRounding) << k;
+}
+
 }  // namespace
 }  // namespace darkroom::testing
