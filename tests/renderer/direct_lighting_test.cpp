@@ -131,6 +131,25 @@ TEST_F(DirectLightingTest, SpotLightInverseSquareAndFalloff) {
   EXPECT_NEAR(scene.spot_lights[0].beam_width, 15 * kPi / 180, 1e-6);
 }
 
+TEST_F(DirectLightingTest, SpotLightProjectsItsTexture) {
+  // Straight above the origin at height 3, the axis tilted in y so that the origin is seen at
+  // uv = (1/2, 1/2 +- 1/4) of Mitsuba's projection uv = 1/2 + 1/2 (x, y) / (z tan cutoff); a
+  // checkerboard shifted by uoffset 1/4 (u = 1/2 is a check edge) gives color0 at v = 3/4 and
+  // color1 at v = 1/4. Beam 35 > tilt 22.8 degrees: no falloff.
+  const double cutoff = 40 * kPi / 180, psi = std::atan(0.5 * std::tan(cutoff));
+  auto scene = [&](double aim_y) {
+    return plane_scene(fmt::format(R"(<emitter type="spot"><rgb name="intensity" value="9"/>
+      <float name="cutoffAngle" value="40"/><float name="beamWidth" value="35"/>
+      <texture type="checkerboard" name="texture"><rgb name="color0" value="1"/><rgb name="color1" value="0.25"/>
+        <float name="uoffset" value="0.25"/></texture>
+      <transform name="toWorld"><lookat origin="0,0,3" target="0,{},0" up="0,1,0"/></transform></emitter>)",
+                                   aim_y));
+  };
+  expect_all_strategies(scene(-3 * std::tan(psi)), kRho / kPi * 9 * 1.0 / 9, 16, false);
+  expect_all_strategies(scene(3 * std::tan(psi)), kRho / kPi * 9 * 0.25 / 9, 16, false);
+  EXPECT_LT(centre(scene(3 * std::tan(psi)), LightStrategy::Mis, 16).standard_error, 1e-4);
+}
+
 TEST_F(DirectLightingTest, LightChoiceByPowerWithTheSceneRadiusForLightsAtInfinity) {
   // Plane [-100, 100]^2: bounding radius R = 100 sqrt(2). Powers: point 4 pi I, directional
   // pi R^2 E, constant background 4 pi^2 R^2 Le; each choice = half by power, half uniform.
