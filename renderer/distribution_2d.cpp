@@ -13,15 +13,15 @@ constexpr float kOneMinusEpsilon = 0.99999994f;
 
 }  // namespace
 
-Distribution1D::Distribution1D(std::vector<float> values) : values_(std::move(values)) {
-  assert(!values_.empty());
-  const std::size_t n = values_.size();
+Distribution1D::Distribution1D(const std::vector<float>& values) {
+  assert(!values.empty());
+  const std::size_t n = values.size();
   cdf_.assign(n + 1, 0.0);
   // Accumulated in double: a 4096-wide row of float sums would lose the small cells' share.
+  // Negative and non-finite values count as 0.
   for (std::size_t i = 0; i < n; ++i) {
-    float v = values_[i];
-    values_[i] = std::isfinite(v) && v > 0 ? v : 0.0f;
-    cdf_[i + 1] = cdf_[i] + double(values_[i]);
+    float v = values[i];
+    cdf_[i + 1] = cdf_[i] + (std::isfinite(v) && v > 0 ? double(v) : 0.0);
   }
   integral_ = cdf_[n] / double(n);
   for (std::size_t i = 1; i <= n; ++i)
@@ -30,7 +30,7 @@ Distribution1D::Distribution1D(std::vector<float> values) : values_(std::move(va
 }
 
 float Distribution1D::sample(float u, float* pdf, std::size_t* cell) const {
-  const std::size_t n = values_.size();
+  const std::size_t n = size();
   // The cell i with cdf_[i] <= u < cdf_[i + 1]; empty cells (equal bounds) are never chosen.
   auto it = std::upper_bound(cdf_.begin(), cdf_.end(), double(u));
   std::size_t i = std::min<std::size_t>(std::size_t(it - cdf_.begin()) - 1, n - 1);
@@ -42,7 +42,7 @@ float Distribution1D::sample(float u, float* pdf, std::size_t* cell) const {
 }
 
 float Distribution1D::pdf(float x) const {
-  const std::size_t n = values_.size();
+  const std::size_t n = size();
   if (!(x >= 0 && x < 1)) return 0;
   std::size_t i = std::min<std::size_t>(std::size_t(x * float(n)), n - 1);
   return float((cdf_[i + 1] - cdf_[i]) * double(n));
@@ -63,7 +63,7 @@ Distribution2D::Distribution2D(const std::vector<float>& values, std::size_t col
         std::vector<float>(values.begin() + r * columns, values.begin() + (r + 1) * columns));
     row_integrals[r] = float(conditional_.back().integral());
   }
-  marginal_ = Distribution1D(std::move(row_integrals));
+  marginal_ = Distribution1D(row_integrals);
 }
 
 V2f Distribution2D::sample(const V2f& u, float* pdf) const {

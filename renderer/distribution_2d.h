@@ -15,9 +15,9 @@ class Distribution1D {
   Distribution1D() = default;
   // n >= 1 non-negative values, one per cell of width 1/n. All zero: integral() == 0, and
   // sampling falls back to uniform (a caller with integral 0 should not sample at all).
-  explicit Distribution1D(std::vector<float> values);
+  explicit Distribution1D(const std::vector<float>& values);
 
-  std::size_t size() const { return values_.size(); }
+  std::size_t size() const { return cdf_.size() - 1; }
   // Mean of the values: the integral of the step function over [0, 1).
   double integral() const { return integral_; }
   // x in [0, 1) with density pdf(x); *cell = the cell holding x.
@@ -27,8 +27,9 @@ class Distribution1D {
   float cell_probability(std::size_t i) const;
 
  private:
-  std::vector<float> values_;
-  std::vector<double> cdf_;  // size n + 1, cdf_[0] = 0, cdf_[n] = 1
+  // Size n + 1, cdf_[0] = 0, cdf_[n] = 1; the values themselves are not kept (8 bytes a cell: a
+  // 4096 x 2048 env map's distribution takes 64 MiB).
+  std::vector<double> cdf_;
   double integral_ = 0;
 };
 

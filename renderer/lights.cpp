@@ -94,7 +94,7 @@ LightSet::LightSet(const Scene& scene) : scene_(scene), shape_light_(scene.shape
     lights_.push_back(Light{Kind::Background, -1, {}, 0});
     power.push_back(disk * 4 * kPi * luminance(scene.background));
   }
-  if (scene.envmap && scene.envmap->distribution.integral() > 0) {
+  if (scene.envmap && scene.envmap->distribution.integral() > 0 && scene.envmap->scale > 0) {
     envmap_light_ = int(lights_.size());
     lights_.push_back(Light{Kind::Envmap, -1, {}, 0});
     power.push_back(disk * float(envmap_luminance_integral(*scene.envmap)));
