@@ -17,10 +17,13 @@ struct BuildContext {
   std::vector<std::string> referenced_files;  // meshes and textures, for the scene hash
   std::map<const SceneObject*, int> bsdf_index;
   std::map<std::string, BitmapTexture> bitmaps;
+  std::string scene_file;                   // for resolve_file: Mitsuba's file resolver
+  std::vector<std::string> search_folders;  // <path> folders, in document order
 };
 
-// A file name of a property, resolved against the folder of the file that wrote it; a UserError
-// when it leaves ctx.root (read_scene_xml).
+// A file name of a property, found as Mitsuba's file resolver finds it (resolve_scene_path: the
+// folder of the file that wrote it, the scene's folder, the <path> folders); a UserError when it
+// leaves ctx.root (read_scene_xml).
 std::string resolve_file(const BuildContext& ctx, const Property& where_written,
                          const std::string& filename);
 

@@ -10,11 +10,7 @@ namespace darkroom {
 namespace fs = std::filesystem;
 
 std::string resolve_file(const BuildContext& ctx, const Property& p, const std::string& filename) {
-  fs::path file(filename);
-  if (file.is_relative()) file = fs::path(p.where.file).parent_path() / file;
-  const std::string path = file.lexically_normal().string();
-  check_inside_root(ctx.root, path, p.where);
-  return path;
+  return resolve_scene_path(filename, p.where, ctx.scene_file, ctx.search_folders, ctx.root);
 }
 
 namespace {

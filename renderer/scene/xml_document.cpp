@@ -30,6 +30,32 @@ void check_inside_root(const std::string& root, const std::string& file, const L
     fail_at(where, fmt::format("'{}' is outside the scene's folder", file));
 }
 
+std::string resolve_scene_path(const std::string& filename, const Location& written_at,
+                               const std::string& scene_file,
+                               const std::vector<std::string>& search_folders,
+                               const std::string& root) {
+  const fs::path name(filename);
+  std::vector<fs::path> candidates;
+  if (name.is_absolute()) {
+    candidates.push_back(name);
+  } else {
+    candidates.push_back(fs::path(written_at.file).parent_path() / name);
+    candidates.push_back(fs::path(scene_file).parent_path() / name);
+    for (auto folder = search_folders.rbegin(); folder != search_folders.rend(); ++folder)
+      candidates.push_back(fs::path(*folder) / name);
+  }
+  std::string chosen = candidates.front().lexically_normal().string();
+  for (const fs::path& candidate : candidates) {
+    std::error_code ignored;
+    if (fs::exists(candidate, ignored)) {
+      chosen = candidate.lexically_normal().string();
+      break;
+    }
+  }
+  check_inside_root(root, chosen, written_at);
+  return chosen;
+}
+
 std::vector<double> parse_numbers(const std::string& text, const Location& where) {
   std::vector<double> values;
   const char* p = text.data();
@@ -153,23 +179,62 @@ class Reader {
         // -D wins over <default>; the first <default> of a name wins over later ones.
         out_.parameters.emplace(name, value);
       } else if (tag == "include") {
-        fs::path target = fs::path(attr(file, node, "filename", true));
-        if (target.is_relative()) target = fs::path(path).parent_path() / target;
-        check_inside_root(out_.root, target.lexically_normal().string(), where);
-        read_file(target.lexically_normal().string(), &where, depth + 1);
+        read_file(resolve(attr(file, node, "filename", true), where), &where, depth + 1);
+      } else if (tag == "path") {
+        add_search_folder(attr(file, node, "value", true), where);
+      } else if (tag == "alias") {
+        const std::string id = attr(file, node, "id", true), as = attr(file, node, "as", true);
+        auto it = ids_.find(id);
+        if (it == ids_.end())
+          fail_at(where, fmt::format("<alias id=\"{}\"> names no object defined before it", id));
+        remember_id(as, it->second, where);
       } else if (kObjectTags.count(tag)) {
         auto object = read_object(file, node);
         out_.objects.push_back(object);
       } else if (tag == "ref") {
         out_.warnings.push_back(
             fmt::format("{}: a top-level <ref> does nothing; ignored", where.str()));
+      } else if (file.mitsuba3) {
+        fail_at(where, fmt::format("unknown element <{}> (Mitsuba 3 refuses it too)", tag));
       } else {
         out_.warnings.push_back(fmt::format("{}: unknown element <{}> ignored", where.str(), tag));
       }
     }
   }
 
+  std::string resolve(const std::string& filename, const Location& where) const {
+    return resolve_scene_path(filename, where, out_.scene_file, out_.search_folders, out_.root);
+  }
+
  private:
+  // Mitsuba's <path>: relative to the file that declares it, else found as files are; it must
+  // exist. Later files (and later <path>s) search it.
+  void add_search_folder(const std::string& value, const Location& where) {
+    fs::path folder(value);
+    if (folder.is_relative()) {
+      folder = fs::path(where.file).parent_path() / folder;
+      std::error_code ignored;
+      if (!fs::is_directory(folder, ignored)) folder = resolve(value, where);
+    }
+    const std::string normal = folder.lexically_normal().string();
+    check_inside_root(out_.root, normal, where);
+    std::error_code ignored;
+    if (!fs::is_directory(normal, ignored))
+      fail_at(where, fmt::format("<path> folder '{}' does not exist", normal));
+    out_.search_folders.push_back(normal);
+  }
+
+  // Mitsuba 3 refuses a second object of one id; 0.6 files keep the last one, as before.
+  void remember_id(const std::string& id, const std::shared_ptr<SceneObject>& object,
+                   const Location& where) {
+    auto [it, inserted] = ids_.emplace(id, object);
+    if (inserted) return;
+    if (object->mitsuba3)
+      fail_at(where, fmt::format("id '{}' is used twice (first at {})", id,
+                                 it->second->where.str()));
+    it->second = object;
+  }
+
   // An attribute value after $name substitution.
   std::string attr(const SourceFile& file, const pugi::xml_node& node, const char* name,
                    bool required) {
@@ -209,7 +274,8 @@ class Reader {
   void warn_unknown_attributes(const SourceFile& file, const pugi::xml_node& node) {
     static const std::set<std::string> known = {"name", "value", "x", "y", "z"};
     for (pugi::xml_attribute a : node.attributes())
-      if (!known.count(a.name()))
+      if (!known.count(a.name()) &&
+          !(std::string(node.name()) == "spectrum" && std::string(a.name()) == "filename"))
         out_.warnings.push_back(fmt::format("{}: attribute '{}' of <{}> is not supported; ignored",
                                             file.at(node).str(), a.name(), node.name()));
   }
@@ -238,6 +304,14 @@ class Reader {
 
   Color read_color(const SourceFile& file, const pugi::xml_node& node, const std::string& tag) {
     Location where = file.at(node);
+    if (tag == "spectrum" && node.attribute("type"))
+      fail_at(where, fmt::format("spectrum plugins (<spectrum type=\"{}\">) are not supported; "
+                                 "give the colour as <rgb>", attr(file, node, "type", false)));
+    if (tag == "spectrum" && node.attribute("filename")) {
+      if (node.attribute("value"))
+        fail_at(where, "<spectrum> takes a value or a filename, not both");
+      return spectrum_to_rgb(read_spectrum_file(attr(file, node, "filename", true), where));
+    }
     std::string value = attr(file, node, "value", true);
     if (tag == "spectrum") {
       if (value.find(':') == std::string::npos) {
@@ -286,6 +360,43 @@ class Reader {
     return tag == "srgb" ? srgb_to_linear(c) : c;
   }
 
+  // Mitsuba's .spd file: "wavelength value" per line, '#' comments, wavelengths increasing.
+  std::vector<std::pair<float, float>> read_spectrum_file(const std::string& name,
+                                                          const Location& where) {
+    const std::string path = resolve(name, where);
+    std::error_code ignored;
+    if (!fs::is_regular_file(path, ignored))
+      fail_at(where, fmt::format("spectrum file '{}' does not exist or is not a regular file", path));
+    std::ifstream in(path);
+    std::vector<std::pair<float, float>> samples;
+    std::string line;
+    int number = 0;
+    while (std::getline(in, line)) {
+      ++number;
+      line = line.substr(0, line.find('#'));
+      const Location at{path, number};
+      auto v = parse_numbers(line, at);
+      if (v.empty()) continue;
+      if (v.size() != 2) fail_at(at, "a spectrum file line is not 'wavelength value'");
+      if (!samples.empty() && !(v[0] > samples.back().first))
+        fail_at(at, "spectrum wavelengths must increase");
+      samples.emplace_back(float(v[0]), float(v[1]));
+      if (samples.size() > 100000) fail_at(at, "more than 100000 spectrum samples");
+    }
+    if (samples.empty()) fail_at(where, fmt::format("spectrum file '{}' has no samples", path));
+    out_.files.push_back(path);
+    return samples;
+  }
+
+  // Mitsuba 3's lookat without 'up': any vector perpendicular to the view direction, the
+  // first of the orthonormal basis of Duff et al. 2017, "Building an Orthonormal Basis,
+  // Revisited" (JCGT 6(1)), listing 3.
+  static V3f perpendicular(const V3f& n) {
+    const float sign = std::copysign(1.0f, n.z);
+    const float a = -1.0f / (sign + n.z), b = n.x * n.y * a;
+    return V3f(1.0f + sign * n.x * n.x * a, sign * b, -sign * n.x);
+  }
+
   // Mitsuba applies a transform's children in order, each on the left (column vectors); in
   // Imath's row-vector convention that is M = M * T.
   M44f read_transform(const SourceFile& file, const pugi::xml_node& node) {
@@ -307,11 +418,14 @@ class Reader {
         t.setAxisAngle(normalize(axis), float(angle[0]) * kPi / 180);
       } else if (tag == "matrix") {
         auto v = parse_numbers(attr(file, child, "value", true), where);
-        if (v.size() != 16)
-          fail_at(where, fmt::format("<matrix> has {} numbers, not 16", v.size()));
-        for (int r = 0; r < 4; ++r)
-          for (int c = 0; c < 4; ++c)
-            t[c][r] = float(v[4 * r + c]);  // Mitsuba row-major A; Imath A^T
+        // Mitsuba 3 also takes 9 numbers: the 3x3 linear part, no translation.
+        const int n = v.size() == 9 && file.mitsuba3 ? 3 : 4;
+        if (int(v.size()) != n * n)
+          fail_at(where, fmt::format("<matrix> has {} numbers, not 16{}", v.size(),
+                                     file.mitsuba3 ? " or 9" : ""));
+        for (int r = 0; r < n; ++r)
+          for (int c = 0; c < n; ++c)
+            t[c][r] = float(v[n * r + c]);  // Mitsuba row-major A; Imath A^T
       } else if (tag == "lookAt" || tag == "lookat") {
         auto vec = [&](const char* name) {
           auto v = parse_numbers(attr(file, child, name, true), where);
@@ -319,10 +433,13 @@ class Reader {
           return V3f(float(v[0]), float(v[1]), float(v[2]));
         };
         V3f origin = vec("origin"), target = vec("target");
-        V3f up = child.attribute("up") ? vec("up") : V3f(0, 1, 0);
         V3f dir = target - origin;
         if (dir.length() == 0) fail_at(where, "lookAt origin and target are the same point");
         dir = normalize(dir);
+        // Without 'up', 0.6 files have always been read with +y; Mitsuba 3 takes any
+        // perpendicular (a zero 'up' too).
+        V3f up = child.attribute("up") ? vec("up") : file.mitsuba3 ? V3f(0) : V3f(0, 1, 0);
+        if (file.mitsuba3 && up.length() == 0) up = perpendicular(dir);
         V3f left = cross(normalize(up), dir);
         if (left.length() < 1e-6f) fail_at(where, "lookAt up is parallel to the view direction");
         left = normalize(left);
@@ -361,6 +478,9 @@ class Reader {
         object->children.push_back({parameter_name(file, attr(file, child, "name", false)), it->second});
         continue;
       }
+      if (tag == "include" || tag == "default" || tag == "path" || tag == "alias")
+        fail_at(where, fmt::format("<{}> inside an object is not supported; put it at the top "
+                                   "level of the file", tag));
       Property p;
       p.tag = tag;
       p.where = where;
@@ -380,6 +500,8 @@ class Reader {
         p.value = v;
       } else if (tag == "boolean") {
         std::string s = attr(file, child, "value", true);
+        std::transform(s.begin(), s.end(), s.begin(),
+                       [](unsigned char c) { return char(std::tolower(c)); });
         if (s != "true" && s != "false")
           fail_at(where, fmt::format("'{}' is not true or false", s));
         p.value = s == "true";
@@ -394,6 +516,8 @@ class Reader {
         p.value = read_transform(file, child);
       } else if (tag == "blackbody") {
         fail_at(where, "<blackbody> spectra are not supported; give the colour as <rgb>");
+      } else if (file.mitsuba3) {
+        fail_at(where, fmt::format("unknown element <{}> (Mitsuba 3 refuses it too)", tag));
       } else {
         object->properties.push_back(p);  // kept so report_unused names it
         out_.warnings.push_back(fmt::format("{}: unknown element <{}> ignored", where.str(), tag));
@@ -406,7 +530,7 @@ class Reader {
                                      existing.where.line));
       object->properties.push_back(std::move(p));
     }
-    if (!object->id.empty()) ids_[object->id] = object;
+    if (!object->id.empty()) remember_id(object->id, object, object->where);
     return object;
   }
 
@@ -422,6 +546,7 @@ XmlScene read_scene_xml(const std::string& path, const std::map<std::string, std
                         const std::string& root) {
   XmlScene scene;
   scene.root = root;
+  scene.scene_file = path;
   Reader reader(scene, defines);
   reader.read_file(path, nullptr, 0);
   return scene;

@@ -77,7 +77,19 @@ struct XmlScene {
   std::vector<std::string> warnings;
   std::map<std::string, std::string> parameters;  // after <default> and -D
   std::string root;                               // read_scene_xml's root, for the builder
+  std::string scene_file;                         // the file read_scene_xml was given
+  std::vector<std::string> search_folders;        // <path value="..."/>, in document order
 };
+
+// Mitsuba's file resolver, as files named in a scene are found: an absolute name as it is; a
+// relative one in the folder of the file that names it (an included file's own folder), then
+// in the scene file's folder, then in the <path> folders, the last declared first. The first
+// that exists is taken; when none does, the first candidate (so the error names it). A located
+// UserError when the result leaves root (see read_scene_xml).
+std::string resolve_scene_path(const std::string& filename, const Location& written_at,
+                               const std::string& scene_file,
+                               const std::vector<std::string>& search_folders,
+                               const std::string& root);
 
 // Parses path and everything it includes. defines (-D name=value) override <default>.
 // root: when not empty, every file the scene names (includes here; meshes and textures in the

@@ -19,6 +19,7 @@ darkroom_add_gtest(renderer_test LABELS unit
     texture_test.cpp
     bsdf_mitsuba_test.cpp
     bsdf_parser_test.cpp
+    mitsuba3_xml_test.cpp
   LIBS darkroom_renderer darkroom_tonemap)
 
 # End-to-end: the render executable, its options, the file it writes.

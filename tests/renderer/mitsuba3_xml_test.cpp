@@ -1,0 +1,228 @@
+// Mitsuba 3's XML forms: <path> search folders, <alias>, the value= forms of points and
+// transforms, 3x3 matrices, lookat without up, spectrum files, and the errors Mitsuba 3 would
+// give (unknown elements, duplicate ids) named by file and line.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "common/error.h"
+#include "renderer/scene/xml_document.h"
+#include "tests/renderer/render_test_util.h"
+#include "tests/support/test_support.h"
+
+namespace darkroom::testing {
+namespace {
+
+class Mitsuba3XmlTest : public TempDirTest {
+ protected:
+  std::string error_of(const std::string& text, const std::string& root = {}) {
+    write_text(path("s.xml"), text);
+    try {
+      load_scene(path("s.xml"), {}, root);
+    } catch (const UserError& e) {
+      return e.what();
+    }
+    return {};
+  }
+  // One triangle whose x coordinates are all `x`: tells apart which file was found.
+  void write_triangle(const std::string& name, float x) {
+    write_text(path(name), fmt::format("v {0} 0 0\nv {0} 1 0\nv {0} 0 1\nf 1 2 3\n", x));
+  }
+  // The warnings other than the one about a missing <sensor> (these scenes have none).
+  static std::vector<std::string> warnings(const Scene& scene) {
+    std::vector<std::string> out;
+    for (const std::string& w : scene.warnings)
+      if (w.find("no <sensor>") == std::string::npos) out.push_back(w);
+    return out;
+  }
+  static float first_x(const Scene& scene, std::size_t shape) {
+    return std::get<TriangleMesh>(scene.shapes.at(shape).geometry).positions.at(0).x;
+  }
+};
+
+TEST_F(Mitsuba3XmlTest, PathFoldersAreSearchedAfterTheSceneFolder) {
+  std::filesystem::create_directories(path("meshes"));
+  std::filesystem::create_directories(path("more"));
+  std::filesystem::create_directories(path("inc"));
+  write_triangle("meshes/a.obj", 1);
+  write_triangle("more/a.obj", 2);
+  write_triangle("more/b.obj", 3);
+  write_triangle("c.obj", 4);
+  write_triangle("more/c.obj", 5);
+  // The included file names a mesh found through the scene's <path>, and one beside itself.
+  write_triangle("inc/d.obj", 6);
+  write_text(path("inc/part.xml"), R"(<scene version="3.0.0">
+  <shape type="obj"><string name="filename" value="b.obj"/></shape>
+  <shape type="obj"><string name="filename" value="d.obj"/></shape>
+</scene>)");
+  write_text(path("s.xml"), R"(<scene version="3.0.0">
+  <path value="more"/>
+  <path value="meshes"/>
+  <shape type="obj"><string name="filename" value="a.obj"/></shape>
+  <shape type="obj"><string name="filename" value="c.obj"/></shape>
+  <include filename="part.xml"/>
+  <path value="inc"/>
+</scene>)");
+  // <include filename="part.xml"> is found only after <path value="inc"/>: Mitsuba reads in
+  // document order, so here it is missing, and the error names the line.
+  try {
+    load_scene(path("s.xml"));
+    ADD_FAILURE() << "the include resolved before its <path>";
+  } catch (const UserError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.xml:6:"), std::string::npos) << e.what();
+  }
+  write_text(path("s.xml"), R"(<scene version="3.0.0">
+  <path value="more"/>
+  <path value="meshes"/>
+  <path value="inc"/>
+  <shape type="obj"><string name="filename" value="a.obj"/></shape>
+  <shape type="obj"><string name="filename" value="c.obj"/></shape>
+  <include filename="part.xml"/>
+</scene>)");
+  Scene scene = load_scene(path("s.xml"));
+  ASSERT_EQ(scene.shapes.size(), 4u);
+  EXPECT_EQ(first_x(scene, 0), 1);  // the later <path> first, as Mitsuba prepends
+  EXPECT_EQ(first_x(scene, 1), 4);  // the scene's own folder before the <path> folders
+  EXPECT_EQ(first_x(scene, 2), 3);  // from the included file, through the scene's <path>
+  EXPECT_EQ(first_x(scene, 3), 6);  // beside the included file
+  EXPECT_TRUE(warnings(scene).empty()) << warnings(scene)[0];
+  // The hash covers the file found.
+  const std::string hash = scene.hash;
+  write_triangle("meshes/a.obj", 7);
+  EXPECT_NE(load_scene(path("s.xml")).hash, hash);
+}
+
+TEST_F(Mitsuba3XmlTest, PathFoldersMustExistAndStayInsideRoot) {
+  std::string e = error_of("<scene version=\"3.0.0\">\n<path value=\"nowhere\"/></scene>");
+  EXPECT_NE(e.find("s.xml:2: <path> folder"), std::string::npos) << e;
+  EXPECT_NE(e.find("does not exist"), std::string::npos) << e;
+  std::filesystem::create_directories(path("inside"));
+  const std::string root = path("inside");
+  write_text(path("inside/s.xml"), "<scene version=\"3.0.0\">\n<path value=\"..\"/></scene>");
+  try {
+    load_scene(path("inside/s.xml"), {}, root);
+    ADD_FAILURE() << "a <path> outside root was accepted";
+  } catch (const UserError& err) {
+    EXPECT_NE(std::string(err.what()).find("s.xml:2: "), std::string::npos) << err.what();
+    EXPECT_NE(std::string(err.what()).find("outside the scene's folder"), std::string::npos);
+  }
+  // A file found through a <path> folder inside root is read; one named outside is refused.
+  std::filesystem::create_directories(path("inside/m"));
+  write_triangle("inside/m/t.obj", 1);
+  write_text(path("inside/s.xml"), R"(<scene version="3.0.0"><path value="m"/>
+<shape type="obj"><string name="filename" value="t.obj"/></shape>
+<shape type="obj">
+<string name="filename" value="../../x.obj"/></shape></scene>)");
+  try {
+    load_scene(path("inside/s.xml"), {}, root);
+    ADD_FAILURE() << "a mesh outside root was accepted";
+  } catch (const UserError& err) {
+    EXPECT_NE(std::string(err.what()).find("s.xml:4: "), std::string::npos) << err.what();
+  }
+}
+
+TEST_F(Mitsuba3XmlTest, AliasesAndDuplicateIds) {
+  const char* body = R"(<scene version="3.0.0">
+  <bsdf type="diffuse" id="red"><rgb name="reflectance" value="0.8, 0.1, 0.1"/></bsdf>
+  <alias id="red" as="paint"/>
+  <shape type="sphere"><ref id="paint" name="bsdf"/></shape>
+</scene>)";
+  write_text(path("s.xml"), body);
+  Scene scene = load_scene(path("s.xml"));
+  const auto& diffuse = std::get<DiffuseBsdf>(scene.bsdfs[scene.shapes[0].bsdf].model);
+  EXPECT_FLOAT_EQ(std::get<ConstantTexture>(diffuse.reflectance).value.x, 0.8f);
+  std::string e = error_of(R"(<scene version="3.0.0">
+  <bsdf type="diffuse" id="a"/>
+  <bsdf type="diffuse" id="a"/>
+</scene>)");
+  EXPECT_NE(e.find("s.xml:3: id 'a' is used twice (first at"), std::string::npos) << e;
+  e = error_of("<scene version=\"3.0.0\">\n<alias id=\"nothing\" as=\"b\"/></scene>");
+  EXPECT_NE(e.find("s.xml:2: "), std::string::npos) << e;
+}
+
+TEST_F(Mitsuba3XmlTest, ValueFormsOfPointsVectorsAndTransforms) {
+  write_text(path("s.xml"), R"(<scene version="3.0.0">
+  <shape type="sphere"><point name="center" value="1, 2, 3"/></shape>
+  <shape type="sphere"><transform name="to_world">
+    <scale value="2"/><rotate value="0, 0, 1" angle="90"/><translate value="1 0 0"/>
+  </transform><boolean name="flip_normals" value="True"/></shape>
+  <shape type="sphere"><transform name="to_world">
+    <matrix value="2 0 0  0 2 0  0 0 2"/></transform><point name="center" value="1"/></shape>
+  <shape type="sphere"><transform name="to_world">
+    <matrix value="1 0 0 5  0 1 0 6  0 0 1 7  0 0 0 1"/></transform></shape>
+</scene>)");
+  Scene scene = load_scene(path("s.xml"));
+  ASSERT_EQ(scene.shapes.size(), 4u);
+  auto sphere = [&](int i) { return std::get<Sphere>(scene.shapes[i].geometry); };
+  EXPECT_EQ(sphere(0).center, V3f(1, 2, 3));
+  // scale 2, then rotate +x onto +y, then translate by +x: the origin lands on (1, 0, 0).
+  EXPECT_NEAR(sphere(1).center.x, 1, 1e-6);
+  EXPECT_NEAR(sphere(1).radius, 2, 1e-6);
+  EXPECT_TRUE(scene.shapes[1].flip_normals);
+  // A 3x3 matrix is the linear part only: (1,1,1) scaled by 2.
+  EXPECT_NEAR(sphere(2).center.x, 2, 1e-6);
+  EXPECT_NEAR(sphere(2).radius, 2, 1e-6);
+  EXPECT_EQ(sphere(3).center, V3f(5, 6, 7));
+  // 9 numbers in a 0.6 file, and 5 anywhere, are refused with the line.
+  std::string e = error_of(
+      "<scene>\n<shape type=\"sphere\"><transform name=\"toWorld\">\n<matrix value=\"1 0 0 0 1 0 0 "
+      "0 1\"/></transform></shape></scene>");
+  EXPECT_NE(e.find("s.xml:3: <matrix> has 9 numbers, not 16"), std::string::npos) << e;
+}
+
+TEST_F(Mitsuba3XmlTest, LookatWithoutUpTakesAPerpendicular) {
+  for (const char* target : {"0, 0, 1", "0, 1, 0", "1, 2, -3", "0, 0, -1"}) {
+    write_text(path("s.xml"), fmt::format(R"(<scene version="3.0.0"><sensor type="perspective">
+  <transform name="to_world"><lookat origin="1, 1, 1" target="{}"/></transform>
+</sensor></scene>)", target));
+    Scene scene = load_scene(path("s.xml"));
+    const M44f& m = scene.camera.to_world;
+    const V3f x(m[0][0], m[0][1], m[0][2]), y(m[1][0], m[1][1], m[1][2]), z(m[2][0], m[2][1], m[2][2]);
+    auto values = parse_numbers(target, Location{});
+    const V3f dir = normalize(V3f(float(values[0]), float(values[1]), float(values[2])) - V3f(1));
+    EXPECT_NEAR((z - dir).length(), 0, 1e-5) << target;
+    EXPECT_NEAR(x.length(), 1, 1e-5) << target;
+    EXPECT_NEAR(x.dot(z), 0, 1e-5) << target;
+    EXPECT_NEAR(y.dot(z), 0, 1e-5) << target;
+    EXPECT_NEAR((x.cross(y) - z).length(), 0, 1e-5) << target;  // right-handed
+  }
+}
+
+TEST_F(Mitsuba3XmlTest, SpectrumFilesAndUnsupportedSpectra) {
+  write_text(path("grey.spd"), "# a flat spectrum\n400 0.4\n500 0.4\n\n600 0.4  # comment\n700 0.4\n");
+  write_text(path("s.xml"), R"(<scene version="3.0.0"><shape type="sphere"><bsdf type="diffuse">
+    <spectrum name="reflectance" filename="grey.spd"/></bsdf></shape></scene>)");
+  Scene scene = load_scene(path("s.xml"));
+  const Color c =
+      std::get<ConstantTexture>(std::get<DiffuseBsdf>(scene.bsdfs[0].model).reflectance).value;
+  EXPECT_NEAR(c.y, 0.4f, 0.02f);
+  EXPECT_NEAR(c.x, c.z, 0.03f);
+  EXPECT_TRUE(warnings(scene).empty()) << warnings(scene)[0];
+  write_text(path("bad.spd"), "400 0.4\n300 0.4\n");
+  std::string e = error_of(R"(<scene version="3.0.0"><shape type="sphere"><bsdf type="diffuse">
+    <spectrum name="reflectance" filename="bad.spd"/></bsdf></shape></scene>)");
+  EXPECT_NE(e.find("bad.spd:2: spectrum wavelengths must increase"), std::string::npos) << e;
+  e = error_of(R"(<scene version="3.0.0"><shape type="sphere"><emitter type="area">
+    <spectrum type="blackbody" name="radiance"><float name="temperature" value="3000"/></spectrum>
+    </emitter></shape></scene>)");
+  EXPECT_NE(e.find("s.xml:2: spectrum plugins"), std::string::npos) << e;
+}
+
+TEST_F(Mitsuba3XmlTest, UnknownElementsAreErrorsInMitsuba3Files) {
+  std::string e = error_of("<scene version=\"3.0.0\">\n<shape type=\"sphere\">\n<colour "
+                           "name=\"x\" value=\"1\"/></shape></scene>");
+  EXPECT_NE(e.find("s.xml:3: unknown element <colour>"), std::string::npos) << e;
+  e = error_of("<scene version=\"3.0.0\">\n\n<thing/></scene>");
+  EXPECT_NE(e.find("s.xml:3: unknown element <thing>"), std::string::npos) << e;
+  e = error_of("<scene version=\"3.0.0\">\n<shape type=\"sphere\">\n<include filename=\"x.xml\"/>"
+               "</shape></scene>");
+  EXPECT_NE(e.find("s.xml:3: <include> inside an object"), std::string::npos) << e;
+  // 0.6 files keep today's reading: a warning.
+  write_text(path("s.xml"), "<scene version=\"0.6.0\">\n\n<thing/></scene>");
+  Scene scene = load_scene(path("s.xml"));
+  ASSERT_EQ(warnings(scene).size(), 1u);
+  EXPECT_NE(warnings(scene)[0].find("s.xml:3: unknown element <thing> ignored"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace darkroom::testing
