@@ -45,6 +45,7 @@ add_library(darkroom_renderer
   lights.cpp
   embree_scene.cpp
   integrator.cpp
+  direct_integrator.cpp
   render.cpp
   render_state.cpp
   bench_embree.cpp

@@ -6,16 +6,14 @@
 
 namespace darkroom {
 
-namespace {
-
 // Whether the light point at `dist` along o + t d is unoccluded. The shadow ray stops 1e-4
 // short of it, far above a triangle hit's float error. A sphere's is not so small: its far root
 // (a shadow ray inside an enclosing sphere light) has an error of ~eps r^2 / dist, so short chords
 // would hit the light itself before t_max; measured on the emitting-sphere furnace, 1.6e-4 of the
 // shadow rays were lost that way. For spheres an apparent occlusion is therefore checked with
 // the closest hit: it is the light itself within 1% of the distance, or a real occluder.
-bool visible(const PathContext& ctx, const V3f& o, const V3f& d, float dist, int light_shape,
-             std::uint64_t& rays) {
+bool light_visible(const PathContext& ctx, const V3f& o, const V3f& d, float dist,
+                   int light_shape, std::uint64_t& rays) {
   if (!ctx.embree.occluded(o, d, dist * (1 - 1e-4f))) return true;
   if (light_shape < 0 || !std::holds_alternative<Sphere>(ctx.scene.shapes[light_shape].geometry))
     return false;
@@ -24,6 +22,8 @@ bool visible(const PathContext& ctx, const V3f& o, const V3f& d, float dist, int
   return ctx.embree.intersect(o, d, dist * (1 + 1e-3f), hit) && hit.shape == light_shape &&
          hit.t > dist * 0.99f;
 }
+
+namespace {
 
 // MIS weight of an emitter found by a BSDF-sampled ray, light_pdf being the density with which
 // light sampling produces the same point: 1 after a delta bounce (light sampling cannot).
@@ -39,6 +39,8 @@ float bsdf_hit_weight(const PathSettings& settings, bool previous_delta, float p
 
 PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Rng& rng) {
   const Scene& scene = ctx.scene;
+  if (scene.integrator.type == IntegratorSettings::Type::Direct) return trace_direct(ctx, o, d, rng);
+  const bool hide_emitters = scene.integrator.hide_emitters;  // from camera rays only
   const PathSettings& settings = ctx.settings;
   const int max_depth = settings.max_depth;
   const bool use_light_sampling =
@@ -56,7 +58,7 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Rng& rng) {
     if (ctx.ray_log) ctx.ray_log->push_back({o, d, kInfinity, false});
     if (!ctx.embree.intersect(o, d, kInfinity, hit)) {
       // The background and the env map, light-sampled too: each weighted against its light pdf.
-      if (max_depth < 0 || depth <= max_depth)
+      if ((max_depth < 0 || depth <= max_depth) && !(hide_emitters && depth == 1))
         for (const EscapedLight& e : ctx.lights.escaped(d))
           if (!is_black(e.radiance))
             result.radiance +=
@@ -67,7 +69,8 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Rng& rng) {
     SurfacePoint sp = ctx.embree.surface(hit, o, d);
     V3f wo_world = -d;
 
-    if (shape.emissive() && dot(sp.ng, wo_world) > 0 && (max_depth < 0 || depth <= max_depth)) {
+    if (shape.emissive() && dot(sp.ng, wo_world) > 0 && (max_depth < 0 || depth <= max_depth) &&
+        !(hide_emitters && depth == 1)) {
       float light_pdf = previous_delta ? 0 : ctx.lights.pdf(hit.shape, previous_point, sp);
       result.radiance +=
           throughput * shape.emission * bsdf_hit_weight(settings, previous_delta, previous_pdf, light_pdf);
@@ -99,7 +102,7 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Rng& rng) {
           V3f dir = ls.infinite ? ls.wi : to_light / dist;
           ++result.rays;
           if (ctx.ray_log && dist > 0) ctx.ray_log->push_back({origin, dir, dist * (1 - 1e-4f), true});
-          if (dist > 0 && visible(ctx, origin, dir, dist, ls.shape, result.rays)) {
+          if (dist > 0 && light_visible(ctx, origin, dir, dist, ls.shape, result.rays)) {
             float weight = 1;
             if (!ls.delta && settings.strategy == LightStrategy::Mis)
               weight = power_heuristic(ls.pdf, bsdf_pdf(bsdf, wo, wi, sp.uv));

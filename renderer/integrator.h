@@ -49,7 +49,15 @@ struct PathResult {
   std::uint64_t rays = 0;
 };
 
-// Radiance arriving along the ray o + t d (d unit) from the scene.
+// Radiance arriving along the ray o + t d (d unit) from the scene, by the scene's integrator:
+// path tracing here, Mitsuba's `direct` in trace_direct.
 PathResult trace_path(const PathContext& context, V3f o, V3f d, Rng& rng);
+// Emitters seen along the ray plus light reflected once at its first hit (direct_integrator.cpp).
+PathResult trace_direct(const PathContext& context, V3f o, V3f d, Rng& rng);
+
+// Whether the point `dist` along o + t d on light shape `light_shape` (-1: a point light) is
+// unoccluded; counts the extra ray it may trace in `rays`.
+bool light_visible(const PathContext& context, const V3f& o, const V3f& d, float dist,
+                   int light_shape, std::uint64_t& rays);
 
 }  // namespace darkroom

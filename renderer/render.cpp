@@ -48,6 +48,7 @@ RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
   PathSettings path_settings;
   path_settings.max_depth = settings.max_depth.value_or(scene.max_depth);
   path_settings.strategy = settings.strategy;
+  path_settings.roulette_depth = scene.integrator.rr_depth;
   PathContext context{scene, embree, lights, path_settings};
 
   const int pixels = crop.width * crop.height;

@@ -52,7 +52,17 @@ struct Camera {
   int width = 256, height = 256;
 };
 
+// The scene's <integrator>: Mitsuba's `path`, or `direct` (direct_integrator.cpp).
+struct IntegratorSettings {
+  enum class Type { Path, Direct } type = Type::Path;
+  int rr_depth = 5;            // path: Russian roulette from this depth on (Mitsuba's default)
+  bool hide_emitters = false;  // emitters (and the background) not seen by camera rays
+  int emitter_samples = 1;     // direct: light samples per hit, MIS-combined with...
+  int bsdf_samples = 1;        // ...these BSDF samples (Mitsuba's shading_samples default 1)
+};
+
 struct Scene {
+  IntegratorSettings integrator;
   Camera camera;
   std::vector<Bsdf> bsdfs;
   std::vector<Shape> shapes;

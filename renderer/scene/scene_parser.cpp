@@ -3,6 +3,7 @@
 #include "renderer/scene/scene_parser.h"
 
 #include <cmath>
+#include <set>
 
 #include "common/error.h"
 #include "renderer/scene/scene_builder.h"
@@ -101,29 +102,66 @@ void build_sensor(Scene& scene, SceneObject& s) {
   s.report_unused(scene.warnings);
 }
 
+// A sample count of the direct integrator: an <integer> from 0 to 2^20.
+int sample_count_of(SceneObject& i, const char* name, std::int64_t fallback) {
+  const std::int64_t n = i.get_integer(name, fallback);
+  if (n < 0 || n > (1 << 20))
+    fail_at(i.find(name)->where, fmt::format("{} {} is not in 0 to 2^20", name, n));
+  return int(n);
+}
+
 void build_integrator(Scene& scene, SceneObject& i) {
-  if (i.type == "direct") {
-    warn(scene, i.where, "integrator 'direct' rendered as 'path' with maxDepth 2");
-    for (Property& p : i.properties) p.used = true;
-    scene.max_depth = 2;
+  IntegratorSettings& settings = scene.integrator;
+  if (i.type == "moment") {
+    // Mitsuba's wrapper that adds the second moment to its output: our EXRs always carry it
+    // (the moment2 channels), so the wrapped integrator is all there is to read.
+    auto inner = i.children_with("integrator");
+    if (inner.size() != 1)
+      fail_at(i.where, "integrator 'moment' needs exactly one nested <integrator>");
+    i.report_unused(scene.warnings);
+    build_integrator(scene, *inner[0]);
     return;
   }
+  if (i.type == "direct") {
+    settings.type = IntegratorSettings::Type::Direct;
+    if (i.has("shading_samples") && (i.has("emitter_samples") || i.has("bsdf_samples")))
+      fail_at(i.where, "give 'shading_samples' or 'emitter_samples'/'bsdf_samples', not both");
+    const int shading = sample_count_of(i, "shading_samples", 1);
+    settings.emitter_samples = sample_count_of(i, "emitter_samples", shading);
+    settings.bsdf_samples = sample_count_of(i, "bsdf_samples", shading);
+    if (settings.emitter_samples + settings.bsdf_samples == 0)
+      fail_at(i.where, "integrator 'direct' needs at least one emitter or BSDF sample");
+    settings.hide_emitters = i.get_boolean("hide_emitters", false);
+    scene.max_depth = 2;  // what the output records: emitters and direct light
+    i.report_unused(scene.warnings);
+    return;
+  }
+  // Without participating media these estimate what `path` does (the same expectation).
+  static const std::set<std::string> path_like = {
+      "volpath", "volpath_simple", "volpathmis", "bdpt", "pssmlt", "mlt", "erpt", "ptracer",
+      "prb", "prb_basic", "prbvolpath"};
   if (i.type != "path") {
-    if (i.type == "ao" || i.type == "field" || i.type == "adaptive" || i.type == "irrcache" ||
-        i.type == "multichannel")
-      fail_at(i.where, fmt::format("integrator '{}' has no equivalent here (path)", i.type));
+    if (!path_like.count(i.type))
+      fail_at(i.where, fmt::format("integrator '{}' is not supported (path, direct, moment; "
+                                   "volpath, bdpt, mlt and others of path's expectation are "
+                                   "rendered as path)", i.type));
     warn(scene, i.where,
          fmt::format("integrator '{}' rendered by unidirectional path tracing (same expectation)",
                      i.type));
   }
   scene.max_depth = int(i.get_integer("max_depth", -1));
   if (scene.max_depth < -1 || scene.max_depth == 0)
-    fail_at(i.where, "maxDepth must be -1 or positive");
-  if (Property* p = i.find("rr_depth")) p->used = true;
-  if (Property* p = i.find("strict_normals")) p->used = true;
-  if (Property* p = i.find("hide_emitters")) {
-    p->used = true;
-    warn(scene, p->where, "hideEmitters not supported; emitters are visible");
+    fail_at(i.where, "max_depth must be -1 or positive");
+  const std::int64_t rr_depth = i.get_integer("rr_depth", 5);
+  if (rr_depth < 1 || rr_depth > 1000000)
+    fail_at(i.where, fmt::format("rr_depth {} is not in 1 to 10^6", rr_depth));
+  settings.rr_depth = int(rr_depth);
+  settings.hide_emitters = i.get_boolean("hide_emitters", false);
+  // Mitsuba's strict_normals: no light leaks where shading and geometric normals disagree on
+  // a side; our BSDFs are evaluated in the shading frame, so it is a warning when asked for.
+  if (Property* p = i.find("strict_normals")) {
+    if (i.get_boolean("strict_normals", false))
+      warn(scene, p->where, "strict_normals not supported; shading normals are used as they are");
   }
   if (i.type == "path")
     i.report_unused(scene.warnings);

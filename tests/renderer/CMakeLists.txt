@@ -20,6 +20,7 @@ darkroom_add_gtest(renderer_test LABELS unit
     bsdf_mitsuba_test.cpp
     bsdf_parser_test.cpp
     mitsuba3_xml_test.cpp
+    direct_integrator_test.cpp
   LIBS darkroom_renderer darkroom_tonemap)
 
 # End-to-end: the render executable, its options, the file it writes.
