@@ -30,7 +30,8 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Rng& rng) {
   ++result.rays;
   if (ctx.ray_log) ctx.ray_log->push_back({o, d, kInfinity, false});
   if (!ctx.embree.intersect(o, d, kInfinity, hit)) {
-    if (show_emitters) result.radiance = scene.background;
+    if (show_emitters)
+      for (const EscapedLight& e : ctx.lights.escaped(d)) result.radiance += e.radiance;
     return result;
   }
   const Shape& shape = scene.shapes[hit.shape];
@@ -59,13 +60,13 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Rng& rng) {
       const Color f = bsdf_eval(bsdf, wo, wi, sp.uv) * std::fabs(wi.z);
       if (is_black(f)) continue;
       const V3f origin = offset_ray_origin(sp.p, dot(ls.wi, sp.ng) > 0 ? sp.ng : -sp.ng);
-      const V3f to_light = ls.point - origin;
-      const float dist = to_light.length();
+      // Lights at infinity: the shadow ray is unbounded.
+      const V3f to_light = ls.infinite ? ls.wi : ls.point - origin;
+      const float dist = ls.infinite ? kInfinity : to_light.length();
+      const V3f dir = ls.infinite ? ls.wi : to_light / dist;
       ++result.rays;
-      if (ctx.ray_log && dist > 0)
-        ctx.ray_log->push_back({origin, to_light / dist, dist * (1 - 1e-4f), true});
-      if (!(dist > 0) || !light_visible(ctx, origin, to_light / dist, dist, ls.shape, result.rays))
-        continue;
+      if (ctx.ray_log && dist > 0) ctx.ray_log->push_back({origin, dir, dist * (1 - 1e-4f), true});
+      if (!(dist > 0) || !light_visible(ctx, origin, dir, dist, ls.shape, result.rays)) continue;
       // A delta light has no BSDF-sampling counterpart: its samples carry full weight.
       const float weight =
           ls.delta || n_bsdf == 0
@@ -86,8 +87,13 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Rng& rng) {
     ++result.rays;
     if (ctx.ray_log) ctx.ray_log->push_back({origin, dir, kInfinity, false});
     if (!ctx.embree.intersect(origin, dir, kInfinity, next)) {
-      // The background is not light-sampled: BSDF samples carry it at full weight.
-      result.radiance += s->weight * scene.background * (1 / n_bsdf);
+      // The background and the env map are light-sampled too: each weighted against its pdf.
+      for (const EscapedLight& e : ctx.lights.escaped(dir)) {
+        if (is_black(e.radiance)) continue;
+        const float weight =
+            s->delta || !light_sampling ? 1 : mis_weight(n_bsdf, s->pdf, n_light, e.pdf);
+        result.radiance += s->weight * e.radiance * (weight / n_bsdf);
+      }
       continue;
     }
     const Shape& light = scene.shapes[next.shape];
