@@ -28,8 +28,9 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Rng& rng) {
   PathResult result;
   RayHit hit;
   ++result.rays;
-  if (ctx.ray_log) ctx.ray_log->push_back({o, d, kInfinity, false});
-  if (!ctx.embree.intersect(o, d, kInfinity, hit)) {
+  const float t_max = camera_ray_length(scene.camera, d);  // to the far clip plane
+  if (ctx.ray_log) ctx.ray_log->push_back({o, d, t_max, false});
+  if (!ctx.embree.intersect(o, d, t_max, hit)) {
     if (show_emitters)
       for (const EscapedLight& e : ctx.lights.escaped(d)) result.radiance += e.radiance;
     return result;

@@ -55,8 +55,10 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Rng& rng) {
   for (int depth = 1;; ++depth) {
     RayHit hit;
     ++result.rays;
-    if (ctx.ray_log) ctx.ray_log->push_back({o, d, kInfinity, false});
-    if (!ctx.embree.intersect(o, d, kInfinity, hit)) {
+    // The camera ray ends at the far clip plane.
+    const float t_max = depth == 1 ? camera_ray_length(scene.camera, d) : kInfinity;
+    if (ctx.ray_log) ctx.ray_log->push_back({o, d, t_max, false});
+    if (!ctx.embree.intersect(o, d, t_max, hit)) {
       // The background and the env map, light-sampled too: each weighted against its light pdf.
       if ((max_depth < 0 || depth <= max_depth) && !(hide_emitters && depth == 1))
         for (const EscapedLight& e : ctx.lights.escaped(d))

@@ -50,6 +50,9 @@ struct Camera {
   M44f to_world;  // Imath row-vector convention
   float tan_half_x = 1, tan_half_y = 1;
   int width = 256, height = 256;
+  // Mitsuba's clip planes, distances along the view axis (0 and infinity: no clipping).
+  float near_clip = 0, far_clip = kInfinity;
+  V2f principal_point_offset{0, 0};  // in film widths and heights, added to the film position
 };
 
 // The scene's <integrator>: Mitsuba's `path`, or `direct` (direct_integrator.cpp).
@@ -79,8 +82,12 @@ struct Scene {
   std::string hash;                   // of the XML, every file it references and the -D values
 };
 
-// Camera ray through film position (fx, fy) in pixels, (0, 0) the top-left corner.
+// Camera ray through film position (fx, fy) in pixels, (0, 0) the top-left corner; it starts
+// on the near clip plane.
 void camera_ray(const Camera& camera, float fx, float fy, V3f& origin, V3f& direction);
+// How far the camera ray of unit direction d, started on the near plane, may go: to the far
+// clip plane.
+float camera_ray_length(const Camera& camera, const V3f& direction);
 
 // A point on a surface, as the integrator needs it.
 struct SurfacePoint {

@@ -16,6 +16,71 @@ void warn(Scene& scene, const Location& where, const std::string& text) {
   scene.warnings.push_back(fmt::format("{}: {}", where.str(), text));
 }
 
+// Mitsuba's focal_length: a <float> or a <string> "<x>mm" (or "<x>"), default 50 mm.
+double focal_length_mm(SceneObject& s) {
+  Property* p = s.find("focal_length");
+  if (!p) return 50;
+  double value = 0;
+  if (std::holds_alternative<std::string>(p->value)) {
+    std::string text = s.get_string("focal_length", "");
+    if (text.size() > 2 && text.compare(text.size() - 2, 2, "mm") == 0)
+      text.resize(text.size() - 2);
+    auto v = parse_numbers(text, p->where);
+    if (v.size() != 1) fail_at(p->where, fmt::format("focal_length '{}' is not <x>mm", text));
+    value = v[0];
+  } else {
+    value = s.get_float("focal_length", 50);
+  }
+  if (!(value > 0)) fail_at(p->where, fmt::format("focal_length {} must be positive", value));
+  return value;
+}
+
+// Mitsuba's hdrfilm. We always write float32 RGB (plus the moment2 channels) to render's -o:
+// what the film asks for otherwise is a warning naming its line.
+void build_film(Scene& scene, SceneObject& f) {
+  Camera& camera = scene.camera;
+  if (f.type != "hdrfilm")
+    warn(scene, f.where, fmt::format("film '{}' treated as 'hdrfilm' (float EXR output)", f.type));
+  // Checked as read (int64): a width of 2^32 + 1 must not become 1 in an int.
+  const std::int64_t width = f.get_integer("width", 768), height = f.get_integer("height", 576);
+  if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
+    fail_at(f.where, fmt::format("film size {}x{} is not valid (1 to 16384 pixels a side)", width, height));
+  camera.width = int(width);
+  camera.height = int(height);
+  auto expect = [&](const char* name, std::initializer_list<const char*> faithful,
+                    const char* written) {
+    Property* p = f.find(name);
+    if (!p) return;
+    const std::string value = f.get_string(name, "");
+    for (const char* ok : faithful)
+      if (value == ok) return;
+    warn(scene, p->where, fmt::format("film {} '{}' not supported; written as {}", name, value, written));
+  };
+  expect("file_format", {"openexr", "exr"}, "OpenEXR");
+  expect("pixel_format", {"rgb"}, "RGB without alpha");
+  expect("component_format", {"float32"}, "float32");
+  // Settings that change nothing in our output: banners and logs (0.6), Kahan summation, the
+  // border of a box filter of radius 0.5.
+  for (const char* n : {"banner", "high_quality_edges", "attach_log", "compensate", "sample_border"})
+    if (Property* p = f.find(n)) p->used = true;
+  if (f.has("crop_offset_x") || f.has("crop_offset_y") || f.has("crop_width") ||
+      f.has("crop_height")) {
+    warn(scene, f.where, "film crop ignored; use render --crop");
+    for (const char* n : {"crop_offset_x", "crop_offset_y", "crop_width", "crop_height"})
+      if (Property* p = f.find(n)) p->used = true;
+  }
+  for (auto& rf : f.children_with("rfilter")) {
+    if (rf->type != "box") {
+      warn(scene, rf->where, fmt::format("rfilter '{}' not supported; used box", rf->type));
+      for (Property& p : rf->properties) p.used = true;
+    } else if (rf->get_float("radius", 0.5) != 0.5) {
+      warn(scene, rf->find("radius")->where, "box rfilter radius other than 0.5 not supported; used 0.5 (one pixel)");
+    }
+    rf->report_unused(scene.warnings);
+  }
+  f.report_unused(scene.warnings);
+}
+
 void build_sensor(Scene& scene, SceneObject& s) {
   if (s.type != "perspective" && s.type != "thinlens")
     fail_at(s.where, fmt::format("sensor '{}' is not supported (perspective)", s.type));
@@ -26,48 +91,43 @@ void build_sensor(Scene& scene, SceneObject& s) {
   }
   Camera& camera = scene.camera;
   camera.to_world = s.get_transform("to_world", M44f());
-  if (s.has("focal_length")) fail_at(s.where, "focalLength is not supported; give 'fov' in degrees");
-  // Without fov Mitsuba assumes a 50 mm lens on 35 mm film: 2 atan(18 / 50) = 39.6 deg along x.
-  if (!s.has("fov"))
-    warn(scene, s.where, "no 'fov': used 39.6 degrees (a 50 mm lens on 36 mm film)");
-  double fov = s.get_float("fov", 2 * std::atan(18.0 / 50.0) * 180 / kPi);
+  // Mitsuba's field of view: 'fov' along 'fov_axis', or from 'focal_length' (a number or
+  // "<x>mm", default 50mm) on 36 x 24 mm film, measured along the diagonal.
+  if (s.has("fov") && s.has("focal_length"))
+    fail_at(s.where, "give 'fov' or 'focal_length', not both");
+  double fov = 0;
+  std::string axis;
+  if (s.has("fov")) {
+    fov = s.get_float("fov", 0);
+    axis = s.get_string("fov_axis", "x");
+  } else {
+    const double focal = focal_length_mm(s);
+    fov = 2 * std::atan(std::sqrt(36.0 * 36.0 + 24.0 * 24.0) / (2 * focal)) * 180 / kPi;
+    axis = "diagonal";
+    if (Property* p = s.find("fov_axis")) p->used = true;  // Mitsuba ignores it here too
+  }
   if (!(fov > 0 && fov < 180))
     fail_at(s.where, fmt::format("fov {} is not in (0, 180) degrees", fov));
-  std::string axis = s.get_string("fov_axis", "x");
-  for (const char* n : {"near_clip", "far_clip", "shutter_open", "shutter_close"})
-    if (Property* p = s.find(n)) {
-      p->used = true;
-      warn(scene, p->where, fmt::format("sensor '{}' not supported; ignored", n));
-    }
+  // Clip planes: distances along the view axis, so a ray's are clip / cos(angle to the axis).
+  // Mitsuba 3's defaults in its files; 0.6 files are read as they always were (no clipping)
+  // unless they ask.
+  camera.near_clip = float(s.get_float("near_clip", s.mitsuba3 ? 1e-2 : 0));
+  camera.far_clip = float(s.get_float("far_clip", s.mitsuba3 ? 1e4 : kInfinity));
+  if (!(camera.near_clip >= 0 && camera.far_clip > camera.near_clip))
+    fail_at(s.where, fmt::format("near_clip {} and far_clip {} are not 0 <= near < far",
+                                 camera.near_clip, camera.far_clip));
+  // In units of the film's width and height, added to the film position (Mitsuba 3).
+  camera.principal_point_offset = V2f(float(s.get_float("principal_point_offset_x", 0)),
+                                      float(s.get_float("principal_point_offset_y", 0)));
+  // No animated transforms here: the shutter interval changes nothing.
+  for (const char* n : {"shutter_open", "shutter_close"})
+    if (Property* p = s.find(n)) p->used = true;
 
   camera.width = 768;  // Mitsuba's hdrfilm defaults
   camera.height = 576;
   auto films = s.children_with("film");
   if (films.size() > 1) fail_at(s.where, "a sensor takes one <film>");
-  if (!films.empty()) {
-    SceneObject& f = *films[0];
-    if (f.type != "hdrfilm")
-      warn(scene, f.where,
-           fmt::format("film '{}' treated as 'hdrfilm' (float EXR output)", f.type));
-    // Checked as read (int64): a width of 2^32 + 1 must not become 1 in an int.
-    const std::int64_t width = f.get_integer("width", 768), height = f.get_integer("height", 576);
-    if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
-      fail_at(f.where, fmt::format("film size {}x{} is not valid (1 to 16384 pixels a side)", width, height));
-    camera.width = int(width);
-    camera.height = int(height);
-    // Output-format settings: the EXR we write is decided by render's -o.
-    for (const char* n : {"file_format", "pixel_format", "component_format", "banner",
-                          "high_quality_edges", "attach_log"})
-      if (Property* p = f.find(n)) p->used = true;
-    if (f.has("crop_offset_x") || f.has("crop_width"))
-      warn(scene, f.where, "film crop ignored; use render --crop");
-    for (auto& rf : f.children_with("rfilter")) {
-      if (rf->type != "box")
-        warn(scene, rf->where, fmt::format("rfilter '{}' not supported; used box", rf->type));
-      for (Property& p : rf->properties) p.used = true;
-    }
-    f.report_unused(scene.warnings);
-  }
+  if (!films.empty()) build_film(scene, *films[0]);
   double aspect = double(camera.width) / camera.height;
   double t = std::tan(fov * kPi / 360);
   if (axis == "smaller") axis = aspect > 1 ? "y" : "x";
@@ -83,7 +143,7 @@ void build_sensor(Scene& scene, SceneObject& s) {
     camera.tan_half_x = float(t * aspect / diagonal);
     camera.tan_half_y = float(t / diagonal);
   } else {
-    fail_at(s.where, fmt::format("fovAxis '{}' is not x, y, diagonal, smaller or larger", axis));
+    fail_at(s.where, fmt::format("fov_axis '{}' is not x, y, diagonal, smaller or larger", axis));
   }
 
   for (auto& sampler : s.children_with("sampler")) {

@@ -224,5 +224,107 @@ TEST_F(Mitsuba3XmlTest, UnknownElementsAreErrorsInMitsuba3Files) {
   EXPECT_NE(warnings(scene)[0].find("s.xml:3: unknown element <thing> ignored"), std::string::npos);
 }
 
+// A camera at the origin looking down +z at an emitting plane z = 5 that fills the view.
+std::string clip_scene(const std::string& sensor_extra, const std::string& film_extra = {}) {
+  return fmt::format(R"(<scene version="3.0.0">
+  <sensor type="perspective"><float name="fov" value="90"/>{}
+    <film type="hdrfilm"><integer name="width" value="32"/><integer name="height" value="32"/>{}</film>
+  </sensor>
+  <shape type="rectangle"><transform name="to_world"><scale value="100"/>
+      <rotate value="1, 0, 0" angle="180"/><translate value="0, 0, 5"/></transform>
+    <emitter type="area"><rgb name="radiance" value="1"/></emitter></shape>
+</scene>)", sensor_extra, film_extra);
+}
+
+int lit_pixels(const Scene& scene) {
+  RenderSettings settings;
+  settings.spp = 1;
+  const Image image = render_scene(scene, settings).image;
+  int lit = 0;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) lit += image.at(x, y, 0) > 0;
+  return lit;
+}
+
+TEST_F(Mitsuba3XmlTest, ClipPlanesAreDistancesAlongTheViewAxis) {
+  // The corners see the plane 5 sqrt(3) away along their rays, but 5 along the view axis.
+  auto scene_with = [&](const std::string& clips) {
+    write_text(path("s.xml"), clip_scene(clips));
+    return load_scene(path("s.xml"));
+  };
+  EXPECT_EQ(lit_pixels(scene_with(R"(<float name="far_clip" value="5.01"/>)")), 32 * 32);
+  EXPECT_EQ(lit_pixels(scene_with(R"(<float name="far_clip" value="4.99"/>)")), 0);
+  EXPECT_EQ(lit_pixels(scene_with(R"(<float name="near_clip" value="5.01"/>)")), 0);
+  EXPECT_EQ(lit_pixels(scene_with(R"(<float name="near_clip" value="4.99"/>)")), 32 * 32);
+  // Mitsuba 3's defaults in a Mitsuba 3 file; a 0.6 file asks for none.
+  Scene scene = scene_with("");
+  EXPECT_FLOAT_EQ(scene.camera.near_clip, 0.01f);
+  EXPECT_FLOAT_EQ(scene.camera.far_clip, 1e4f);
+  EXPECT_NE(error_of(clip_scene(R"(<float name="near_clip" value="2"/><float name="far_clip" value="1"/>)"))
+                .find("s.xml:2: near_clip 2 and far_clip 1"),
+            std::string::npos);
+}
+
+TEST_F(Mitsuba3XmlTest, FocalLengthAndPrincipalPoint) {
+  // 50mm on 36 x 24 mm film along the diagonal; the film's own aspect decides the x extent.
+  for (const char* focal : {R"(<string name="focal_length" value="28mm"/>)",
+                            R"(<float name="focal_length" value="28"/>)"}) {
+    std::string text = clip_scene("");
+    text.replace(text.find(R"(<float name="fov" value="90"/>)"), 30, focal);
+    write_text(path("s.xml"), text);
+    Scene scene = load_scene(path("s.xml"));
+    const double half_diagonal = std::sqrt(36.0 * 36 + 24 * 24) / (2 * 28);
+    EXPECT_NEAR(scene.camera.tan_half_x, half_diagonal / std::sqrt(2), 1e-6) << focal;
+    EXPECT_NEAR(scene.camera.tan_half_y, half_diagonal / std::sqrt(2), 1e-6) << focal;
+  }
+  std::string e = error_of(clip_scene(R"(<string name="focal_length" value="50mm"/>)"));
+  EXPECT_NE(e.find("s.xml:2: give 'fov' or 'focal_length', not both"), std::string::npos) << e;
+  // The offset moves what the film shows: a light at the centre appears a quarter to the left.
+  const std::string spot = R"(<scene version="3.0.0">
+  <sensor type="perspective"><float name="fov" value="40"/>{}
+    <film type="hdrfilm"><integer name="width" value="32"/><integer name="height" value="32"/></film>
+  </sensor>
+  <shape type="sphere"><point name="center" value="0, 0, 10"/><float name="radius" value="0.3"/>
+    <emitter type="area"><rgb name="radiance" value="1"/></emitter></shape>
+</scene>)";
+  auto centroid_x = [&](const std::string& offset) {
+    write_text(path("s.xml"), fmt::format(fmt::runtime(spot), offset));
+    RenderSettings settings;
+    settings.spp = 4;
+    const Image image = render_scene(load_scene(path("s.xml")), settings).image;
+    double sum = 0, weighted = 0;
+    for (int y = 0; y < 32; ++y)
+      for (int x = 0; x < 32; ++x) {
+        sum += image.at(x, y, 0);
+        weighted += (x + 0.5) * image.at(x, y, 0);
+      }
+    return weighted / sum;
+  };
+  EXPECT_NEAR(centroid_x(""), 16, 0.5);
+  EXPECT_NEAR(centroid_x(R"(<float name="principal_point_offset_x" value="0.25"/>)"), 8, 0.5);
+}
+
+TEST_F(Mitsuba3XmlTest, FilmFormatsAndFiltersOutsideOurOutputAreWarnings) {
+  write_text(path("s.xml"), clip_scene("", R"(
+    <string name="pixel_format" value="rgb"/><string name="component_format" value="float32"/>
+    <string name="file_format" value="openexr"/><rfilter type="box"/>)"));
+  Scene scene = load_scene(path("s.xml"));
+  EXPECT_TRUE(scene.warnings.empty()) << scene.warnings[0];
+  write_text(path("s.xml"), clip_scene("", R"(
+    <string name="pixel_format" value="rgba"/>
+    <string name="component_format" value="float16"/>
+    <rfilter type="gaussian"><float name="stddev" value="0.3"/></rfilter>)"));
+  scene = load_scene(path("s.xml"));
+  std::string all;
+  for (const std::string& w : scene.warnings) all += w + "\n";
+  EXPECT_NE(all.find("s.xml:4: film pixel_format 'rgba' not supported; written as RGB without alpha"),
+            std::string::npos) << all;
+  EXPECT_NE(all.find("s.xml:5: film component_format 'float16' not supported; written as float32"),
+            std::string::npos) << all;
+  EXPECT_NE(all.find("s.xml:6: rfilter 'gaussian' not supported; used box"), std::string::npos)
+      << all;
+  EXPECT_EQ(scene.warnings.size(), 3u) << all;
+}
+
 }  // namespace
 }  // namespace darkroom::testing
