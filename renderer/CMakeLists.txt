@@ -32,8 +32,11 @@ add_library(darkroom_renderer
   bsdf/rough_plastic.cpp
   shape/triangle_mesh.cpp
   shape/sphere.cpp
+  shape/disk.cpp
+  shape/cylinder.cpp
   shape/obj_loader.cpp
   shape/ply_loader.cpp
+  shape/serialized_loader.cpp
   scene/xml_document.cpp
   scene/scene_object.cpp
   scene/scene_parser.cpp
@@ -42,6 +45,7 @@ add_library(darkroom_renderer
   emitter/envmap.cpp
   distribution_2d.cpp
   scene/bsdf_objects.cpp
+  scene/shape_objects.cpp
   lights.cpp
   embree_scene.cpp
   integrator.cpp
@@ -53,7 +57,8 @@ add_library(darkroom_renderer
 target_include_directories(darkroom_renderer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(darkroom_renderer
   PUBLIC darkroom_common Imath::Imath TBB::tbb fmt::fmt
-  PRIVATE darkroom_warnings embree pugixml::pugixml tinyobjloader::tinyobjloader PkgConfig::OIIO)
+  PRIVATE darkroom_warnings embree pugixml::pugixml tinyobjloader::tinyobjloader PkgConfig::OIIO
+          ZLIB::ZLIB)
 add_dependencies(darkroom_renderer darkroom_oiio)  # loaded at run time by image_io, not linked
 
 add_executable(render render_main.cpp)

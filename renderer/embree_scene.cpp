@@ -2,6 +2,7 @@
 
 #include <embree3/rtcore.h>
 
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -25,6 +26,67 @@ void embree_error(void* user, RTCError code, const char* message) {
   std::lock_guard<std::mutex> lock(impl->error_mutex);
   if (impl->first_error.empty())
     impl->first_error = fmt::format("Embree error {}: {}", int(code), message ? message : "");
+}
+
+// Disks and cylinders are Embree user geometry: one primitive each, intersected in double by
+// shape/disk.cpp and shape/cylinder.cpp. The user pointer is the Shape (Scene::shapes does not
+// move while the EmbreeScene lives).
+bool intersect_analytic(const Shape& shape, const V3f& o, const V3f& d, float t_max, float& t) {
+  if (const auto* disk = std::get_if<Disk>(&shape.geometry))
+    return intersect_disk(*disk, o, d, t_max, t);
+  return intersect_cylinder(std::get<Cylinder>(shape.geometry), o, d, t_max, t);
+}
+
+void analytic_bounds(const RTCBoundsFunctionArguments* args) {
+  const auto& shape = *static_cast<const Shape*>(args->geometryUserPtr);
+  V3f lo, hi;
+  if (const auto* disk = std::get_if<Disk>(&shape.geometry)) {
+    lo = disk->center - V3f(disk->radius);
+    hi = disk->center + V3f(disk->radius);
+  } else {
+    const auto& c = std::get<Cylinder>(shape.geometry);
+    const V3f p1 = c.p0 + c.axis * c.length;
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(c.p0[k], p1[k]) - c.radius;
+      hi[k] = std::max(c.p0[k], p1[k]) + c.radius;
+    }
+  }
+  // A little margin for float rounding of the bounds themselves.
+  const V3f pad = (hi - lo) * 1e-6f + V3f(1e-6f);
+  args->bounds_o->lower_x = lo.x - pad.x;
+  args->bounds_o->lower_y = lo.y - pad.y;
+  args->bounds_o->lower_z = lo.z - pad.z;
+  args->bounds_o->upper_x = hi.x + pad.x;
+  args->bounds_o->upper_y = hi.y + pad.y;
+  args->bounds_o->upper_z = hi.z + pad.z;
+}
+
+void analytic_intersect(const RTCIntersectFunctionNArguments* args) {
+  assert(args->N == 1);  // only rtcIntersect1 is used
+  if (!args->valid[0]) return;
+  const auto& shape = *static_cast<const Shape*>(args->geometryUserPtr);
+  auto* rh = reinterpret_cast<RTCRayHit*>(args->rayhit);
+  const V3f o(rh->ray.org_x, rh->ray.org_y, rh->ray.org_z), d(rh->ray.dir_x, rh->ray.dir_y, rh->ray.dir_z);
+  float t = 0;
+  if (!intersect_analytic(shape, o, d, rh->ray.tfar, t) || t <= rh->ray.tnear) return;
+  rh->ray.tfar = t;
+  rh->hit.u = 0;
+  rh->hit.v = 0;
+  rh->hit.Ng_x = rh->hit.Ng_y = rh->hit.Ng_z = 0;  // surface() computes the normal
+  rh->hit.primID = args->primID;
+  rh->hit.geomID = args->geomID;
+  rh->hit.instID[0] = args->context->instID[0];
+}
+
+void analytic_occluded(const RTCOccludedFunctionNArguments* args) {
+  assert(args->N == 1);
+  if (!args->valid[0]) return;
+  const auto& shape = *static_cast<const Shape*>(args->geometryUserPtr);
+  auto* ray = reinterpret_cast<RTCRay*>(args->ray);
+  const V3f o(ray->org_x, ray->org_y, ray->org_z), d(ray->dir_x, ray->dir_y, ray->dir_z);
+  float t = 0;
+  if (intersect_analytic(shape, o, d, ray->tfar, t) && t > ray->tnear)
+    ray->tfar = -std::numeric_limits<float>::infinity();
 }
 
 }  // namespace
@@ -55,6 +117,14 @@ EmbreeScene::EmbreeScene(const Scene& scene) : scene_(scene), impl_(std::make_un
       for (std::size_t v = 0; v < mesh->positions.size(); ++v)
         for (int k = 0; k < 3; ++k) vertices[3 * v + k] = mesh->positions[v][k];
       std::copy(mesh->indices.begin(), mesh->indices.end(), indices);
+    } else if (std::holds_alternative<Disk>(shape.geometry) ||
+               std::holds_alternative<Cylinder>(shape.geometry)) {
+      geometry = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_USER);
+      rtcSetGeometryUserPrimitiveCount(geometry, 1);
+      rtcSetGeometryUserData(geometry, const_cast<Shape*>(&shape));
+      rtcSetGeometryBoundsFunction(geometry, analytic_bounds, nullptr);
+      rtcSetGeometryIntersectFunction(geometry, analytic_intersect);
+      rtcSetGeometryOccludedFunction(geometry, analytic_occluded);
     } else {
       const auto& sphere = std::get<Sphere>(shape.geometry);
       geometry = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
@@ -132,6 +202,13 @@ SurfacePoint EmbreeScene::surface(const RayHit& hit, const V3f& o, const V3f& d)
   const Shape& shape = scene_.shapes[hit.shape];
   if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry))
     return mesh_surface(*mesh, hit.primitive, hit.u, hit.v, shape.flip_normals);
+  if (std::holds_alternative<Disk>(shape.geometry) || std::holds_alternative<Cylinder>(shape.geometry)) {
+    const V3f p(float(o.x + double(hit.t) * d.x), float(o.y + double(hit.t) * d.y),
+                float(o.z + double(hit.t) * d.z));
+    if (const auto* disk = std::get_if<Disk>(&shape.geometry))
+      return disk_surface(*disk, p, shape.flip_normals);
+    return cylinder_surface(std::get<Cylinder>(shape.geometry), p, shape.flip_normals);
+  }
   // Embree solves the sphere quadratic in float, whose roots lose precision on short chords
   // (error ~ eps r^2 / chord); re-solve it in double and take the root nearest Embree's.
   const auto& sphere = std::get<Sphere>(shape.geometry);

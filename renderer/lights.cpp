@@ -213,6 +213,12 @@ LightSample LightSet::sample_shape(const Light& light, const V3f& ref, const V2f
       sp = sphere_surface(*sphere, sphere->center + n * sphere->radius, shape.flip_normals);
       pdf_sa = area_to_solid_angle(1 / light.area, ref, sp.p, sp.ng);
     }
+  } else if (const auto* disk = std::get_if<Disk>(&shape.geometry)) {
+    sp = sample_disk(*disk, u, shape.flip_normals);
+    pdf_sa = area_to_solid_angle(1 / light.area, ref, sp.p, sp.ng);
+  } else if (const auto* cylinder = std::get_if<Cylinder>(&shape.geometry)) {
+    sp = sample_cylinder(*cylinder, u, shape.flip_normals);
+    pdf_sa = area_to_solid_angle(1 / light.area, ref, sp.p, sp.ng);
   } else {
     const auto& mesh = std::get<TriangleMesh>(shape.geometry);
     // Reuse u.x: pick the triangle, then rescale the remainder into [0, 1) for the point.

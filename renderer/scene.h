@@ -29,7 +29,24 @@ struct Sphere {
   float radius = 1;
 };
 
-using ShapeGeometry = std::variant<TriangleMesh, Sphere>;
+// Mitsuba's disk: the unit disk at z = 0 of its frame, normal +z, under a similarity to_world.
+struct Disk {
+  V3f center{0, 0, 0};
+  V3f normal{0, 0, 1};  // front side
+  V3f x_axis{1, 0, 0};  // the frame's x, where u's angle starts
+  float radius = 1;
+};
+
+// Mitsuba's cylinder: the open tube of `radius` around the segment p0 -> p1 (no caps), normals
+// outward.
+struct Cylinder {
+  V3f p0{0, 0, 0};
+  V3f axis{0, 0, 1};  // unit, p0 -> p1
+  V3f x_axis{1, 0, 0};
+  float length = 1, radius = 1;
+};
+
+using ShapeGeometry = std::variant<TriangleMesh, Sphere, Disk, Cylinder>;
 
 struct Shape {
   ShapeGeometry geometry;
@@ -101,6 +118,15 @@ struct SurfacePoint {
 SurfacePoint mesh_surface(const TriangleMesh& mesh, std::uint32_t triangle, float u, float v,
                           bool flip);
 SurfacePoint sphere_surface(const Sphere& sphere, const V3f& near_point, bool flip);
+// Disks and cylinders (shape/disk.cpp, shape/cylinder.cpp): the nearest hit t in (0, t_max)
+// of o + t d, the surface at a point near it, and a point uniform in area for u in [0, 1)^2.
+bool intersect_disk(const Disk& disk, const V3f& o, const V3f& d, float t_max, float& t);
+SurfacePoint disk_surface(const Disk& disk, const V3f& near_point, bool flip);
+SurfacePoint sample_disk(const Disk& disk, const V2f& u, bool flip);
+bool intersect_cylinder(const Cylinder& cylinder, const V3f& o, const V3f& d, float t_max,
+                        float& t);
+SurfacePoint cylinder_surface(const Cylinder& cylinder, const V3f& near_point, bool flip);
+SurfacePoint sample_cylinder(const Cylinder& cylinder, const V2f& u, bool flip);
 float triangle_area(const TriangleMesh& mesh, std::uint32_t triangle);
 float shape_area(const Shape& shape);
 

@@ -31,7 +31,14 @@ int build_bsdf(BuildContext& ctx, SceneObject& object);
 // A colour parameter that may also be a nested or referenced <texture name="...">.
 Texture build_texture_parameter(BuildContext& ctx, SceneObject& owner, const std::string& name,
                                 const Color& fallback);
-void build_shape(BuildContext& ctx, SceneObject& object);
+// A shape, or for an instance the shapes of its shapegroup, into ctx.scene; parent_to_world is
+// an enclosing instance's transform (applied after the shape's own).
+void build_shape(BuildContext& ctx, SceneObject& object, const M44f& parent_to_world = M44f());
+// shape_objects.cpp: the geometry of every shape type in world space (empty: a mesh file
+// without triangles), and instances flattened into world-space copies of their group's shapes.
+ShapeGeometry build_geometry(BuildContext& ctx, SceneObject& object, const M44f& to_world,
+                             bool& empty);
+void build_instance(BuildContext& ctx, SceneObject& instance, const M44f& parent_to_world);
 // A free-standing <emitter> (scene_emitters.cpp).
 void build_emitter(BuildContext& ctx, SceneObject& object);
 

@@ -195,94 +195,15 @@ int build_bsdf(BuildContext& ctx, SceneObject& object) {
   return index;
 }
 
-namespace {
-
-TriangleMesh rectangle_mesh() {
-  TriangleMesh m;  // Mitsuba's rectangle: [-1, 1]^2 at z = 0, normal +z
-  m.positions = {V3f(-1, -1, 0), V3f(1, -1, 0), V3f(1, 1, 0), V3f(-1, 1, 0)};
-  m.normals = {V3f(0, 0, 1), V3f(0, 0, 1), V3f(0, 0, 1), V3f(0, 0, 1)};
-  m.uvs = {V2f(0, 0), V2f(1, 0), V2f(1, 1), V2f(0, 1)};
-  m.indices = {0, 1, 2, 0, 2, 3};
-  return m;
-}
-
-TriangleMesh cube_mesh() {
-  TriangleMesh m;  // Mitsuba's cube: [-1, 1]^3, outward faces
-  for (int axis = 0; axis < 3; ++axis)
-    for (int side = -1; side <= 1; side += 2) {
-      V3f n(0);
-      n[axis] = float(side);
-      V3f a(0), b(0);
-      a[(axis + 1) % 3] = 1;
-      b[(axis + 2) % 3] = 1;
-      if (side < 0) std::swap(a, b);
-      auto base = std::uint32_t(m.positions.size());
-      for (V2f c : {V2f(-1, -1), V2f(1, -1), V2f(1, 1), V2f(-1, 1)}) {
-        m.positions.push_back(n + a * c.x + b * c.y);
-        m.normals.push_back(n);
-        m.uvs.push_back(V2f((c.x + 1) / 2, (c.y + 1) / 2));
-      }
-      m.indices.insert(m.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
-    }
-  return m;
-}
-
-void transform_mesh(TriangleMesh& mesh, const M44f& m) {
-  for (V3f& p : mesh.positions) p = transform_point(m, p);
-  for (V3f& n : mesh.normals) n = transform_normal(m, n);
-  // A mirroring transform turns counter-clockwise into clockwise: keep the front side.
-  if (m.determinant() < 0)
-    for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3)
-      std::swap(mesh.indices[t + 1], mesh.indices[t + 2]);
-}
-
-}  // namespace
-
-void build_shape(BuildContext& ctx, SceneObject& o) {
+void build_shape(BuildContext& ctx, SceneObject& o, const M44f& parent_to_world) {
+  if (o.type == "shapegroup") return;  // built where an instance names it
+  if (o.type == "instance") {
+    build_instance(ctx, o, parent_to_world);
+    return;
+  }
   Shape shape;
   bool empty = false;  // a mesh file with no triangle: nothing to trace or to sample as a light
-  M44f to_world = o.get_transform("to_world", M44f());
-  if (o.type == "obj" || o.type == "ply") {
-    Property* p = o.find("filename");
-    if (!p) fail_at(o.where, fmt::format("shape '{}' needs a 'filename'", o.type));
-    std::string path = resolve_file(ctx, *p, o.get_string("filename", ""));
-    TriangleMesh mesh = o.type == "obj" ? load_obj(path, p->where) : load_ply(path, p->where);
-    ctx.referenced_files.push_back(path);
-    // Mitsuba flips OBJ texture coordinates by default (flipTexCoords = true).
-    if (o.type == "obj" && o.get_boolean("flip_tex_coords", true))
-      for (V2f& uv : mesh.uvs) uv.y = 1 - uv.y;
-    if (o.get_boolean("face_normals", false)) mesh.normals.clear();
-    transform_mesh(mesh, to_world);
-    empty = mesh.triangle_count() == 0;
-    if (empty)
-      ctx.scene.warnings.push_back(
-          fmt::format("{}: mesh '{}' has no triangles: the shape is left out", p->where.str(), path));
-    shape.geometry = std::move(mesh);
-  } else if (o.type == "rectangle" || o.type == "cube") {
-    TriangleMesh mesh = o.type == "rectangle" ? rectangle_mesh() : cube_mesh();
-    transform_mesh(mesh, to_world);
-    shape.geometry = std::move(mesh);
-  } else if (o.type == "sphere") {
-    Sphere s;
-    s.center = o.get_point("center", V3f(0, 0, 0));
-    s.radius = float(o.get_float("radius", 1));
-    // A toWorld on a sphere may translate and scale uniformly (Mitsuba allows exactly that).
-    V3f sx = transform_vector(to_world, V3f(1, 0, 0)),
-        sy = transform_vector(to_world, V3f(0, 1, 0)),
-        sz = transform_vector(to_world, V3f(0, 0, 1));
-    float scale = sx.length();
-    if (std::fabs(sy.length() - scale) > 1e-4f * scale ||
-        std::fabs(sz.length() - scale) > 1e-4f * scale)
-      fail_at(o.where, "a sphere's toWorld must scale uniformly");
-    s.center = transform_point(to_world, s.center);
-    s.radius *= scale;
-    if (!(s.radius > 0)) fail_at(o.where, "sphere radius must be positive");
-    shape.geometry = s;
-  } else {
-    fail_at(o.where,
-            fmt::format("shape type '{}' is not supported (obj, ply, sphere, rectangle, cube)",
-                        o.type));
-  }
+  shape.geometry = build_geometry(ctx, o, o.get_transform("to_world", M44f()) * parent_to_world, empty);
   shape.flip_normals = o.get_boolean("flip_normals", false);
 
   auto bsdfs = o.children_with("bsdf");

@@ -13,5 +13,9 @@ namespace darkroom {
 
 TriangleMesh load_obj(const std::string& path, const Location& where);
 TriangleMesh load_ply(const std::string& path, const Location& where);
+// Mesh `shape_index` of a Mitsuba .serialized file (serialized_loader.cpp); face_normals, when
+// given, is set to the file's face-normals flag.
+TriangleMesh load_serialized(const std::string& path, std::int64_t shape_index,
+                             const Location& where, bool* face_normals = nullptr);
 
 }  // namespace darkroom

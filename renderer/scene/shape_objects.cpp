@@ -1,0 +1,202 @@
+// The geometry of Mitsuba's shapes from their XML objects: meshes (obj, ply, serialized),
+// rectangle, cube, sphere, disk, cylinder; and instances of shapegroups, flattened into
+// world-space copies (no Embree instancing: each instance costs a full copy of its group).
+#include <cmath>
+
+#include "common/error.h"
+#include "renderer/scene/scene_builder.h"
+#include "renderer/shape/mesh_io.h"
+
+namespace darkroom {
+
+namespace {
+
+TriangleMesh rectangle_mesh() {
+  TriangleMesh m;  // Mitsuba's rectangle: [-1, 1]^2 at z = 0, normal +z
+  m.positions = {V3f(-1, -1, 0), V3f(1, -1, 0), V3f(1, 1, 0), V3f(-1, 1, 0)};
+  m.normals = {V3f(0, 0, 1), V3f(0, 0, 1), V3f(0, 0, 1), V3f(0, 0, 1)};
+  m.uvs = {V2f(0, 0), V2f(1, 0), V2f(1, 1), V2f(0, 1)};
+  m.indices = {0, 1, 2, 0, 2, 3};
+  return m;
+}
+
+TriangleMesh cube_mesh() {
+  TriangleMesh m;  // Mitsuba's cube: [-1, 1]^3, outward faces
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = -1; side <= 1; side += 2) {
+      V3f n(0);
+      n[axis] = float(side);
+      V3f a(0), b(0);
+      a[(axis + 1) % 3] = 1;
+      b[(axis + 2) % 3] = 1;
+      if (side < 0) std::swap(a, b);
+      auto base = std::uint32_t(m.positions.size());
+      for (V2f c : {V2f(-1, -1), V2f(1, -1), V2f(1, 1), V2f(-1, 1)}) {
+        m.positions.push_back(n + a * c.x + b * c.y);
+        m.normals.push_back(n);
+        m.uvs.push_back(V2f((c.x + 1) / 2, (c.y + 1) / 2));
+      }
+      m.indices.insert(m.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+    }
+  return m;
+}
+
+void transform_mesh(TriangleMesh& mesh, const M44f& m) {
+  for (V3f& p : mesh.positions) p = transform_point(m, p);
+  for (V3f& n : mesh.normals) n = transform_normal(m, n);
+  // A mirroring transform turns counter-clockwise into clockwise: keep the front side.
+  if (m.determinant() < 0)
+    for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3)
+      std::swap(mesh.indices[t + 1], mesh.indices[t + 2]);
+}
+
+// Vertex normals for a mesh file without them, as Mitsuba 3 computes them: each face's normal
+// weighted by its angle at the vertex (Thürmer and Wüthrich 1998, "Computing Vertex Normals
+// from Polygonal Facets").
+void compute_vertex_normals(TriangleMesh& mesh) {
+  std::vector<V3f> sum(mesh.positions.size(), V3f(0));
+  for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+    const std::uint32_t* idx = &mesh.indices[t];
+    const V3f face = cross(mesh.positions[idx[1]] - mesh.positions[idx[0]],
+                           mesh.positions[idx[2]] - mesh.positions[idx[0]]);
+    if (!(face.length() > 0)) continue;
+    const V3f n = normalize(face);
+    for (int k = 0; k < 3; ++k) {
+      const V3f e1 = mesh.positions[idx[(k + 1) % 3]] - mesh.positions[idx[k]],
+                e2 = mesh.positions[idx[(k + 2) % 3]] - mesh.positions[idx[k]];
+      const float l1 = e1.length(), l2 = e2.length();
+      if (!(l1 > 0 && l2 > 0)) continue;
+      const float angle = std::acos(std::clamp(dot(e1, e2) / (l1 * l2), -1.0f, 1.0f));
+      sum[idx[k]] += n * angle;
+    }
+  }
+  mesh.normals.resize(sum.size());
+  for (std::size_t v = 0; v < sum.size(); ++v)
+    mesh.normals[v] = sum[v].length() > 0 ? normalize(sum[v]) : V3f(0);
+}
+
+// The common scale of a transform that only rotates, mirrors, translates and scales
+// uniformly; a located UserError otherwise (Mitsuba's spheres, disks and cylinders need this).
+float similarity_scale(const SceneObject& o, const M44f& m) {
+  const V3f x = transform_vector(m, V3f(1, 0, 0)), y = transform_vector(m, V3f(0, 1, 0)),
+            z = transform_vector(m, V3f(0, 0, 1));
+  const float scale = x.length();
+  const float tolerance = 1e-4f * scale;
+  if (std::fabs(y.length() - scale) > tolerance || std::fabs(z.length() - scale) > tolerance ||
+      std::fabs(dot(x, y)) > tolerance * scale || std::fabs(dot(y, z)) > tolerance * scale ||
+      std::fabs(dot(x, z)) > tolerance * scale || !(scale > 0))
+    fail_at(o.where, fmt::format("a {}'s to_world may only rotate, translate and scale "
+                                 "uniformly", o.type));
+  return scale;
+}
+
+TriangleMesh load_mesh_file(BuildContext& ctx, SceneObject& o) {
+  Property* p = o.find("filename");
+  if (!p) fail_at(o.where, fmt::format("shape '{}' needs a 'filename'", o.type));
+  const std::string path = resolve_file(ctx, *p, o.get_string("filename", ""));
+  TriangleMesh mesh;
+  bool file_face_normals = false;
+  if (o.type == "obj") {
+    mesh = load_obj(path, p->where);
+  } else if (o.type == "ply") {
+    mesh = load_ply(path, p->where);
+  } else {
+    mesh = load_serialized(path, o.get_integer("shape_index", 0), p->where, &file_face_normals);
+  }
+  ctx.referenced_files.push_back(path);
+  // Mitsuba flips OBJ texture coordinates by default (flip_tex_coords = true).
+  if (o.type == "obj" && o.get_boolean("flip_tex_coords", true))
+    for (V2f& uv : mesh.uvs) uv.y = 1 - uv.y;
+  if (o.get_boolean("face_normals", file_face_normals)) {
+    mesh.normals.clear();
+  } else if (mesh.normals.empty() && o.mitsuba3) {
+    // Mitsuba 3 shades a mesh without normals smoothly; 0.6 files keep torrey's flat shading.
+    compute_vertex_normals(mesh);
+  }
+  if (mesh.triangle_count() == 0)
+    ctx.scene.warnings.push_back(fmt::format("{}: mesh '{}' has no triangles: the shape is left out",
+                                             p->where.str(), path));
+  return mesh;
+}
+
+}  // namespace
+
+ShapeGeometry build_geometry(BuildContext& ctx, SceneObject& o, const M44f& to_world,
+                             bool& empty) {
+  if (o.type == "obj" || o.type == "ply" || o.type == "serialized") {
+    TriangleMesh mesh = load_mesh_file(ctx, o);
+    transform_mesh(mesh, to_world);
+    empty = mesh.triangle_count() == 0;
+    return mesh;
+  }
+  if (o.type == "rectangle" || o.type == "cube") {
+    TriangleMesh mesh = o.type == "rectangle" ? rectangle_mesh() : cube_mesh();
+    // Analytic flat faces: face_normals changes nothing (read so it is not reported).
+    o.get_boolean("face_normals", false);
+    transform_mesh(mesh, to_world);
+    return mesh;
+  }
+  if (o.type == "sphere") {
+    Sphere s;
+    s.center = o.get_point("center", V3f(0, 0, 0));
+    s.radius = float(o.get_float("radius", 1));
+    const float scale = similarity_scale(o, to_world);
+    s.center = transform_point(to_world, s.center);
+    s.radius *= scale;
+    if (!(s.radius > 0)) fail_at(o.where, "sphere radius must be positive");
+    return s;
+  }
+  if (o.type == "disk") {
+    Disk disk;
+    disk.radius = similarity_scale(o, to_world);
+    disk.center = transform_point(to_world, V3f(0, 0, 0));
+    disk.normal = normalize(transform_vector(to_world, V3f(0, 0, 1)));
+    disk.x_axis = normalize(transform_vector(to_world, V3f(1, 0, 0)));
+    return disk;
+  }
+  if (o.type == "cylinder") {
+    const V3f p0 = o.get_point("p0", V3f(0, 0, 0)), p1 = o.get_point("p1", V3f(0, 0, 1));
+    const float radius = float(o.get_float("radius", 1));
+    const float scale = similarity_scale(o, to_world);
+    Cylinder c;
+    c.p0 = transform_point(to_world, p0);
+    const V3f axis = transform_point(to_world, p1) - c.p0;
+    c.length = axis.length();
+    c.radius = radius * scale;
+    if (!(c.length > 0) || !(c.radius > 0))
+      fail_at(o.where, "a cylinder needs p0 != p1 and a positive radius");
+    c.axis = axis / c.length;
+    c.x_axis = Frame(c.axis).s;
+    return c;
+  }
+  fail_at(o.where, fmt::format("shape type '{}' is not supported (obj, ply, serialized, sphere, "
+                               "rectangle, cube, disk, cylinder, shapegroup, instance)",
+                               o.type));
+}
+
+void build_instance(BuildContext& ctx, SceneObject& o, const M44f& parent_to_world) {
+  auto groups = o.children_with("shape");
+  if (groups.size() != 1 || groups[0]->type != "shapegroup")
+    fail_at(o.where, "an instance needs exactly one <ref> to a shapegroup");
+  for (const ObjectChild& child : o.children)
+    if (child.object->tag != "shape")
+      fail_at(child.object->where, fmt::format("<{}> inside an instance is not supported (its "
+                                               "shapegroup's shapes carry their BSDFs)",
+                                               child.object->tag));
+  SceneObject& group = *groups[0];
+  const M44f to_world = o.get_transform("to_world", M44f()) * parent_to_world;
+  o.report_unused(ctx.scene.warnings);
+  for (const ObjectChild& child : group.children) {
+    SceneObject& member = *child.object;
+    if (member.tag != "shape")
+      fail_at(member.where, fmt::format("<{}> inside a shapegroup is not supported", member.tag));
+    if (member.type == "shapegroup" || member.type == "instance")
+      fail_at(member.where, "shapegroups cannot nest (Mitsuba refuses it too)");
+    if (!member.children_with("emitter").empty())
+      fail_at(member.where, "a shape in a shapegroup cannot emit (Mitsuba refuses it too)");
+    build_shape(ctx, member, to_world);
+  }
+  group.report_unused(ctx.scene.warnings);
+}
+
+}  // namespace darkroom
