@@ -21,12 +21,8 @@ darkroom_add_gtest(renderer_test LABELS unit
     bsdf_parser_test.cpp
     mitsuba3_xml_test.cpp
     direct_integrator_test.cpp
-    LIBS
-    darkroom_renderer
-    darkroom_tonemap)
     shapes_test.cpp
-    darkroom_tonemap
-    ZLIB::ZLIB)
+  LIBS darkroom_renderer darkroom_tonemap ZLIB::ZLIB)
 
 # End-to-end: the render executable, its options, the file it writes.
 darkroom_add_gtest(renderer_cli_test LABELS cli
