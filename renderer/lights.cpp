@@ -32,12 +32,21 @@ constexpr float kUniformSpherePdf = 1 / (4 * kPi);
 void scene_bounding_sphere(const Scene& scene, V3f& center, float& radius) {
   Imath::Box3f box;
   for (const Shape& shape : scene.shapes) {
+    // Spheres, disks and cylinders by boxes around them (a disk's and a tube's sphere of radius
+    // r about each end covers it): the radius only sets the power estimate of lights at infinity.
     if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry)) {
       for (const V3f& p : mesh->positions) box.extendBy(p);
-    } else {
-      const auto& s = std::get<Sphere>(shape.geometry);
-      box.extendBy(s.center - V3f(s.radius));
-      box.extendBy(s.center + V3f(s.radius));
+    } else if (const auto* s = std::get_if<Sphere>(&shape.geometry)) {
+      box.extendBy(s->center - V3f(s->radius));
+      box.extendBy(s->center + V3f(s->radius));
+    } else if (const auto* disk = std::get_if<Disk>(&shape.geometry)) {
+      box.extendBy(disk->center - V3f(disk->radius));
+      box.extendBy(disk->center + V3f(disk->radius));
+    } else if (const auto* c = std::get_if<Cylinder>(&shape.geometry)) {
+      for (const V3f& end : {c->p0, c->p0 + c->axis * c->length}) {
+        box.extendBy(end - V3f(c->radius));
+        box.extendBy(end + V3f(c->radius));
+      }
     }
   }
   if (box.isEmpty()) {
