@@ -21,7 +21,8 @@ Color lookup(const EnvironmentMap& map, const V2f& uv) {
   int x0 = std::min(int(px), w - 1);
   float fx = px - float(x0);
   int x1 = x0 + 1 == w ? 0 : x0 + 1;
-  float py = std::clamp(uv.y, 0.0f, 1.0f) * float(h - 1);
+  float py = map.centred_rows ? std::clamp(uv.y * float(h) - 0.5f, 0.0f, float(h - 1))
+                              : std::clamp(uv.y, 0.0f, 1.0f) * float(h - 1);
   int y0 = std::min(int(py), h - 2);
   float fy = py - float(y0);
   auto texel = [&](int x, int y) { return map.texels[std::size_t(y) * w + x]; };
@@ -43,7 +44,7 @@ V3f envmap_uv_to_direction(const V2f& uv) {
 }
 
 EnvironmentMap make_environment_map(int width, int height, std::vector<Color> texels, float scale,
-                                    const M44f& to_world) {
+                                    const M44f& to_world, bool centred_rows) {
   assert(width >= 2 && height >= 3 && texels.size() == std::size_t(width) * height);
   EnvironmentMap map;
   map.width = width;
@@ -52,18 +53,25 @@ EnvironmentMap make_environment_map(int width, int height, std::vector<Color> te
   map.scale = scale;
   map.to_world = to_world;
   map.to_local = to_world.inverse();
-  auto lum = [&](int x, int y) {
-    return std::max(0.0f, luminance(map.texels[std::size_t(y) * width + (x % width)]));
-  };
-  const int rows = height - 1;
+  map.centred_rows = centred_rows;
+  const int rows = centred_rows ? 2 * height : height - 1;
+  // Luminance at the cell corners: corner (i, k) at u = (i + 1/2) / W, v = k / rows.
+  std::vector<float> corner(std::size_t(width) * (rows + 1));
+  for (int k = 0; k <= rows; ++k)
+    for (int i = 0; i < width; ++i) {
+      V2f uv((float(i) + 0.5f) / float(width), std::min(float(k) / float(rows), 1.0f));
+      corner[std::size_t(k) * width + i] = std::max(0.0f, luminance(lookup(map, uv)));
+    }
   std::vector<float> cells(std::size_t(width) * rows);
-  for (int j = 0; j < rows; ++j) {
-    double theta0 = kPi * double(j) / rows, theta1 = kPi * double(j + 1) / rows;
-    // Mean of sin(theta) over the row: the solid angle the row's cells cover, per unit v.
+  for (int k = 0; k < rows; ++k) {
+    double theta0 = kPi * double(k) / rows, theta1 = kPi * double(k + 1) / rows;
+    // Mean of sin(theta) over the band: the solid angle its cells cover, per unit v.
     double mean_sin = (std::cos(theta0) - std::cos(theta1)) / (theta1 - theta0);
     for (int i = 0; i < width; ++i) {
-      double corners = lum(i, j) + lum(i + 1, j) + lum(i, j + 1) + lum(i + 1, j + 1);
-      cells[std::size_t(j) * width + i] = float(0.25 * corners * mean_sin);
+      int next = i + 1 == width ? 0 : i + 1;
+      double sum = double(corner[std::size_t(k) * width + i]) + corner[std::size_t(k) * width + next] +
+                   corner[std::size_t(k + 1) * width + i] + corner[std::size_t(k + 1) * width + next];
+      cells[std::size_t(k) * width + i] = float(0.25 * sum * mean_sin);
     }
   }
   map.distribution = Distribution2D(cells, std::size_t(width), std::size_t(rows));

@@ -70,7 +70,7 @@ void build_envmap(BuildContext& ctx, SceneObject& e) {
   M44f rotation = to_world;
   rotation[3][0] = rotation[3][1] = rotation[3][2] = 0;
   ctx.scene.envmap = std::make_shared<const EnvironmentMap>(
-      make_environment_map(image.width, image.height, std::move(texels), scale, rotation));
+      make_environment_map(image.width, image.height, std::move(texels), scale, rotation, !e.mitsuba3));
 }
 
 void build_spot(BuildContext& ctx, SceneObject& e) {

@@ -19,6 +19,26 @@ namespace {
 
 constexpr double kPiD = 3.14159265358979323846;
 
+// scene_xml's scene written as a Mitsuba 3 file (snake_case names), or as the 0.6 file it is.
+std::string versioned_scene(bool mitsuba3, int width, int height, const std::string& origin,
+                            const std::string& target, const std::string& up, float fov,
+                            const std::string& body, int max_depth = -1) {
+  if (!mitsuba3) return scene_xml(width, height, origin, target, up, fov, body, max_depth);
+  return fmt::format(R"(<?xml version="1.0"?>
+<scene version="3.0.0">
+  <integrator type="path"><integer name="max_depth" value="{}"/></integrator>
+  <sensor type="perspective">
+    <float name="fov" value="{}"/>
+    <transform name="to_world"><lookat origin="{}" target="{}" up="{}"/></transform>
+    <sampler type="independent"><integer name="sample_count" value="4"/></sampler>
+    <film type="hdrfilm"><integer name="width" value="{}"/><integer name="height" value="{}"/></film>
+  </sensor>
+{}
+</scene>
+)",
+                     max_depth, fov, origin, target, up, width, height, body);
+}
+
 class EnvmapTest : public TempDirTest {
  protected:
   // A w x h map, texel (i, j) = value(i, j), as a float EXR.
@@ -33,10 +53,10 @@ class EnvmapTest : public TempDirTest {
     write_image(path(name), image);
   }
   // Radiance the centre pixel of a 3x3, 0.01-degree camera at the origin sees along `dir`.
-  double seen_along(const V3f& dir, const std::string& emitter) {
+  double seen_along(const V3f& dir, const std::string& emitter, bool mitsuba3 = true) {
     std::string target = fmt::format("{},{},{}", dir.x, dir.y, dir.z);
     const char* up = std::fabs(dir.y) > 0.9f ? "1,0,0" : "0,1,0";
-    write_text(path("look.xml"), scene_xml(3, 3, "0,0,0", target, up, 0.01f, emitter, 1));
+    write_text(path("look.xml"), versioned_scene(mitsuba3, 3, 3, "0,0,0", target, up, 0.01f, emitter, 1));
     RenderSettings settings;
     settings.spp = 4;
     settings.crop = Window{1, 1, 1, 1};
@@ -44,11 +64,11 @@ class EnvmapTest : public TempDirTest {
   }
 };
 
-// Mitsuba 3's direction of texel (i, j) of a w x h map, written out independently of the
-// renderer: u = (i + 1/2) / w, v = j / (h - 1); d = (sin phi sin theta, cos theta,
-// -cos phi sin theta) with phi = 2 pi u, theta = pi v.
-V3f mitsuba_texel_direction(int i, int j, int w, int h) {
-  double phi = 2 * kPiD * (i + 0.5) / w, theta = kPiD * j / (h - 1);
+// Mitsuba's direction of texel (i, j) of a w x h map, written out independently of the
+// renderer: u = (i + 1/2) / w, v = j / (h - 1) (Mitsuba 3) or (j + 1/2) / h (0.6);
+// d = (sin phi sin theta, cos theta, -cos phi sin theta) with phi = 2 pi u, theta = pi v.
+V3f mitsuba_texel_direction(int i, int j, int w, int h, bool mitsuba3 = true) {
+  double phi = 2 * kPiD * (i + 0.5) / w, theta = mitsuba3 ? kPiD * j / (h - 1) : kPiD * (j + 0.5) / h;
   return V3f(float(std::sin(phi) * std::sin(theta)), float(std::cos(theta)),
              float(-std::cos(phi) * std::sin(theta)));
 }
@@ -88,6 +108,12 @@ TEST_F(EnvmapTest, OneBrightTexelAppearsWhereMitsubaPutsIt) {
       <transform name="to_world"><rotate y="1" angle="90"/></transform></emitter>)";
   EXPECT_NEAR(seen_along(V3f(d.z, d.y, -d.x), rotated), 100.0, 0.25);
   EXPECT_NEAR(seen_along(d, rotated), 0.0, 0.05);
+  // A 0.6 file: Mitsuba 0.6's rows at (j + 1/2) / h; the Mitsuba 3 direction is off the peak.
+  V3f d06 = mitsuba_texel_direction(bi, bj, w, h, false);
+  EXPECT_NEAR(seen_along(d06, emitter, false), 200.0, 0.5);
+  EXPECT_LT(seen_along(d, emitter, false), 150.0);
+  EXPECT_NEAR(seen_along(mitsuba_texel_direction(bi, bj + 1, w, h, false), emitter, false), 0.0, 0.05);
+  EXPECT_NEAR(seen_along(mitsuba_texel_direction(bi + 1, bj, w, h, false), emitter, false), 0.0, 0.05);
 }
 
 TEST_F(EnvmapTest, SamplingPdfIsConsistentAndIntegratesToOne) {
@@ -95,10 +121,12 @@ TEST_F(EnvmapTest, SamplingPdfIsConsistentAndIntegratesToOne) {
   write_map("map.exr", w, h, [&](int i, int j) {
     return Color(0.1f + float((i * 7 + j * 3) % 5), 0.5f, i == 3 && j == 2 ? 500.0f : 0.2f);
   });
-  write_text(path("s.xml"), scene_xml(2, 2, "0,0,0", "0,0,1", "0,1,0", 30,
+  for (bool mitsuba3 : {true, false}) {
+  write_text(path("s.xml"), versioned_scene(mitsuba3, 2, 2, "0,0,0", "0,0,1", "0,1,0", 30,
                                       R"(<emitter type="envmap"><string name="filename" value="map.exr"/>
         <transform name="to_world"><rotate x="1" angle="30"/></transform></emitter>)"));
   Scene scene = load_scene(path("s.xml"));
+  EXPECT_EQ(scene.envmap->centred_rows, !mitsuba3);
   ASSERT_TRUE(scene.envmap);
   const EnvironmentMap& map = *scene.envmap;
   Rng rng(9, 0, 0);
@@ -121,6 +149,7 @@ TEST_F(EnvmapTest, SamplingPdfIsConsistentAndIntegratesToOne) {
     EXPECT_NEAR(envmap_pdf(map, s.direction), s.pdf, 2e-3f * s.pdf);
     Color l = envmap_radiance(map, s.direction);
     EXPECT_NEAR(l.x, s.radiance.x, 1e-3f * (1 + l.x));
+  }
   }
 }
 
@@ -159,8 +188,10 @@ TEST_F(EnvmapTest, ErrorsNameTheFileAndLine) {
 // A diffuse plane (albedo rho, normal +z) under a map whose +y is turned to world +z: the
 // irradiance is E = 2 pi int_0^{pi/2} R(theta) cos(theta) sin(theta) d theta, R(theta) the
 // map's row means (the bilinear lookup averages to them over u) interpolated linearly between
-// rows at theta = pi j / (h - 1). L = rho E / pi for every light strategy.
+// rows at theta = pi j / (h - 1) (Mitsuba 3) or pi (j + 1/2) / h, clamped (0.6). L = rho E / pi
+// for every light strategy, in both dialects.
 TEST_F(EnvmapTest, DiffusePlaneUnderAnEnvironmentForEveryStrategy) {
+  for (bool mitsuba3 : {true, false}) {
   const int w = 16, h = 9;
   auto texel = [&](int i, int j) {
     float sun = i == 5 && j == 2 ? 40.0f : 0.0f;
@@ -171,7 +202,7 @@ TEST_F(EnvmapTest, DiffusePlaneUnderAnEnvironmentForEveryStrategy) {
   for (int j = 0; j < h; ++j)
     for (int i = 0; i < w; ++i) row_mean[j] += texel(i, j).x / w;
   auto row_radiance = [&](double theta) {
-    double py = theta / kPiD * (h - 1);
+    double py = mitsuba3 ? theta / kPiD * (h - 1) : std::clamp(theta / kPiD * h - 0.5, 0.0, h - 1.0);
     int j = std::min(int(py), h - 2);
     double f = py - j;
     return row_mean[j] * (1 - f) + row_mean[j + 1] * f;
@@ -187,21 +218,22 @@ TEST_F(EnvmapTest, DiffusePlaneUnderAnEnvironmentForEveryStrategy) {
   const double rho = 0.6, exact = rho / kPiD * 2 * kPiD * integral;
 
   std::string body = R"(
-  <shape type="rectangle"><transform name="toWorld"><scale value="100"/></transform>
+  <shape type="rectangle"><transform name="to_world"><scale value="100"/></transform>
     <bsdf type="diffuse"><rgb name="reflectance" value="0.6"/></bsdf></shape>
   <emitter type="envmap"><string name="filename" value="sky.exr"/>
-    <transform name="toWorld"><rotate x="1" angle="90"/></transform></emitter>)";
-  write_text(path("plane.xml"), scene_xml(3, 3, "40,0,30", "0,0,0", "0,0,1", 0.01f, body, 2));
+    <transform name="to_world"><rotate x="1" angle="90"/></transform></emitter>)";
+  write_text(path("plane.xml"), versioned_scene(mitsuba3, 3, 3, "40,0,30", "0,0,0", "0,0,1", 0.01f, body, 2));
   Scene scene = load_scene(path("plane.xml"));
   for (LightStrategy strategy : {LightStrategy::Mis, LightStrategy::LightOnly, LightStrategy::BsdfOnly}) {
     RenderSettings settings;
-    settings.spp = 16384;
+    settings.spp = 65536;
     settings.strategy = strategy;
     settings.crop = Window{1, 1, 1, 1};
     ChannelStats s = channel_stats(render_scene(scene, settings).image, 0);
-    fmt::print("env-lit plane, strategy {}: {:.5f} +- {:.5f} (exact {:.5f})\n", int(strategy),
-               s.mean, s.standard_error, exact);
+    fmt::print("env-lit plane, Mitsuba {}, strategy {}: {:.5f} +- {:.5f} (exact {:.5f})\n",
+               mitsuba3 ? 3 : 0.6, int(strategy), s.mean, s.standard_error, exact);
     EXPECT_NEAR(s.mean, exact, 4 * s.standard_error + 2e-4 * exact) << int(strategy);
+  }
   }
 }
 
