@@ -119,8 +119,11 @@ void build_directional(BuildContext& ctx, SceneObject& e) {
 
 void build_emitter(BuildContext& ctx, SceneObject& e) {
   Scene& scene = ctx.scene;
-  // Mitsuba's light-choice weight; the choice here is by power (lights.h), same expectation.
-  if (Property* p = e.find("sampling_weight")) p->used = true;
+  // Mitsuba's light-choice weight; the choice here is by power (lights.h): the same expectation
+  // (except for a weight of 0, which in Mitsuba hides a point, spot or directional light).
+  if (e.has("sampling_weight") && e.get_float("sampling_weight", 1) != 1)
+    warn(ctx, e.find("sampling_weight")->where,
+         "sampling_weight not supported; lights are chosen by power (lights.h)");
   if (e.type == "point") {
     PointLight light;
     M44f to_world = e.get_transform("to_world", M44f());

@@ -164,6 +164,13 @@ TEST_F(DirectLightingTest, LightChoiceByPowerWithTheSceneRadiusForLightsAtInfini
   const double total = power[0] + power[1] + power[2];
   for (int i = 0; i < 3; ++i)
     EXPECT_NEAR(lights.choice_probability(i), 0.5 * power[i] / total + 0.5 / 3, 1e-5) << i;
+  // Mitsuba's sampling_weight is not how lights are chosen here: a warning with file and line.
+  Scene weighted = plane_scene(R"(<emitter type="point"><float name="samplingWeight" value="3"/></emitter>)");
+  ASSERT_EQ(weighted.warnings.size(), 1u);
+  EXPECT_NE(weighted.warnings[0].find("plane.xml:12: sampling_weight not supported"), std::string::npos)
+      << weighted.warnings[0];
+  EXPECT_TRUE(plane_scene(R"(<emitter type="point"><float name="samplingWeight" value="1"/></emitter>)")
+                  .warnings.empty());
 }
 
 }  // namespace
