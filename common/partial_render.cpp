@@ -64,6 +64,7 @@ void store_partial_info(const PartialRenderInfo& info, Attributes& attributes) {
   attributes["darkroom:samples"] = int(info.samples);
   attributes["darkroom:sampleRanges"] = format_ranges(info.ranges);
   attributes["darkroom:seed"] = std::to_string(info.seed);
+  attributes["darkroom:sampler"] = info.sampler;
   attributes["darkroom:sceneHash"] = info.scene_hash;
   attributes["darkroom:maxDepth"] = info.max_depth;
   attributes["darkroom:renderSeconds"] = info.render_seconds;
@@ -84,6 +85,8 @@ bool load_partial_info(const Attributes& attributes, PartialRenderInfo& info) {
       fail("darkroom:seed: {} is outside 0..{}", value, std::numeric_limits<std::uint32_t>::max());
     info.seed = std::uint32_t(value);
   }
+  if (auto* sampler = find_attribute<std::string>(attributes, "darkroom:sampler"))
+    info.sampler = *sampler;
   if (auto* hash = find_attribute<std::string>(attributes, "darkroom:sceneHash"))
     info.scene_hash = *hash;
   if (auto* depth = find_attribute<int>(attributes, "darkroom:maxDepth")) info.max_depth = *depth;

@@ -25,6 +25,9 @@ struct PartialRenderInfo {
   std::int64_t samples = 0;          // darkroom:samples (int): samples per pixel in this file
   std::vector<SampleRange> ranges;   // darkroom:sampleRanges (string): "0-64,128-192"
   std::uint32_t seed = 0;            // darkroom:seed (string, decimal; EXR has no unsigned int)
+  // darkroom:sampler (string): "sobol" or "independent" (renderer/sampler.h). Files written
+  // before the attribute existed were all independent, and read so.
+  std::string sampler = "independent";
   std::string scene_hash;            // darkroom:sceneHash (string, hex)
   int max_depth = -1;                // darkroom:maxDepth (int)
   double render_seconds = 0;         // darkroom:renderSeconds (double)

@@ -50,6 +50,7 @@ add_library(darkroom_renderer
   embree_scene.cpp
   integrator.cpp
   direct_integrator.cpp
+  sampler.cpp
   render.cpp
   render_state.cpp
   bench_embree.cpp

@@ -12,7 +12,7 @@
 namespace darkroom {
 
 EmbreeBenchResult bench_embree(const Scene& scene, std::int64_t spp, std::uint32_t seed,
-                               int max_depth) {
+                               int max_depth, SamplerKind sampler) {
   EmbreeScene embree(scene);
   LightSet lights(scene);
   std::vector<RecordedRay> rays;
@@ -23,7 +23,7 @@ EmbreeBenchResult bench_embree(const Scene& scene, std::int64_t spp, std::uint32
   for (int y = 0; y < camera.height; ++y)
     for (int x = 0; x < camera.width; ++x)
       for (std::int64_t j = 0; j < spp; ++j) {
-        Rng rng(seed, std::uint64_t(y) * camera.width + x, std::uint64_t(j));
+        Sampler rng(sampler, seed, std::uint64_t(y) * camera.width + x, std::uint64_t(j));
         V3f o, d;
         camera_ray(camera, x + rng.next_float(), y + rng.next_float(), o, d);
         trace_path(context, o, d, rng);

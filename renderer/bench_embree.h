@@ -15,6 +15,6 @@ struct EmbreeBenchResult {
 };
 
 EmbreeBenchResult bench_embree(const Scene& scene, std::int64_t spp, std::uint32_t seed,
-                               int max_depth);
+                               int max_depth, SamplerKind sampler);
 
 }  // namespace darkroom

@@ -21,7 +21,7 @@ float mis_weight(float n_a, float pdf_a, float n_b, float pdf_b) {
 
 }  // namespace
 
-PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Rng& rng) {
+PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
   const Scene& scene = ctx.scene;
   const IntegratorSettings& settings = scene.integrator;
   const bool show_emitters = !settings.hide_emitters;

@@ -8,7 +8,7 @@
 
 #include "renderer/embree_scene.h"
 #include "renderer/lights.h"
-#include "renderer/rng.h"
+#include "renderer/sampler.h"
 #include "renderer/scene.h"
 
 namespace darkroom {
@@ -51,9 +51,9 @@ struct PathResult {
 
 // Radiance arriving along the ray o + t d (d unit) from the scene, by the scene's integrator:
 // path tracing here, Mitsuba's `direct` in trace_direct.
-PathResult trace_path(const PathContext& context, V3f o, V3f d, Rng& rng);
+PathResult trace_path(const PathContext& context, V3f o, V3f d, Sampler& rng);
 // Emitters seen along the ray plus light reflected once at its first hit (direct_integrator.cpp).
-PathResult trace_direct(const PathContext& context, V3f o, V3f d, Rng& rng);
+PathResult trace_direct(const PathContext& context, V3f o, V3f d, Sampler& rng);
 
 // Whether the point `dist` along o + t d on light shape `light_shape` (-1: a point light) is
 // unoccluded; counts the extra ray it may trace in `rays`.

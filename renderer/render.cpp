@@ -50,6 +50,7 @@ RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
   path_settings.strategy = settings.strategy;
   path_settings.roulette_depth = scene.integrator.rr_depth;
   PathContext context{scene, embree, lights, path_settings};
+  const SamplerKind sampler = resolve_sampler(settings, scene);
 
   const int pixels = crop.width * crop.height;
   RenderState acc;
@@ -94,7 +95,7 @@ RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
             double* s = &acc.sum[3 * std::size_t(i)];
             double* s2 = &acc.sum2[3 * std::size_t(i)];
             for (std::int64_t j = first; j < first + count; ++j) {
-              Rng rng(settings.seed, pixel_id, std::uint64_t(j));
+              Sampler rng(sampler, settings.seed, pixel_id, std::uint64_t(j));
               float fx = float(x) + rng.next_float(),
                     fy = float(y) + rng.next_float();  // box filter
               V3f o, d;
@@ -157,6 +158,7 @@ RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
     result.info.samples = done;
     result.info.ranges = {SampleRange{settings.sample_offset, settings.sample_offset + done}};
     result.info.seed = settings.seed;
+    result.info.sampler = sampler_name(sampler);
     result.info.scene_hash = scene.hash;
     result.info.max_depth = path_settings.max_depth;
     result.info.render_seconds = seconds_since(start);

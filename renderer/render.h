@@ -29,6 +29,7 @@ struct RenderSettings {
   std::int64_t spp = 0;            // 0: the scene's sampleCount
   std::int64_t sample_offset = 0;  // first sample index K: this render holds [K, K + spp)
   std::uint32_t seed = 0;
+  std::optional<SamplerKind> sampler;  // unset: the scene's <sampler>, else kDefaultSampler
   std::optional<int> max_depth;  // overrides the scene's integrator maxDepth
   double time_limit = 0;         // seconds; 0 = none. Stops at a whole-sample boundary.
   std::optional<Window> crop;    // in pixels of the full film; x, y, width, height
@@ -65,6 +66,12 @@ struct RenderOutput {
 // (paths) per second so far, estimated seconds left.
 using ProgressFn =
     std::function<void(double fraction, double samples_per_second, double seconds_left)>;
+
+// The sampler a render uses: settings.sampler (--sampler), else the scene's <sampler>, else
+// kDefaultSampler.
+inline SamplerKind resolve_sampler(const RenderSettings& settings, const Scene& scene) {
+  return settings.sampler.value_or(scene.sampler.value_or(kDefaultSampler));
+}
 
 RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
                           const ProgressFn& progress = {});

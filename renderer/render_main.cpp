@@ -101,7 +101,7 @@ int run(int argc, char** argv) {
   std::uint32_t seed = 0;
   int max_depth = -2, threads = 0;
   double time_limit = 0, checkpoint = 0;
-  std::string crop, aov;
+  std::string crop, aov, sampler;
   bool quiet = false, stats = false, bench = false;
   app.add_option("scene", scene_path, "Scene file (Mitsuba 0.6 XML as torrey reads it)")
       ->required();
@@ -114,6 +114,13 @@ int run(int argc, char** argv) {
   app.add_option("--sample-offset", offset,
                  "Index K of the first sample: this file holds samples [K, K+spp)");
   app.add_option("--seed", seed, "Seed: sample j of pixel p depends only on (seed, p, j)");
+  app.add_option("--sampler", sampler,
+                 "sobol (Owen-scrambled Sobol points, the default) or independent (random "
+                 "numbers); default: the scene's <sampler> (independent stays independent, "
+                 "stratified/ldsampler/multijitter/... become sobol), else sobol. Under sobol the "
+                 "moment2 channels (and exrmerge's stderr.*) overestimate the error of the mean: "
+                 "they are the per-sample spread, in practice an upper bound, not the error itself")
+      ->check(CLI::IsMember({"sobol", "independent"}));
   app.add_option("--max-depth", max_depth,
                  "Path segments (1 = emitters seen directly, 2 = direct light, -1 = unbounded; "
                  "default: the scene's integrator maxDepth)");
@@ -162,6 +169,7 @@ int run(int argc, char** argv) {
   settings.spp = spp;
   settings.sample_offset = offset;
   settings.seed = seed;
+  if (!sampler.empty()) settings.sampler = parse_sampler_name(sampler);
   if (max_depth != -2) {
     if (max_depth < -1 || max_depth == 0) fail("--max-depth {}: must be -1 or positive", max_depth);
     settings.max_depth = max_depth;
@@ -183,7 +191,8 @@ int run(int argc, char** argv) {
 
   if (bench) {
     EmbreeBenchResult b = bench_embree(scene, settings.spp > 0 ? settings.spp : 1, seed,
-                                       settings.max_depth.value_or(scene.max_depth));
+                                       settings.max_depth.value_or(scene.max_depth),
+                                       resolve_sampler(settings, scene));
     std::printf(
         "embree_intersect_rays %llu\nembree_intersect_rays_per_s %.4g\nembree_occluded_rays %llu\n"
         "embree_occluded_rays_per_s %.4g\nembree_all_rays_per_s %.4g\n",
@@ -201,7 +210,8 @@ int run(int argc, char** argv) {
   const RenderStateKey key{scene.hash, settings.seed, settings.sample_offset,
                            settings.crop.value_or(Window{0, 0, scene.camera.width, scene.camera.height}),
                            settings.aov_albedo, settings.aov_normal,
-                           settings.max_depth.value_or(scene.max_depth)};
+                           settings.max_depth.value_or(scene.max_depth),
+                           sampler_name(resolve_sampler(settings, scene))};
   RenderState resume;
   if (checkpoint > 0 && std::filesystem::exists(state_path)) {
     resume = read_render_state(state_path, key);

@@ -7,6 +7,7 @@
 // build for): sum, sum2, then albedo and normal when the render has those AOVs, 3 per pixel.
 //   darkroom render state 1
 //   scene <hash> seed <s> offset <K> done <n> crop <x> <y> <w> <h> albedo <0|1> normal <0|1> depth <d>
+//     sampler <sobol|independent>
 #pragma once
 
 #include <string>
@@ -17,7 +18,7 @@
 namespace darkroom {
 
 // What a state must match to be resumed by a render: the same scene (hash), seed, first sample,
-// crop, AOVs and path depth.
+// crop, AOVs, path depth and sampler.
 struct RenderStateKey {
   std::string scene_hash;
   std::uint32_t seed = 0;
@@ -25,6 +26,7 @@ struct RenderStateKey {
   Window crop;
   bool albedo = false, normal = false;
   int max_depth = -1;
+  std::string sampler = "independent";  // sampler_name(): its samples differ from the other's
   bool operator==(const RenderStateKey&) const = default;
 };
 

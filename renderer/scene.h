@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -12,6 +13,7 @@
 #include "renderer/emitter/envmap.h"
 #include "renderer/emitter/spot.h"
 #include "renderer/math.h"
+#include "renderer/sampler.h"
 
 namespace darkroom {
 
@@ -95,6 +97,7 @@ struct Scene {
   std::shared_ptr<const EnvironmentMap> envmap;
   std::int64_t sample_count = 4;  // the sampler's sampleCount (Mitsuba's default 4): default --spp
   int max_depth = -1;             // Mitsuba's: 1 = emitters seen directly, -1 = unbounded
+  std::optional<SamplerKind> sampler;  // what the file's <sampler> maps to; unset without one
   std::vector<std::string> warnings;  // "file:line: ..." for everything mapped approximately
   std::string hash;                   // of the XML, every file it references and the -D values
 };

@@ -111,7 +111,11 @@ int main(int argc, char** argv) {
   darkroom::keep_freed_memory();
   using namespace darkroom;
   Args args;
-  CLI::App app{"Merges partial-sample EXR renders into one, weighted by each part's sample count."};
+  CLI::App app{
+      "Merges partial-sample EXR renders into one, weighted by each part's sample count.\n"
+      "stderr.R/G/B = sqrt(per-sample variance / (n - 1)): the standard error of the mean for "
+      "darkroom:sampler independent, an overestimate of it (an upper bound in practice, by a "
+      "factor growing with n) for sobol, whose stratified samples converge faster."};
   app.set_version_flag("--version", fmt::format("Darkroom exrmerge {}", kVersion));
   app.add_option("parts", args.inputs, "Partial renders (or plain EXRs, one sample each) to merge")
       ->required();
@@ -119,7 +123,8 @@ int main(int argc, char** argv) {
       ->required();
   app.add_flag(
       "--force", args.merge.force,
-      "Merge parts whose scene hash or max depth differ (the output's hash is then 'mixed:...')");
+      "Merge parts whose scene hash, max depth, sampler or seed differ (the output's hash is "
+      "then 'mixed:...', its sampler 'mixed' when samplers differ)");
   app.add_flag("--allow-overlap", args.merge.allow_overlap,
                "Merge parts whose sample ranges overlap (repeated samples fake convergence)");
   std::string on_bad_part = "fail";

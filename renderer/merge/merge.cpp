@@ -37,7 +37,8 @@ bool is_merge_attribute(const std::string& name) {
   static const char* const kNames[] = {
       "darkroom:samples",   "darkroom:sampleRanges",   "darkroom:seed",
       "darkroom:sceneHash", "darkroom:maxDepth",       "darkroom:renderSeconds",
-      "darkroom:version",   kUnrangedSamplesAttribute, kInputHashesAttribute};
+      "darkroom:version",   kUnrangedSamplesAttribute, kInputHashesAttribute,
+      "darkroom:sampler"};
   return std::any_of(std::begin(kNames), std::end(kNames),
                      [&](const char* n) { return name == n; });
 }
@@ -80,6 +81,15 @@ void MergeAccumulator::add(const MergePart& part) {
       report_.warnings.push_back(fmt::format(
           "{}: sample ranges overlap an earlier part (merged because of --allow-overlap)",
           header.name));
+    // After the overlap check, whose message names a seed difference as the likely cause.
+    for (const PartHeader& earlier : headers_) {
+      if (earlier.plain) continue;
+      if (check_same_sampling(earlier, header, options_.force))
+        report_.warnings.push_back(
+            fmt::format("{}: another sampler or seed than {} (merged because of --force)",
+                        header.name, earlier.name));
+      break;
+    }
     std::erase_if(shared_attributes_, [&](const auto& item) {
       auto it = part.image.attributes.find(item.first);
       return it == part.image.attributes.end() || !(it->second == item.second);
@@ -150,7 +160,7 @@ MergeResult MergeAccumulator::finish() {
   std::vector<SampleRange> all_ranges;
   std::vector<std::string> hashes;
   const PartHeader* first_ranged = nullptr;
-  bool seeds_differ = false;
+  bool seeds_differ = false, samplers_differ = false;
   bool scenes_differ = false;
   for (const PartHeader& h : headers_) {
     report.total_samples += h.info.samples;
@@ -164,6 +174,7 @@ MergeResult MergeAccumulator::finish() {
       continue;
     }
     seeds_differ |= h.info.seed != first_ranged->info.seed;
+    samplers_differ |= h.info.sampler != first_ranged->info.sampler;
     scenes_differ |= h.info.scene_hash != first_ranged->info.scene_hash ||
                      h.info.max_depth != first_ranged->info.max_depth;
   }
@@ -180,6 +191,8 @@ MergeResult MergeAccumulator::finish() {
   const std::int64_t unranged = report.total_samples - ranged;
   if (first_ranged) {
     info.seed = first_ranged->info.seed;
+    // As for scenes: a forced mix is no sampler, so merging it again needs --force again.
+    info.sampler = samplers_differ ? "mixed" : first_ranged->info.sampler;
     info.max_depth = first_ranged->info.max_depth;
     // A forced mix is not any one scene: a hash no render has keeps --force needed downstream.
     info.scene_hash = scenes_differ ? fmt::format("mixed:{}", fmt::join(hashes, "+"))

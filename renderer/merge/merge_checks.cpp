@@ -120,6 +120,22 @@ bool check_same_scene(const PartHeader& reference, const PartHeader& part, bool 
   return true;
 }
 
+bool check_same_sampling(const PartHeader& reference, const PartHeader& part, bool force) {
+  if (reference.plain || part.plain) return false;
+  const PartialRenderInfo& a = reference.info;
+  const PartialRenderInfo& b = part.info;
+  std::string what;
+  if (a.sampler != b.sampler)
+    what = fmt::format("sampler {} differs from {}", b.sampler, a.sampler);
+  else if (a.seed != b.seed)
+    what = fmt::format("seed {} differs from {}", b.seed, a.seed);
+  else
+    return false;
+  if (!force)
+    fail("cannot merge {} with {}: {} (--force merges anyway)", part.name, reference.name, what);
+  return true;
+}
+
 bool check_no_overlap(const std::vector<PartHeader>& earlier, const PartHeader& part,
                       bool allow_overlap) {
   bool overlap = false;

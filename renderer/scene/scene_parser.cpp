@@ -2,6 +2,7 @@
 // BSDFs / textures, shapes, emitters and torrey's <background>.
 #include "renderer/scene/scene_parser.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -147,13 +148,26 @@ void build_sensor(Scene& scene, SceneObject& s) {
   }
 
   for (auto& sampler : s.children_with("sampler")) {
-    if (sampler->type != "independent")
+    // independent is ours exactly; every stratified or low-discrepancy sampler of Mitsuba 0.6
+    // and 3 becomes our Owen-scrambled Sobol points (renderer/sampler.h): the same purpose, other
+    // points, so a warning. Their own parameters (scramble, dimension, jitter...) mean nothing
+    // to ours and are reported unused.
+    static const char* const kStratified[] = {"stratified", "multijitter", "orthogonal", "ldsampler",
+                                              "halton",     "hammersley",  "sobol"};
+    if (sampler->type == "independent") {
+      scene.sampler = SamplerKind::Independent;
+    } else if (std::find(std::begin(kStratified), std::end(kStratified), sampler->type) !=
+               std::end(kStratified)) {
+      scene.sampler = SamplerKind::Sobol;
       warn(scene, sampler->where,
-           fmt::format("sampler '{}' replaced by independent random samples", sampler->type));
+           fmt::format("sampler '{}' rendered with Owen-scrambled Sobol points", sampler->type));
+    } else {
+      fail_at(sampler->where, fmt::format("sampler '{}' is not supported (independent, stratified, "
+                                          "multijitter, orthogonal, ldsampler, halton, hammersley, sobol)",
+                                          sampler->type));
+    }
     scene.sample_count = sampler->get_integer("sample_count", 4);
     if (scene.sample_count <= 0) fail_at(sampler->where, "sampleCount must be positive");
-    for (Property& p : sampler->properties)
-      if (!p.used && sampler->type != "independent") p.used = true;  // e.g. scramble, dimension
     sampler->report_unused(scene.warnings);
   }
   for (const ObjectChild& c : s.children)

@@ -22,7 +22,9 @@ darkroom_add_gtest(renderer_test LABELS unit
     mitsuba3_xml_test.cpp
     direct_integrator_test.cpp
     shapes_test.cpp
+    sampler_test.cpp
   LIBS darkroom_renderer darkroom_tonemap ZLIB::ZLIB)
+  LIBS darkroom_renderer darkroom_tonemap)
 
 # End-to-end: the render executable, its options, the file it writes.
 darkroom_add_gtest(renderer_cli_test LABELS cli

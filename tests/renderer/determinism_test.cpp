@@ -1,6 +1,7 @@
-// Determinism: bit-identical images for 1 and 2 threads; partial renders over disjoint sample
-// ranges, averaged with weights = sample counts, equal one render over their union; a time
-// limit stops at a whole-sample boundary; extreme settings stay bounded.
+// Determinism, for each sampler (renderer/sampler.h): bit-identical images for 1 and 2 threads;
+// partial renders over disjoint sample ranges, averaged with weights = sample counts, equal one
+// render over their union, and each sample's value is the same in whichever part it is drawn;
+// a time limit stops at a whole-sample boundary; extreme settings stay bounded.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -25,15 +26,21 @@ const char* kBoxBody = R"(
     <emitter type="area"><rgb name="radiance" value="8, 7, 6"/></emitter></shape>
   <emitter type="point"><point name="position" x="1" y="1" z="-1"/><rgb name="intensity" value="0.5"/></emitter>)";
 
-class DeterminismTest : public TempDirTest {
+class DeterminismTest : public TempDirTest, public ::testing::WithParamInterface<SamplerKind> {
  protected:
   Scene box(int size = 16) {
     write_text(path("box.xml"), scene_xml(size, size, "0,0,-1.9", "0,0,0", "0,1,0", 80, kBoxBody));
-    return load_scene(path("box.xml"));
+    Scene scene = load_scene(path("box.xml"));
+    scene.sampler = GetParam();  // as the file's <sampler> would say
+    return scene;
   }
 };
 
-TEST_F(DeterminismTest, BitIdenticalForOneAndTwoThreads) {
+INSTANTIATE_TEST_SUITE_P(Samplers, DeterminismTest,
+                         ::testing::Values(SamplerKind::Sobol, SamplerKind::Independent),
+                         [](const auto& param_info) { return std::string(sampler_name(param_info.param)); });
+
+TEST_P(DeterminismTest, BitIdenticalForOneAndTwoThreads) {
   Scene scene = box();
   RenderSettings settings;
   settings.spp = 8;
@@ -58,7 +65,7 @@ TEST_F(DeterminismTest, BitIdenticalForOneAndTwoThreads) {
             std::memcmp(one.pixels.data(), other.pixels.data(), one.pixels.size() * sizeof(float)));
 }
 
-TEST_F(DeterminismTest, PartialRendersMergeToTheUnion) {
+TEST_P(DeterminismTest, PartialRendersMergeToTheUnion) {
   Scene scene = box();
   auto run = [&](std::int64_t offset, std::int64_t spp) {
     RenderSettings settings;
@@ -80,9 +87,39 @@ TEST_F(DeterminismTest, PartialRendersMergeToTheUnion) {
     worst = std::max(worst, rel);
   }
   EXPECT_LE(worst, 1e-5);
+  EXPECT_EQ(all.info.sampler, sampler_name(GetParam()));
 }
 
-TEST_F(DeterminismTest, CropEqualsTheSameRegionOfTheFullImage) {
+TEST_P(DeterminismTest, EachSampleIsTheSameInWhicheverPartItIsDrawn) {
+  // Bit for bit: one-sample renders of samples 0..n-1 (each at its own --sample-offset),
+  // summed in sample order in double as render_scene sums, give exactly the n-sample render.
+  // So a part holding [K, K+N) holds points K..K+N-1 of each pixel's sequence.
+  Scene scene = box(8);
+  const int n = 12;
+  RenderSettings settings;
+  settings.seed = 3;
+  settings.spp = n;
+  Image all = render_scene(scene, settings).image;
+  std::vector<double> sum(all.pixels.size() / all.channels * 3, 0.0), sum2(sum.size(), 0.0);
+  for (int j = 0; j < n; ++j) {
+    settings.spp = 1;
+    settings.sample_offset = j;
+    Image one = render_scene(scene, settings).image;
+    for (std::size_t p = 0; p < sum.size() / 3; ++p)
+      for (int c = 0; c < 3; ++c) {
+        const double v = one.pixels[p * one.channels + c];
+        sum[3 * p + c] += v;
+        sum2[3 * p + c] += v * v;
+      }
+  }
+  for (std::size_t p = 0; p < sum.size() / 3; ++p)
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_EQ(all.pixels[p * all.channels + c], float(sum[3 * p + c] * (1.0 / n))) << p;
+      ASSERT_EQ(all.pixels[p * all.channels + 3 + c], float(sum2[3 * p + c] * (1.0 / n))) << p;
+    }
+}
+
+TEST_P(DeterminismTest, CropEqualsTheSameRegionOfTheFullImage) {
   Scene scene = box();
   RenderSettings settings;
   settings.spp = 4;
@@ -96,7 +133,7 @@ TEST_F(DeterminismTest, CropEqualsTheSameRegionOfTheFullImage) {
       for (int c = 0; c < full.channels; ++c) ASSERT_EQ(crop.at(x, y, c), full.at(x + 3, y + 5, c));
 }
 
-TEST_F(DeterminismTest, TimeLimitStopsAtAWholeSample) {
+TEST_P(DeterminismTest, TimeLimitStopsAtAWholeSample) {
   Scene scene = box(64);
   RenderSettings settings;
   settings.spp = 1000000;
@@ -115,7 +152,7 @@ TEST_F(DeterminismTest, TimeLimitStopsAtAWholeSample) {
                            reference.pixels.size() * sizeof(float)));
 }
 
-TEST_F(DeterminismTest, ManySamplesDeepPathsAndEmptyScenes) {
+TEST_P(DeterminismTest, ManySamplesDeepPathsAndEmptyScenes) {
   Scene scene = box(2);
   RenderSettings settings;
   settings.spp = 100000;

@@ -75,7 +75,7 @@ TEST_F(ParserTest, UnknownParametersAndApproximationsAreWarningsWithLines) {
   Scene scene = load_scene(path("s.xml"));
   std::string all;
   for (const std::string& w : scene.warnings) all += w + "\n";
-  EXPECT_NE(all.find("s.xml:3: sampler 'ldsampler' replaced by independent"), std::string::npos)
+  EXPECT_NE(all.find("s.xml:3: sampler 'ldsampler' rendered with Owen-scrambled Sobol"), std::string::npos)
       << all;
   EXPECT_NE(all.find("s.xml:5: rfilter 'gaussian' not supported; used box"), std::string::npos)
       << all;

@@ -66,6 +66,22 @@ TEST_F(RenderCliTest, WritesAPartialRenderExr) {
   EXPECT_EQ(files, 1);
 }
 
+TEST_F(RenderCliTest, SamplerOptionOverridesTheScenesAndIsInTheHeader) {
+  // The scene says independent; --sampler sobol overrides it; other names are usage errors.
+  std::string log;
+  auto sampler_of = [&](const std::string& args) {
+    EXPECT_EQ(render("--spp 2 -q -o " + path("o.exr") + " " + args, &log), 0) << log;
+    PartialRenderInfo info;
+    EXPECT_TRUE(load_partial_info(read_image(path("o.exr")).attributes, info));
+    return info.sampler;
+  };
+  EXPECT_EQ(sampler_of(""), "independent");
+  EXPECT_EQ(sampler_of("--sampler sobol"), "sobol");
+  EXPECT_EQ(sampler_of("--sampler independent"), "independent");
+  EXPECT_NE(render("--spp 2 -o " + path("o.exr") + " --sampler halton", &log), 0);
+  EXPECT_NE(log.find("--sampler"), std::string::npos) << log;
+}
+
 TEST_F(RenderCliTest, CropAndTimeLimit) {
   std::string log;
   ASSERT_EQ(render("--spp 100000000 --time-limit 0.5 --crop 2,2,10,8 -o " + path("t.exr"), &log), 0)

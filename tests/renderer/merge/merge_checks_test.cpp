@@ -133,6 +133,32 @@ TEST(MergeChecks, OverlapWithDifferentSeedsSaysSo) {
   EXPECT_CONTAINS(error_of([&] { merge_parts({a, b}, {}); }), "0-8, though with different seeds");
 }
 
+TEST(MergeChecks, RefusesOtherSeedsOrSamplersUnlessForced) {
+  // Other seeds or another sampler are other random numbers: under Sobol two seeds are two
+  // scrambles whose union is no stratified sequence, nor the full render of the range.
+  Samples s(4, 4, 16, 1);
+  MergePart a = make_part(s, {"a.exr", 0, 8}), b = make_part(s, {"b.exr", 8, 16, "cafe0123", 99});
+  EXPECT_CONTAINS(error_of([&] { merge_parts({a, b}, {}); }),
+                  "cannot merge b.exr with a.exr: seed 99 differs from 7 (--force merges anyway)");
+  MergePart sobol = make_part(s, {"sobol.exr", 8, 16});
+  sobol.header.info.sampler = "sobol";
+  sobol.image.attributes["darkroom:sampler"] = std::string("sobol");
+  EXPECT_CONTAINS(error_of([&] { merge_parts({a, sobol}, {}); }),
+                  "cannot merge sobol.exr with a.exr: sampler sobol differs from independent");
+  MergeResult forced = merge_parts({a, sobol}, {.force = true});
+  EXPECT_CONTAINS(forced.report.warnings.front(), "sobol.exr: another sampler or seed than a.exr");
+  EXPECT_EQ(read_part_header("m.exr", forced.image).info.sampler, "mixed");
+  // Parts that agree keep their sampler in the merged header.
+  MergePart sobol_a = make_part(s, {"sa.exr", 0, 8});
+  sobol_a.header.info.sampler = "sobol";
+  MergeResult same = merge_parts({sobol_a, sobol}, {});
+  EXPECT_EQ(read_part_header("m.exr", same.image).info.sampler, "sobol");
+  // A file from before darkroom:sampler existed was an independent render.
+  Image old = make_part_image(s, {"old.exr", 0, 8});
+  old.attributes.erase("darkroom:sampler");
+  EXPECT_EQ(read_part_header("old.exr", old).info.sampler, "independent");
+}
+
 TEST(MergeChecks, HeaderInconsistentWithItsRangesIsABadPart) {
   Samples s(4, 4, 8, 1);
   Image image = make_part_image(s, {"a.exr", 0, 8});

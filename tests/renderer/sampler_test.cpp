@@ -1,0 +1,274 @@
+// The Sobol sampler's properties (renderer/sampler.h): known points of the unscrambled sequence,
+// the stratification that Owen scrambling must keep (one point per elementary interval), the
+// scramble's nesting, the fallback to the independent stream, and what it buys on an analytic
+// direct-light scene, where it also pins how the reported standard error relates to the real one.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+#include <vector>
+
+#include "renderer/sampler.h"
+#include "tests/renderer/render_test_util.h"
+#include "tests/support/test_support.h"
+
+namespace darkroom::testing {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+#define EXPECT_CONTAINS(text, needle) \
+  EXPECT_NE(std::string(text).find(needle), std::string::npos) << (text)
+
+template <typename F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(Sobol, FirstDimensionsAreTheKnownSequences) {
+  // Dimension 0: van der Corput (bit reversal); dimension 1: polynomial x + 1, m_1 = 1, whose
+  // direction numbers are 1/2, 3/4, 5/8, 15/16, ...
+  const double first[8] = {0, 0.5, 0.25, 0.75, 0.125, 0.625, 0.375, 0.875};
+  const double second[8] = {0, 0.5, 0.75, 0.25, 0.625, 0.125, 0.375, 0.875};
+  for (std::uint32_t i = 0; i < 8; ++i) {
+    EXPECT_EQ(sobol_point(0, i) / 4294967296.0, first[i]) << i;
+    EXPECT_EQ(sobol_point(1, i) / 4294967296.0, second[i]) << i;
+  }
+}
+
+// Whether the points (x[i], y[i]) put exactly one point into every elementary interval of
+// area 1/n, 2^-a by 2^-(m-a), for n = 2^m: the (0, m, 2)-net property.
+bool is_02_net(const std::vector<std::uint32_t>& x, const std::vector<std::uint32_t>& y) {
+  const std::size_t n = x.size();
+  int m = 0;
+  while ((std::size_t(1) << m) < n) ++m;
+  for (int a = 0; a <= m; ++a) {
+    std::set<std::uint64_t> cells;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint64_t cx = a == 0 ? 0 : x[i] >> (32 - a);
+      const std::uint64_t cy = a == m ? 0 : y[i] >> (32 - (m - a));
+      cells.insert((cx << 32) | cy);
+    }
+    if (cells.size() != n) return false;
+  }
+  return true;
+}
+
+TEST(Sobol, EveryDimensionIsStratifiedAndScramblingKeepsIt) {
+  for (int d = 0; d < kSobolDimensions; ++d)
+    for (int m : {1, 4, 8}) {
+      const std::uint32_t n = 1u << m;
+      for (std::uint32_t block : {0u, 3u}) {  // any aligned block of 2^m indices
+        std::set<std::uint32_t> plain, scrambled;
+        for (std::uint32_t i = block * n; i < (block + 1) * n; ++i) {
+          plain.insert(sobol_point(d, i) >> (32 - m));
+          scrambled.insert(owen_scramble(sobol_point(d, i), 0x1234567u * (d + 1)) >> (32 - m));
+        }
+        EXPECT_EQ(plain.size(), n) << "dimension " << d << ", 2^" << m;
+        EXPECT_EQ(scrambled.size(), n) << "dimension " << d << ", 2^" << m;
+      }
+    }
+}
+
+TEST(Sobol, OwenScrambleIsNested) {
+  // Two values sharing their first k bits share them after the scramble, and differ in bit
+  // k + 1 exactly when they did: the scramble flips a bit as a function of the bits above it.
+  Rng rng(7, 0, 0);
+  for (int t = 0; t < 20000; ++t) {
+    const std::uint32_t seed = rng.next_u32(), x = rng.next_u32();
+    const int k = int(rng.next_u32() % 32);
+    const std::uint32_t y = x ^ (0x80000000u >> k) ^ ((rng.next_u32() >> k) >> 1);
+    const std::uint32_t sx = owen_scramble(x, seed), sy = owen_scramble(y, seed);
+    ASSERT_EQ(__builtin_clz(sx ^ sy), k) << fmt::format("x {:08x} y {:08x} seed {:08x}", x, y, seed);
+  }
+}
+
+TEST(SobolSampler, PixelPositionIsA02SequencePerPixel) {
+  // The first two dimensions (the camera's position in the pixel) of every power-of-two prefix,
+  // and of any aligned block of samples, form a (0, m, 2)-net: stratified in every elementary
+  // interval, pixel by pixel.
+  for (std::uint64_t pixel : {0ull, 1ull, 977ull, 123456789ull}) {
+    for (int m : {0, 1, 2, 5, 8, 10}) {
+      for (std::uint64_t block : {0ull, 1ull, 6ull}) {
+        const std::uint64_t n = 1ull << m;
+        std::vector<std::uint32_t> x, y;
+        for (std::uint64_t j = block * n; j < (block + 1) * n; ++j) {
+          Sampler s(SamplerKind::Sobol, 42, pixel, j);
+          x.push_back(std::uint32_t(s.next_float() * 4294967296.0));
+          y.push_back(std::uint32_t(s.next_float() * 4294967296.0));
+        }
+        EXPECT_TRUE(is_02_net(x, y)) << "pixel " << pixel << ", 2^" << m << " block " << block;
+      }
+    }
+  }
+  // The independent sampler is not stratified (the test above can fail).
+  std::vector<std::uint32_t> x, y;
+  for (std::uint64_t j = 0; j < 256; ++j) {
+    Sampler s(SamplerKind::Independent, 42, 0, j);
+    x.push_back(std::uint32_t(s.next_float() * 4294967296.0));
+    y.push_back(std::uint32_t(s.next_float() * 4294967296.0));
+  }
+  EXPECT_FALSE(is_02_net(x, y));
+}
+
+TEST(SobolSampler, ScramblesDifferPerPixelAndSeedAndStayUniform) {
+  // Point 0 of each pixel is the scramble of the origin: uniform over pixels, different per seed.
+  double sum[4] = {}, sum_sq[4] = {};
+  const int pixels = 20000;
+  int same_across_seeds = 0;
+  for (int p = 0; p < pixels; ++p) {
+    Sampler a(SamplerKind::Sobol, 1, std::uint64_t(p), 0), b(SamplerKind::Sobol, 2, std::uint64_t(p), 0);
+    for (int d = 0; d < 4; ++d) {
+      const double u = a.next_float();
+      sum[d] += u;
+      sum_sq[d] += u * u;
+      same_across_seeds += u == b.next_float();
+    }
+  }
+  for (int d = 0; d < 4; ++d) {
+    EXPECT_NEAR(sum[d] / pixels, 0.5, 5 * std::sqrt(1.0 / 12 / pixels)) << d;
+    EXPECT_NEAR(sum_sq[d] / pixels, 1.0 / 3, 5 * std::sqrt(4.0 / 45 / pixels)) << d;
+  }
+  EXPECT_LT(same_across_seeds, 10);
+}
+
+TEST(SobolSampler, FallsBackToTheIndependentStream) {
+  // The independent sampler is renderer/rng.h's stream, number for number (renders made before
+  // the Sobol sampler existed stay bit for bit); the Sobol one continues with that stream past
+  // its dimensions, and for sample indices beyond 32 bits.
+  Sampler independent(SamplerKind::Independent, 9, 31, 5);
+  Rng rng(9, 31, 5);
+  for (int i = 0; i < 100; ++i) ASSERT_EQ(independent.next_float(), rng.next_float());
+
+  Sampler sobol(SamplerKind::Sobol, 9, 31, 5);
+  for (int d = 0; d < kSobolDimensions; ++d) sobol.next_float();
+  EXPECT_EQ(sobol.dimensions_used(), kSobolDimensions);
+  Rng same(9, 31, 5);
+  for (int i = 0; i < 20; ++i) ASSERT_EQ(sobol.next_float(), same.next_float());
+
+  Sampler far(SamplerKind::Sobol, 9, 31, 1ull << 32);
+  Rng far_rng(9, 31, 1ull << 32);
+  for (int i = 0; i < 10; ++i) ASSERT_EQ(far.next_float(), far_rng.next_float());
+}
+
+TEST(SobolSampler, NamesRoundTrip) {
+  for (SamplerKind k : {SamplerKind::Sobol, SamplerKind::Independent})
+    EXPECT_EQ(parse_sampler_name(sampler_name(k)), k);
+  EXPECT_FALSE(parse_sampler_name("halton"));
+}
+
+class SamplerSceneTest : public TempDirTest {
+ protected:
+  Scene with_sampler(const std::string& element) {
+    write_text(path("s.xml"), "<scene version=\"3.0.0\">\n<sensor type=\"perspective\"><float name=\"fov\" value=\"40\"/>\n" + element +
+                                  "\n</sensor>\n</scene>");
+    return load_scene(path("s.xml"));
+  }
+};
+
+TEST_F(SamplerSceneTest, TheScenesSamplerMaps) {
+  Scene none = with_sampler("");
+  EXPECT_FALSE(none.sampler);  // render then uses kDefaultSampler
+  Scene independent = with_sampler(R"(<sampler type="independent"><integer name="sample_count" value="9"/></sampler>)");
+  EXPECT_EQ(independent.sampler, SamplerKind::Independent);
+  EXPECT_EQ(independent.sample_count, 9);
+  EXPECT_TRUE(independent.warnings.empty());
+  for (const char* type : {"stratified", "multijitter", "orthogonal", "ldsampler", "sobol"}) {
+    Scene s = with_sampler(fmt::format(R"(<sampler type="{}"><integer name="sample_count" value="16"/>
+      <boolean name="jitter" value="true"/></sampler>)", type));
+    EXPECT_EQ(s.sampler, SamplerKind::Sobol) << type;
+    EXPECT_EQ(s.sample_count, 16);
+    ASSERT_EQ(s.warnings.size(), 2u) << type;
+    EXPECT_CONTAINS(s.warnings[0], fmt::format("s.xml:3: sampler '{}' rendered with Owen-scrambled Sobol", type));
+    EXPECT_CONTAINS(s.warnings[1], "s.xml:4: sampler '" + std::string(type) + "': parameter 'jitter' is not supported");
+  }
+  EXPECT_CONTAINS(error_of([&] { with_sampler(R"(<sampler type="magic"/>)"); }),
+                  "s.xml:3: sampler 'magic' is not supported");
+  // The render uses the scene's, unless told otherwise.
+  RenderSettings settings;
+  EXPECT_EQ(resolve_sampler(settings, none), kDefaultSampler);
+  EXPECT_EQ(resolve_sampler(settings, independent), SamplerKind::Independent);
+  settings.sampler = SamplerKind::Sobol;
+  EXPECT_EQ(resolve_sampler(settings, independent), SamplerKind::Sobol);
+}
+
+// An analytic direct-light scene (tests/renderer/direct_lighting_test.cpp): a diffuse plane
+// under a 2 x 1 rectangle light at height 1.5, seen at one point; L = rho/pi * pi Le F.
+class SobolConvergenceTest : public TempDirTest {
+ protected:
+  void SetUp() override {
+    TempDirTest::SetUp();
+    const double a = 1, b = 0.5, h = 1.5, le = 3, rho = 0.6;
+    const double x = a / h, y = b / h;
+    const double f_corner = (x / std::sqrt(1 + x * x) * std::atan(y / std::sqrt(1 + x * x)) +
+                             y / std::sqrt(1 + y * y) * std::atan(x / std::sqrt(1 + y * y))) /
+                            (2 * kPi);
+    exact = rho / kPi * kPi * le * 4 * f_corner;
+    std::string body = R"(
+  <shape type="rectangle"><transform name="toWorld"><scale value="100"/></transform>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0.6"/></bsdf></shape>
+  <shape type="rectangle"><transform name="toWorld">
+      <scale x="1" y="0.5" z="1"/><rotate x="1" angle="180"/><translate z="1.5"/></transform>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
+    <emitter type="area"><rgb name="radiance" value="3"/></emitter></shape>)";
+    write_text(path("plane.xml"), scene_xml(3, 3, "40,0,30", "0,0,0", "0,0,1", 0.01f, body, 2));
+    scene = load_scene(path("plane.xml"));
+  }
+  // Over `runs` seeds: the RMSE of the centre pixel's mean against the exact value, and the
+  // root mean square of the standard error its moment2 channel reports.
+  struct Errors {
+    double rmse = 0, reported = 0;
+  };
+  Errors errors(SamplerKind kind, int spp, int runs) {
+    double squared = 0, reported = 0;
+    for (int run = 0; run < runs; ++run) {
+      RenderSettings settings;
+      settings.spp = spp;
+      settings.seed = std::uint32_t(run);
+      settings.sampler = kind;
+      settings.crop = Window{1, 1, 1, 1};
+      ChannelStats s = channel_stats(render_scene(scene, settings).image, 0);
+      squared += (s.mean - exact) * (s.mean - exact);
+      reported += s.standard_error * s.standard_error;
+    }
+    return {std::sqrt(squared / runs), std::sqrt(reported / runs)};
+  }
+  double exact = 0;
+  Scene scene;
+};
+
+TEST_F(SobolConvergenceTest, ThreeTimesLowerErrorAt64Samples) {
+  Errors sobol = errors(SamplerKind::Sobol, 64, 200), independent = errors(SamplerKind::Independent, 64, 200);
+  fmt::print("64 spp, 200 seeds: RMSE sobol {:.3g}, independent {:.3g} (ratio {:.1f}); exact {:.5f}\n",
+             sobol.rmse, independent.rmse, independent.rmse / sobol.rmse, exact);
+  EXPECT_GT(independent.rmse, 3 * sobol.rmse);
+}
+
+TEST_F(SobolConvergenceTest, ReportedStandardErrorIsTrueForIndependentAndAnUpperBoundForSobol) {
+  // Independent samples: the per-sample spread over sqrt(n) is the error of the mean (RMSE over
+  // 200 seeds within +-25% of it: the sampling error of 200 squared errors is ~10%). Sobol
+  // points: the per-sample spread is the same, but the mean's error falls faster than
+  // 1/sqrt(n), so the reported value overestimates it, by a factor growing with n (measured:
+  // 1.4x at 16 spp, 4.4x at 64, 7.4x at 256). Not a theorem: Owen's bound only says a scrambled
+  // net's variance is at most a constant times the independent one's.
+  for (int spp : {16, 64, 256}) {
+    Errors independent = errors(SamplerKind::Independent, spp, 200);
+    Errors sobol = errors(SamplerKind::Sobol, spp, 200);
+    fmt::print("{} spp: independent RMSE {:.3g} reported {:.3g}; sobol RMSE {:.3g} reported {:.3g} ({:.1f}x)\n",
+               spp, independent.rmse, independent.reported, sobol.rmse, sobol.reported,
+               sobol.reported / sobol.rmse);
+    EXPECT_NEAR(independent.rmse / independent.reported, 1.0, 0.25) << spp;
+    EXPECT_GT(sobol.reported / sobol.rmse, spp >= 64 ? 3.0 : 1.0) << spp;
+    // The per-sample spread itself does not depend on the sampler (same integrand).
+    EXPECT_NEAR(sobol.reported / independent.reported, 1.0, 0.1) << spp;
+  }
+}
+
+}  // namespace
+}  // namespace darkroom::testing
