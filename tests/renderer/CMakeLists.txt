@@ -23,8 +23,8 @@ darkroom_add_gtest(renderer_test LABELS unit
     direct_integrator_test.cpp
     shapes_test.cpp
     sampler_test.cpp
-  LIBS darkroom_renderer darkroom_tonemap ZLIB::ZLIB)
-  LIBS darkroom_renderer darkroom_tonemap)
+    compare_test.cpp
+  LIBS darkroom_renderer darkroom_tonemap darkroom_merge ZLIB::ZLIB)
 
 # End-to-end: the render executable, its options, the file it writes.
 darkroom_add_gtest(renderer_cli_test LABELS cli
