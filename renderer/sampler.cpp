@@ -74,14 +74,35 @@ constexpr std::array<Matrix, kSobolDimensions> make_matrices() {
   return matrices;
 }
 
-constexpr std::array<Matrix, kSobolDimensions> kMatrices = make_matrices();
-
-std::uint32_t reverse_bits(std::uint32_t x) {
+constexpr std::uint32_t reverse_bits(std::uint32_t x) {
   x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
   x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
   x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
   x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
   return (x >> 16) | (x << 16);
+}
+
+constexpr std::array<Matrix, kSobolDimensions> kMatrices = make_matrices();
+
+// The same columns bit-reversed: the scramble works on reversed bits, so the fast path builds
+// the reversed point directly and reverses once, at the end.
+constexpr std::array<Matrix, kSobolDimensions> reversed(std::array<Matrix, kSobolDimensions> m) {
+  for (Matrix& columns : m)
+    for (std::uint32_t& c : columns) c = reverse_bits(c);
+  return m;
+}
+constexpr std::array<Matrix, kSobolDimensions> kReversedMatrices = reversed(kMatrices);
+
+// Vegdahl 2021, "Building a Better LK Hash" (improving Burley 2020's eq. (4)), on reversed bits.
+// A carry or a product by an even constant moves information only from low bits to high ones,
+// i.e. (once reversed back) from leading digits to trailing ones: each step is a nested scramble.
+std::uint32_t laine_karras_permutation(std::uint32_t x, std::uint32_t seed) {
+  x ^= x * 0x3d20adeau;
+  x += seed;
+  x *= (seed >> 16) | 1u;
+  x ^= x * 0x05526c56u;
+  x ^= x * 0x53a22864u;
+  return x;
 }
 
 }  // namespace
@@ -106,17 +127,15 @@ std::uint32_t sobol_point(int dimension, std::uint32_t index) {
 }
 
 std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed) {
-  // On the reversed bits a carry or a product by an even constant moves information only from
-  // low bits to high ones, i.e. (once reversed back) from leading digits to trailing ones: each
-  // step below is a nested scramble. Constants: Vegdahl 2021, "Building a Better LK Hash",
-  // improving Burley 2020's eq. (4).
-  x = reverse_bits(x);
-  x ^= x * 0x3d20adeau;
-  x += seed;
-  x *= (seed >> 16) | 1u;
-  x ^= x * 0x05526c56u;
-  x ^= x * 0x53a22864u;
-  return reverse_bits(x);
+  return reverse_bits(laine_karras_permutation(reverse_bits(x), seed));
+}
+
+std::uint32_t scrambled_sobol(int dimension, std::uint32_t index, std::uint32_t seed) {
+  assert(dimension >= 0 && dimension < kSobolDimensions);
+  const Matrix& v = kReversedMatrices[std::size_t(dimension)];
+  std::uint32_t x = 0;
+  for (; index != 0; index &= index - 1) x ^= v[std::size_t(__builtin_ctz(index))];  // set bits
+  return reverse_bits(laine_karras_permutation(x, seed));
 }
 
 Sampler::Sampler(SamplerKind kind, std::uint32_t seed, std::uint64_t pixel, std::uint64_t sample)
@@ -133,7 +152,7 @@ std::uint32_t Sampler::next_sobol() {
   const int d = dimension_++;
   const auto scramble_seed =
       std::uint32_t(mix64(pixel_key_ ^ (std::uint64_t(d + 1) * 0x9e3779b97f4a7c15ull)));
-  return owen_scramble(sobol_point(d, index_), scramble_seed);
+  return scrambled_sobol(d, index_, scramble_seed);
 }
 
 }  // namespace darkroom

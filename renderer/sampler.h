@@ -53,6 +53,9 @@ std::uint32_t sobol_point(int dimension, std::uint32_t index);
 // A nested uniform (Owen) scramble in base 2 of a 32-bit fraction, approximated by a hash:
 // bit k of the result is bit k of x flipped by a function of the seed and the bits above k.
 std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed);
+// owen_scramble(sobol_point(dimension, index), seed), computed on reversed bits (the sampler's
+// fast path; tests hold it against the two-step form).
+std::uint32_t scrambled_sobol(int dimension, std::uint32_t index, std::uint32_t seed);
 
 class Sampler {
  public:

@@ -76,6 +76,16 @@ TEST(Sobol, EveryDimensionIsStratifiedAndScramblingKeepsIt) {
     }
 }
 
+TEST(Sobol, FastPathEqualsScrambleOfThePoint) {
+  Rng rng(11, 0, 0);
+  for (int t = 0; t < 100000; ++t) {
+    const int d = int(rng.next_u32() % kSobolDimensions);
+    const std::uint32_t index = rng.next_u32() >> (rng.next_u32() % 32), seed = rng.next_u32();
+    ASSERT_EQ(scrambled_sobol(d, index, seed), owen_scramble(sobol_point(d, index), seed))
+        << d << " " << index << " " << seed;
+  }
+}
+
 TEST(Sobol, OwenScrambleIsNested) {
   // Two values sharing their first k bits share them after the scramble, and differ in bit
   // k + 1 exactly when they did: the scramble flips a bit as a function of the bits above it.

@@ -11,3 +11,6 @@ target_link_libraries(bench_noise_gain PRIVATE darkroom_tonemap CLI11::CLI11 fmt
 # bench_noise_bands: noise amplification per luminance band, every operator (issue 14 sect. 1).
 add_executable(bench_noise_bands bench_noise_bands.cpp)
 target_link_libraries(bench_noise_bands PRIVATE darkroom_tonemap CLI11::CLI11 fmt::fmt darkroom_warnings)
+# bench_rmse: a render's RMSE against a reference, for tools/bench_sampler.sh (issue 11 sect. 4).
+add_executable(bench_rmse bench_rmse.cpp)
+target_link_libraries(bench_rmse PRIVATE darkroom_merge CLI11::CLI11 fmt::fmt darkroom_warnings)
