@@ -9,6 +9,7 @@
 #include <set>
 #include <vector>
 
+#include "renderer/merge/merge.h"
 #include "renderer/sampler.h"
 #include "tests/renderer/render_test_util.h"
 #include "tests/support/test_support.h"
@@ -277,6 +278,42 @@ TEST_F(SobolConvergenceTest, ReportedStandardErrorIsTrueForIndependentAndAnUpper
     EXPECT_GT(sobol.reported / sobol.rmse, spp >= 64 ? 3.0 : 1.0) << spp;
     // The per-sample spread itself does not depend on the sampler (same integrand).
     EXPECT_NEAR(sobol.reported / independent.reported, 1.0, 0.1) << spp;
+  }
+}
+
+TEST_F(SobolConvergenceTest, MergedStandardErrorOfSobolPartsIsAnUpperBound) {
+  // exrmerge's stderr.* of two merged parts [0, 128) + [128, 256), against the merged mean's
+  // real error over 100 seeds: the true error for independent parts, an overestimate for Sobol
+  // ones (whose merge is the 256-sample render, net structure and all).
+  for (SamplerKind kind : {SamplerKind::Independent, SamplerKind::Sobol}) {
+    double squared = 0, reported = 0;
+    const int runs = 100;
+    for (int run = 0; run < runs; ++run) {
+      std::vector<MergePart> parts;
+      for (std::int64_t offset : {0, 128}) {
+        RenderSettings settings;
+        settings.spp = 128;
+        settings.sample_offset = offset;
+        settings.seed = std::uint32_t(run);
+        settings.sampler = kind;
+        settings.crop = Window{1, 1, 1, 1};
+        MergePart part;
+        part.image = render_scene(scene, settings).image;
+        part.header = read_part_header(fmt::format("part{}.exr", offset), part.image);
+        parts.push_back(std::move(part));
+      }
+      const Image merged = merge_parts(parts, {}).image;
+      const double error = merged.at(0, 0, merged.channel_index("R")) - exact;
+      const double stderr_r = merged.at(0, 0, merged.channel_index(kStderrChannels[0]));
+      squared += error * error;
+      reported += stderr_r * stderr_r;
+    }
+    const double ratio = std::sqrt(reported / squared);
+    fmt::print("{}: merged stderr / real error = {:.2f}\n", sampler_name(kind), ratio);
+    if (kind == SamplerKind::Independent)
+      EXPECT_NEAR(ratio, 1.0, 0.3);
+    else
+      EXPECT_GT(ratio, 3.0);
   }
 }
 
