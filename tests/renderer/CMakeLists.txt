@@ -26,7 +26,6 @@ darkroom_add_gtest(renderer_test LABELS unit
     compare_test.cpp
     mitsuba3_scene_test.cpp
   LIBS darkroom_renderer darkroom_tonemap darkroom_merge ZLIB::ZLIB)
-  LIBS darkroom_renderer darkroom_tonemap ZLIB::ZLIB)
 
 # End-to-end: the render executable, its options, the file it writes.
 darkroom_add_gtest(renderer_cli_test LABELS cli
