@@ -12,7 +12,7 @@ cd "$root"
 seconds=${1:-180}
 shift || true
 build=$root/build-fuzz
-all_targets=(fuzz_scene fuzz_ply fuzz_obj fuzz_exr_part fuzz_image_read fuzz_tonemap_options)
+all_targets=(fuzz_scene fuzz_ply fuzz_obj fuzz_serialized fuzz_exr_part fuzz_image_read fuzz_tonemap_options)
 targets=("$@")
 [[ ${#targets[@]} -gt 0 ]] || targets=("${all_targets[@]}")
 

@@ -9,7 +9,7 @@ build=${1:?usage: tools/fuzz_seeds.sh BUILD_DIR}
 bin=$build/bin
 seeds=$build/seeds
 rm -rf "$seeds"
-mkdir -p "$seeds"/{fuzz_scene,fuzz_ply,fuzz_obj,fuzz_exr_part,fuzz_image_read,fuzz_tonemap_options}
+mkdir -p "$seeds"/{fuzz_scene,fuzz_ply,fuzz_obj,fuzz_serialized,fuzz_exr_part,fuzz_image_read,fuzz_tonemap_options}
 shared=$root/../shared
 # Seeds larger than this are left out (libFuzzer would only read their first -max_len bytes).
 small() { [[ $(stat -c %s "$1") -le ${2:-1048576} ]]; }
@@ -67,6 +67,9 @@ for f in "$root"/scenes/*/*.obj "$shared"/scenes/*/*.obj "$shared"/scenes/*/*/*.
 done
 for f in "$shared"/scenes/*/*.ply "$shared"/scenes/*/*/*.ply; do
   [[ -f $f ]] && small "$f" 65536 && cp "$f" "$seeds/fuzz_ply/ply$((n++)).ply"
+done
+for f in "$root"/scenes/*/*.serialized "$shared"/scenes/*/*.serialized; do
+  [[ -f $f ]] && small "$f" 65536 && cp "$f" "$seeds/fuzz_serialized/mesh$((n++)).serialized"
 done
 ply_header() {  # FORMAT: a quad with normals and uvs
   printf 'ply\r\nformat %s 1.0\ncomment fuzz seed\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\nproperty float nz\nproperty float u\nproperty float v\nelement face 1\nproperty list uchar uint vertex_indices\nelement other 1\nproperty list int short junk\nend_header\n' "$1"

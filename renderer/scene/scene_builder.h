@@ -19,6 +19,8 @@ struct BuildContext {
   std::map<std::string, BitmapTexture> bitmaps;
   std::string scene_file;                   // for resolve_file: Mitsuba's file resolver
   std::vector<std::string> search_folders;  // <path> folders, in document order
+  // Mesh files of shapegroup members, read once however many instances copy them.
+  std::map<const SceneObject*, TriangleMesh> group_meshes;
 };
 
 // A file name of a property, found as Mitsuba's file resolver finds it (resolve_scene_path: the

@@ -280,7 +280,7 @@ Scene load_scene(const std::string& path, const std::map<std::string, std::strin
   XmlScene xml = read_scene_xml(path, defines, root);
   Scene scene;
   scene.warnings = xml.warnings;
-  BuildContext ctx{scene, root, {}, {}, {}, xml.scene_file, xml.search_folders};
+  BuildContext ctx{scene, root, {}, {}, {}, xml.scene_file, xml.search_folders, {}};
   bool have_sensor = false, have_background = false;
   for (auto& object : xml.objects) {
     const std::string& tag = object->tag;

@@ -1,6 +1,7 @@
 // The geometry of Mitsuba's shapes from their XML objects: meshes (obj, ply, serialized),
 // rectangle, cube, sphere, disk, cylinder; and instances of shapegroups, flattened into
-// world-space copies (no Embree instancing: each instance costs a full copy of its group).
+// world-space copies (no Embree instancing: each instance costs a full copy of its group; a
+// group's mesh files are read once).
 #include <cmath>
 
 #include "common/error.h"
@@ -124,7 +125,8 @@ TriangleMesh load_mesh_file(BuildContext& ctx, SceneObject& o) {
 ShapeGeometry build_geometry(BuildContext& ctx, SceneObject& o, const M44f& to_world,
                              bool& empty) {
   if (o.type == "obj" || o.type == "ply" || o.type == "serialized") {
-    TriangleMesh mesh = load_mesh_file(ctx, o);
+    auto cached = ctx.group_meshes.find(&o);
+    TriangleMesh mesh = cached != ctx.group_meshes.end() ? cached->second : load_mesh_file(ctx, o);
     transform_mesh(mesh, to_world);
     empty = mesh.triangle_count() == 0;
     return mesh;
@@ -194,6 +196,9 @@ void build_instance(BuildContext& ctx, SceneObject& o, const M44f& parent_to_wor
       fail_at(member.where, "shapegroups cannot nest (Mitsuba refuses it too)");
     if (!member.children_with("emitter").empty())
       fail_at(member.where, "a shape in a shapegroup cannot emit (Mitsuba refuses it too)");
+    if ((member.type == "obj" || member.type == "ply" || member.type == "serialized") &&
+        !ctx.group_meshes.count(&member))
+      ctx.group_meshes.emplace(&member, load_mesh_file(ctx, member));
     build_shape(ctx, member, to_world);
   }
   group.report_unused(ctx.scene.warnings);
