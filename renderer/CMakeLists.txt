@@ -38,6 +38,7 @@ add_library(darkroom_renderer
   shape/ply_loader.cpp
   shape/serialized_loader.cpp
   scene/xml_document.cpp
+  scene/file_resolver.cpp
   scene/scene_object.cpp
   scene/scene_parser.cpp
   scene/scene_objects.cpp
