@@ -80,6 +80,24 @@ TEST_F(DirectIntegratorTest, EqualsPathWithMaxDepthTwoForEverySampleCount) {
   EXPECT_LT(se(3, 0), 0.7 * se(0, 3));
 }
 
+TEST_F(DirectIntegratorTest, PointLightsCarryFullWeightForAnySampleCount) {
+  // A delta light has no BSDF-sampling counterpart: its emitter samples average, unweighted.
+  const std::string point = R"(<emitter type="point"><point name="position" value="1, -1, 2.5"/>
+    <rgb name="intensity" value="4"/></emitter>)";
+  const Scene path_scene = scene_with(
+      R"(<integrator type="path"><integer name="max_depth" value="2"/></integrator>)" + point);
+  const ChannelStats reference = render_mean(path_scene, 512);
+  for (int emitter : {1, 3}) {
+    const Scene scene = scene_with(fmt::format(
+        R"(<integrator type="direct"><integer name="emitter_samples" value="{}"/></integrator>{})",
+        emitter, point));
+    const ChannelStats direct = render_mean(scene, 512);
+    EXPECT_NEAR(direct.mean, reference.mean,
+                4 * std::hypot(direct.standard_error, reference.standard_error) + 1e-4 * reference.mean)
+        << emitter << " emitter samples";
+  }
+}
+
 TEST_F(DirectIntegratorTest, HideEmittersHidesOnlyWhatTheCameraSees) {
   // Camera rays that hit the light or leave the scene give 0; light reflected by the floor stays.
   const char* background = R"(<emitter type="constant"><rgb name="radiance" value="0.5"/></emitter>)";
