@@ -105,7 +105,10 @@ class Reader {
     out_.parameters = defines;
   }
 
-  void read_file(const std::string& path, const Location* included_from, int depth) {
+  // includer_mitsuba3: the dialect of the including file, which a versionless included file
+  // keeps (Mitsuba 3 upgrades only files that say they are older).
+  void read_file(const std::string& path, const Location* included_from, int depth,
+                 bool includer_mitsuba3 = false) {
     if (depth > 32) fail_at(*included_from, "includes nested more than 32 deep (a cycle?)");
     // The depth limit stops cycles, not repeats: files that each include the next twice are
     // read 2^depth times.
@@ -131,11 +134,18 @@ class Reader {
     if (!result)
       fail("{}:{}: malformed XML: {}", path, source->line_of(result.offset), result.description());
     out_.files.push_back(path);
-    pugi::xml_node root = source->doc.child("scene");
-    if (!root) fail("{}:1: the root element is not <scene>", path);
+    pugi::xml_node root = source->doc.document_element();
     SourceFile& file = *source;
-    file.mitsuba3 = is_mitsuba3_version(attr(file, root, "version", false), file.at(root));
+    const bool object_root = included_from && root && kObjectTags.count(root.name());
+    if (!root || (std::string(root.name()) != "scene" && !object_root))
+      fail("{}:1: the root element is not <scene>", path);
+    const std::string version = attr(file, root, "version", false);
+    file.mitsuba3 = version.empty() ? includer_mitsuba3 : is_mitsuba3_version(version, file.at(root));
     sources_.push_back(std::move(source));
+    if (object_root) {  // Mitsuba 3 includes may hold a single object instead of a scene
+      out_.objects.push_back(read_object(file, root));
+      return;
+    }
     for (pugi::xml_node node : root.children()) {
       if (node.type() != pugi::node_element) continue;
       std::string tag = node.name();
@@ -145,7 +155,8 @@ class Reader {
         // -D wins over <default>; the first <default> of a name wins over later ones.
         out_.parameters.emplace(name, value);
       } else if (tag == "include") {
-        read_file(resolve(attr(file, node, "filename", true), where), &where, depth + 1);
+        read_file(resolve(attr(file, node, "filename", true), where), &where, depth + 1,
+                  file.mitsuba3);
       } else if (tag == "path") {
         add_search_folder(attr(file, node, "value", true), where);
       } else if (tag == "alias") {
@@ -460,8 +471,13 @@ class Reader {
       } else if (tag == "integer") {
         std::string s = attr(file, child, "value", true);
         std::int64_t v = 0;
-        auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-        if (ec != std::errc() || end != s.data() + s.size())
+        const char* first = s.data();
+        const char* last = s.data() + s.size();
+        while (first < last && std::isspace(static_cast<unsigned char>(*first))) ++first;
+        while (last > first && std::isspace(static_cast<unsigned char>(last[-1]))) --last;
+        if (first < last && *first == '+') ++first;
+        auto [end, ec] = std::from_chars(first, last, v);
+        if (ec != std::errc() || end != last || first == last)
           fail_at(where, fmt::format("'{}' is not an integer", s));
         p.value = v;
       } else if (tag == "boolean") {

@@ -121,6 +121,27 @@ TEST_F(Mitsuba3XmlTest, PathFoldersMustExistAndStayInsideRoot) {
   }
 }
 
+TEST_F(Mitsuba3XmlTest, IncludedFilesKeepTheIncludersDialectAndMayHoldOneObject) {
+  // A versionless included scene of a Mitsuba 3 file is Mitsuba 3 (snake_case read as written);
+  // an included file may also be a single object.
+  write_text(path("part.xml"), R"(<scene><shape type="sphere"><boolean name="flip_normals" value="true"/></shape></scene>)");
+  write_text(path("ball.xml"), R"(<shape type="sphere"><float name="radius" value=" 2 "/>
+    <integer name="unused_count" value=" +3 "/></shape>)");
+  write_text(path("s.xml"), R"(<scene version="3.0.0"><include filename="part.xml"/>
+    <include filename="ball.xml"/></scene>)");
+  Scene scene = load_scene(path("s.xml"));
+  ASSERT_EQ(scene.shapes.size(), 2u);
+  EXPECT_TRUE(scene.shapes[0].flip_normals);
+  EXPECT_FLOAT_EQ(std::get<Sphere>(scene.shapes[1].geometry).radius, 2);
+  // 0.6 includers keep reading versionless files as 0.6 (camelCase translated).
+  write_text(path("part.xml"), R"(<scene><shape type="sphere"><boolean name="flipNormals" value="true"/></shape></scene>)");
+  write_text(path("s.xml"), R"(<scene version="0.6.0"><include filename="part.xml"/></scene>)");
+  EXPECT_TRUE(load_scene(path("s.xml")).shapes[0].flip_normals);
+  // A single object as the scene file itself is refused.
+  EXPECT_NE(error_of(R"(<shape type="sphere"/>)").find("the root element is not <scene>"),
+            std::string::npos);
+}
+
 TEST_F(Mitsuba3XmlTest, AliasesAndDuplicateIds) {
   const char* body = R"(<scene version="3.0.0">
   <bsdf type="diffuse" id="red"><rgb name="reflectance" value="0.8, 0.1, 0.1"/></bsdf>
