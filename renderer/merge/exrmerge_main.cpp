@@ -127,6 +127,9 @@ int main(int argc, char** argv) {
       "then 'mixed:...', its sampler 'mixed' when samplers differ)");
   app.add_flag("--allow-overlap", args.merge.allow_overlap,
                "Merge parts whose sample ranges overlap (repeated samples fake convergence)");
+  app.add_flag("--allow-gaps", args.merge.allow_gaps,
+               "Merge parts whose sample ranges leave holes (by default a gap is an error naming "
+               "the missing samples: a task that died)");
   std::string on_bad_part = "fail";
   app.add_option(
          "--on-bad-part", on_bad_part,

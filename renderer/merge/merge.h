@@ -7,8 +7,9 @@
 //   the exclusions are counted per part and reported, and the output then carries a per-pixel
 //   "sampleCount" channel so the estimate stays exact (and re-mergeable) where samples are
 //   missing. A NaN never leaks into the merged image, and never silently.
-// - Gaps between the merged sample ranges are a warning: any subset of sample indices is an
-//   unbiased estimate, but a missing part is usually a mistake worth seeing.
+// - Gaps between the merged sample ranges are an error unless allowed (then a warning): any
+//   subset of sample indices is an unbiased estimate, but a missing part is usually a task that
+//   died, and the merged image would silently hold fewer samples than asked for.
 // - Header: the merged darkroom:* fields (common/partial_render.h, plus darkroom:inputHashes and
 //   darkroom:unrangedSamples); any other attribute only when every part has the same value.
 // - Plain EXRs (no darkroom:samples) count as one sample each whose index is unknown. Such
@@ -41,6 +42,7 @@ enum class BadPartPolicy {
 struct MergeOptions {
   bool force = false;  // merge parts of different scenes (scene hash, max depth, sampler or seed)
   bool allow_overlap = false;  // merge parts whose sample ranges overlap
+  bool allow_gaps = false;     // merge parts whose ranges leave holes (not one range [a, b))
 };
 
 // What the merge needs to know of one part besides its pixels.

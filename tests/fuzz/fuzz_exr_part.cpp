@@ -18,6 +18,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     check_no_overlap({part.header}, part.header, true);
     MergeOptions options;
     options.allow_overlap = true;
+    options.allow_gaps = true;
     MergeAccumulator merge(options);
     merge.add(part);
     merge.finish();

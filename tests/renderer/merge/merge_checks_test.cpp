@@ -22,6 +22,20 @@ std::string error_of(Fn&& fn) {
 #define EXPECT_CONTAINS(text, needle) \
   EXPECT_NE(std::string(text).find(needle), std::string::npos) << "in: " << (text)
 
+TEST(MergeChecks, GapIsRefusedInOneLineNamingTheMissingSamples) {
+  Samples s(4, 3, 40, 11);
+  MergePart a = make_part(s, {"a.exr", 0, 10}), b = make_part(s, {"b.exr", 10, 15}),
+            c = make_part(s, {"c.exr", 20, 25}), d = make_part(s, {"d.exr", 30, 40});
+  const std::string message = error_of([&] { merge_parts({a, c, b, d}, {}); });
+  EXPECT_CONTAINS(message, "samples 15-20,25-30 are missing between the merged ranges 0-15,20-25,30-40");
+  EXPECT_CONTAINS(message, "--allow-gaps");
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  // One contiguous cover, in any order and not starting at 0, is no gap.
+  EXPECT_EQ(error_of([&] { merge_parts({b, a}, {}); }), "(no error)");
+  EXPECT_EQ(error_of([&] { merge_parts({c}, {}); }), "(no error)");
+  EXPECT_EQ(error_of([&] { merge_parts({a, c}, {.allow_gaps = true}); }), "(no error)");
+}
+
 TEST(MergeRanges, CoalesceSortsAndJoinsAdjacentAndOverlapping) {
   EXPECT_EQ(coalesce_ranges({{5, 8}, {0, 3}, {3, 5}, {10, 12}, {11, 14}, {20, 20}}),
             (std::vector<SampleRange>{{0, 8}, {10, 14}}));

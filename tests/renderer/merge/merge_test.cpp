@@ -206,11 +206,11 @@ TEST(Merge, PlainExrsAreOneSampleEachWithAWarning) {
   EXPECT_EQ(read_part_header("ab.exr", result.image).unranged_samples, 2);
 }
 
-TEST(Merge, GapsAreAWarningNotAnError) {
+TEST(Merge, AllowedGapsAreAWarning) {
   Samples s(kW, kH, 30, 7);
   MergeResult result = merge_parts({make_part(s, {"a.exr", 0, 10}), make_part(s, {"c.exr", 20, 25}),
                                     make_part(s, {"b.exr", 10, 15})},
-                                   {});
+                                   {.allow_gaps = true});
   EXPECT_EQ(result.report.ranges, (std::vector<SampleRange>{{0, 15}, {20, 25}}));
   EXPECT_EQ(result.report.gaps, (std::vector<SampleRange>{{15, 20}}));
   EXPECT_TRUE(has_warning(result.report, "samples 15-20 are missing"));
