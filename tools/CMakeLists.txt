@@ -5,3 +5,6 @@ add_subdirectory(bench)
 # radiance_report: the analysis of tools/radiance_experiment.sh (issue 12 sect. 3).
 add_executable(radiance_report radiance_report.cpp)
 target_link_libraries(radiance_report PRIVATE darkroom_tonemap CLI11::CLI11 fmt::fmt darkroom_warnings)
+if(DARKROOM_BUILD_RENDERER)
+  add_subdirectory(submit)  # needs the renderer's scene parser and the merge library
+endif()
