@@ -230,7 +230,9 @@ int status(const std::string& dir_arg) {
   }
   for (const SampleRange& r : coverage.todo()) {
     const std::string who = running_on(r);
-    std::printf("%s %-20s %s\n", who.empty() ? "missing " : "running ", describe(r).c_str(), who.c_str());
+    const bool partial = std::find(coverage.resume.begin(), coverage.resume.end(), r) != coverage.resume.end();
+    std::printf("%s %-20s %s\n", !who.empty() ? "running " : partial ? "partial " : "missing ",
+                describe(r).c_str(), !who.empty() ? who.c_str() : partial ? "continues from its checkpoint" : "");
     (who.empty() ? n_missing : n_running) += 1;
   }
   for (const ScannedPart& p : coverage.invalid)
@@ -238,7 +240,7 @@ int status(const std::string& dir_arg) {
                 p.why_invalid.c_str());
   for (const RunningTask& t : running)
     if (t.range.count() == 0) std::printf("queued   %s\n", t.what.c_str());
-  std::printf("%lld of %lld samples done (%zu parts), %zu ranges running, %zu missing%s\n",
+  std::printf("%lld of %lld samples done (%zu parts), %zu ranges running, %zu missing or partial%s\n",
               (long long)coverage.done_samples(), (long long)plan.total, coverage.valid.size(), n_running,
               n_missing, fs::exists(plan.output) ? fmt::format("; merged image {}", plan.output).c_str() : "");
   return 0;

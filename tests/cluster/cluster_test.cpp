@@ -1,0 +1,207 @@
+// Issue 13, sect. 2: the cluster workflow end to end. darkroom-submit on a one-node Slurm cluster
+// brought up for the test (tools/slurm_local.sh) with tasks killed by SIGKILL; a kill inside a
+// checkpoint's write; GNU parallel retrying a task that fails once; any partition of [0, TOTAL)
+// merging to the same image. Every test in its own folder; Slurm tests skip only where Slurm is
+// not installed.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <map>
+#include <random>
+
+#include "common/image_io.h"
+#include "tests/cluster/cluster_test_util.h"
+
+namespace darkroom::testing {
+namespace {
+namespace fs = std::filesystem;
+
+const std::string kSubmit = bin_path("darkroom-submit");
+
+#define EXPECT_CONTAINS(text, needle) \
+  EXPECT_NE(std::string(text).find(needle), std::string::npos) << "in: " << (text)
+
+class ClusterTest : public TempDirTest {
+ protected:
+  // A single-process render of samples [0, spp) at res x res, the merge's reference.
+  Image reference(int res, int spp) {
+    const std::string out = path(fmt::format("reference-{}-{}.exr", res, spp));
+    std::string log;
+    EXPECT_EQ(run_command(fmt::format("{} {} -D res={} --spp {} --seed 0 -q -o {}", bin_path("render"),
+                                      kCornellBox, res, spp, out), &log), 0) << log;
+    return read_image(out);
+  }
+};
+
+// 16 array tasks, two of them killed with SIGKILL while rendering (one after its first
+// checkpoint, one before it wrote anything): the merge job refuses, --resume submits exactly those
+// two ranges (the first continues from its checkpoint), the other parts are left alone, and the
+// merge equals one process rendering all the samples.
+TEST_F(ClusterTest, SlurmArrayKilledTasksAreResumedAlone) {
+  LocalSlurm slurm;
+  const std::string why = slurm.up();
+  if (slurm.not_installed()) GTEST_SKIP() << "Slurm is not installed here: " << why;
+  ASSERT_EQ(why, "") << "the local Slurm cluster did not come up";
+
+  const int res = 64, total = 512, parts = 16;  // 32 samples per task
+  const std::string dir = path("parts"), out = path("out.exr");
+  std::string log;
+  ASSERT_EQ(run_command(fmt::format("{} {} -D res={} --spp {} --parts {} --threads 1 --checkpoint 0.05 "
+                                    "--outdir {} -o {} --slurm",
+                                    kSubmit, kCornellBox, res, total, parts, dir, out), &log), 0) << log;
+  EXPECT_CONTAINS(log, "round 1: 16 tasks in Slurm array job");
+  std::string array_job;  // DIR/slurm-jobs: "round array-job merge-job"
+  std::istringstream(read_text(dir + "/slurm-jobs")) >> array_job >> array_job;
+
+  // Task 2 ([64, 96)) dies after its first checkpoint, task 9 ([288, 320)) before it wrote one.
+  const std::string part2 = dir + "/part_064-096.exr", part9 = dir + "/part_288-320.exr";
+  ASSERT_TRUE(poll_until(120, [&] { return fs::exists(part2); }, std::chrono::milliseconds(5)))
+      << "task 2 never checkpointed";
+  EXPECT_EQ(run_command(fmt::format("scancel --signal=KILL --full {}_2", array_job), &log), 0) << log;
+  ASSERT_TRUE(poll_until(120, [&] { return fs::exists(part9 + ".running"); }, std::chrono::milliseconds(5)))
+      << "task 9 never started";
+  EXPECT_EQ(run_command(fmt::format("scancel --signal=KILL --full {}_9", array_job), &log), 0) << log;
+  ASSERT_TRUE(slurm.wait_idle(180)) << "the array and its merge job did not finish";
+  EXPECT_CONTAINS(read_text(dir + "/logs/round-1-merge.log"), "have no valid part yet");
+  EXPECT_FALSE(fs::exists(out));
+
+  ASSERT_EQ(run_command(fmt::format("{} --status {}", kSubmit, dir), &log), 0) << log;
+  EXPECT_CONTAINS(log, "partial  [64, 96)");
+  EXPECT_CONTAINS(log, "missing  [288, 320)");
+  EXPECT_CONTAINS(log, "0 ranges running, 2 missing or partial");
+
+  std::map<std::string, fs::file_time_type> untouched;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.starts_with("part_") && name.ends_with(".exr") && e.path() != part2)
+      untouched[e.path().string()] = e.last_write_time();
+  }
+  EXPECT_EQ(untouched.size(), 14u) << "the 14 tasks not killed wrote their parts";
+
+  ASSERT_EQ(run_command(fmt::format("{} --resume {} --slurm", kSubmit, dir), &log), 0) << log;
+  EXPECT_EQ(read_text(dir + "/round-2.ranges"), "64 96\n288 320\n") << "resume renders only the killed ranges";
+  EXPECT_CONTAINS(log, "(1 to continue from a checkpoint)");
+  ASSERT_TRUE(slurm.wait_idle(120)) << "the resumed round did not finish";
+  EXPECT_CONTAINS(read_text(dir + "/logs/round-2-task-0.log"), "resuming");
+  EXPECT_CONTAINS(read_text(dir + "/logs/round-2-merge.log"), "merged 16 parts, samples [0, 512)");
+  for (const auto& [file, time] : untouched) EXPECT_EQ(fs::last_write_time(file), time) << file << " was rendered again";
+
+  ASSERT_TRUE(fs::exists(out));
+  const double difference = max_relative_rgb_difference(read_image(out), reference(res, total));
+  EXPECT_LE(difference, 1e-5);
+  std::printf("merged 16 Slurm parts against one process: max relative difference %.3g\n", difference);
+}
+
+// A task killed (SIGKILL) while it writes its checkpoint state leaves the previous checkpoint
+// whole: run again, it continues from there, and the part is bit for bit the uninterrupted one.
+TEST_F(ClusterTest, KillDuringCheckpointWriteKeepsThePreviousCheckpoint) {
+  const std::string dir = path("parts");
+  std::string log;
+  ASSERT_EQ(run_command(fmt::format("{} {} -D res=128 --spp 48 --parts 1 --threads 1 --checkpoint 0.001 "
+                                    "--outdir {} -o {} --dry-run",
+                                    kSubmit, kCornellBox, dir, path("out.exr")), &log), 0) << log;
+  const std::string part = dir + "/part_00-48.exr";
+  // A rewrite, not the first write: there is a previous checkpoint to keep.
+  auto state_being_written = [&] {
+    if (!fs::exists(part + ".state")) return false;
+    for (const fs::directory_entry& e : fs::directory_iterator(dir))
+      if (e.path().filename().string().starts_with("part_00-48.exr.state.tmp-")) return true;
+    return false;
+  };
+  bool hit = false;
+  int tries = 0;
+  while (tries < 20 && !hit) {
+    ++tries;
+    const pid_t task = start_program({kSubmit, "--run-task", dir, "1", "0"}, path("task.log"));
+    ASSERT_GT(task, 0);
+    const std::string alive = "/proc/" + std::to_string(task) + "/exe";
+    const bool seen = poll_until(60, [&] { return state_being_written() || !fs::exists(alive); },
+                                 std::chrono::milliseconds(0));
+    kill(task, SIGKILL);
+    wait_program(task);
+    hit = seen && state_being_written();  // the temporary state outlived the kill: it was mid-write
+  }
+  ASSERT_TRUE(hit) << "no kill landed inside a checkpoint write in 20 tries";
+  std::printf("killed inside a checkpoint write at try %d\n", tries);
+  ASSERT_TRUE(fs::exists(part + ".state")) << "the previous checkpoint is gone";
+
+  ASSERT_EQ(run_command(fmt::format("{} --run-task {} 1 0", kSubmit, dir), &log), 0) << log;
+  EXPECT_CONTAINS(log, "resuming " + part + " from its checkpoint");
+  EXPECT_FALSE(fs::exists(part + ".state")) << "a finished render removes its state";
+
+  const std::string whole = path("uninterrupted.exr");
+  ASSERT_EQ(run_command(fmt::format("{} {} -D res=128 --spp 48 --seed 0 --threads 2 -q -o {}",
+                                    bin_path("render"), kCornellBox, whole), &log), 0) << log;
+  ReadOptions every_channel;
+  every_channel.all_channels = true;
+  const Image resumed = read_image(part, every_channel), expected = read_image(whole, every_channel);
+  ASSERT_EQ(resumed.channel_names, expected.channel_names);
+  EXPECT_TRUE(std::equal(resumed.pixels.begin(), resumed.pixels.end(), expected.pixels.begin()))
+      << "resumed from the checkpoint kept through the kill, not bit for bit the uninterrupted render";
+}
+
+// The same kind of plan through GNU parallel, one task failing once: --retries runs it again and
+// the merge is the single-process image.
+TEST_F(ClusterTest, ParallelRetriesATaskThatFailsOnce) {
+  const std::string wrapper = path("flaky-render"), attempts = path("attempts"), failed = path("failed-once");
+  std::ofstream(wrapper) << fmt::format(
+      "#!/bin/sh\necho \"$*\" >> {0}\n"
+      "case \" $* \" in *\" --sample-offset 24 \"*) if [ ! -e {1} ]; then : > {1}; exit 3; fi;; esac\n"
+      "exec {2} \"$@\"\n", attempts, failed, bin_path("render"));
+  fs::permissions(wrapper, fs::perms::owner_all);
+  const std::string dir = path("parts"), out = path("out.exr");
+  std::string log;
+  ASSERT_EQ(run_command(fmt::format("{} {} -D res=32 --spp 64 --parts 8 --threads 1 --render {} --outdir {} "
+                                    "-o {} --parallel --jobs 2",
+                                    kSubmit, kCornellBox, wrapper, dir, out), &log), 0) << log;
+  EXPECT_TRUE(fs::exists(failed));
+  const std::string tries = read_text(attempts);
+  EXPECT_EQ(std::count(tries.begin(), tries.end(), '\n'), 9) << tries;
+  std::size_t retried = 0;
+  for (std::size_t at = 0; (at = tries.find("--sample-offset 24 ", at)) != std::string::npos; ++at) ++retried;
+  EXPECT_EQ(retried, 2u) << "the failing task ran twice";
+  const std::string joblog = read_text(dir + "/round-1.joblog");
+  EXPECT_EQ(std::count(joblog.begin(), joblog.end(), '\n'), 9) << joblog;  // header + 8 tasks, all done
+  EXPECT_CONTAINS(log, "merged 8 parts, samples [0, 64)");
+  EXPECT_LE(max_relative_rgb_difference(read_image(out), reference(32, 64)), 1e-5);
+}
+
+// Any partition of [0, TOTAL) into contiguous parts merges to the same image: the single-process
+// render, to float rounding.
+TEST_F(ClusterTest, AnyPartitionMergesToTheSameImage) {
+  const int total = 24;
+  std::mt19937 random(13);
+  std::vector<std::vector<int>> partitions{{24}, {8, 8, 8}, {1, 5, 18}, {1, 1, 1, 21}};
+  std::vector<int> cuts;  // a random one: sizes summing to total
+  for (int left = total; left > 0;) {
+    const int n = std::min(left, 1 + int(random() % 7));
+    cuts.push_back(n);
+    left -= n;
+  }
+  partitions.push_back(cuts);
+  const Image whole = reference(32, total);
+  int index = 0;
+  for (const std::vector<int>& sizes : partitions) {
+    std::string files, log;
+    int offset = 0;
+    for (int n : sizes) {
+      const std::string part = path(fmt::format("p{}-{}.exr", index, offset));
+      ASSERT_EQ(run_command(fmt::format("{} {} -D res=32 --spp {} --sample-offset {} --seed 0 --threads 1 -q -o {}",
+                                        bin_path("render"), kCornellBox, n, offset, part), &log), 0) << log;
+      files += " " + part;
+      offset += n;
+    }
+    const std::string merged = path(fmt::format("merged{}.exr", index++));
+    ASSERT_EQ(run_command(fmt::format("{} {} -o {}", bin_path("exrmerge"), files, merged), &log), 0) << log;
+    const double difference = max_relative_rgb_difference(read_image(merged), whole);
+    EXPECT_LE(difference, 1e-5) << sizes.size() << " parts";
+    std::printf("%zu parts: max relative difference %.3g\n", sizes.size(), difference);
+  }
+}
+
+}  // namespace
+}  // namespace darkroom::testing
