@@ -12,6 +12,7 @@
 #include <sstream>
 #include <map>
 #include <random>
+#include <thread>
 
 #include "common/image_io.h"
 #include "tests/cluster/cluster_test_util.h"
@@ -24,6 +25,14 @@ const std::string kSubmit = bin_path("darkroom-submit");
 
 #define EXPECT_CONTAINS(text, needle) \
   EXPECT_NE(std::string(text).find(needle), std::string::npos) << "in: " << (text)
+
+// Whether process pid has a handler for SIGTERM (its SigCgt mask in /proc).
+bool catches_sigterm(long pid) {
+  std::ifstream status(fmt::format("/proc/{}/status", pid));
+  for (std::string line; std::getline(status, line);)
+    if (line.starts_with("SigCgt:")) return (std::stoull(line.substr(7), nullptr, 16) >> (SIGTERM - 1)) & 1;
+  return false;
+}
 
 class ClusterTest : public TempDirTest {
  protected:
@@ -58,13 +67,15 @@ TEST_F(ClusterTest, SlurmArrayKilledTasksAreResumedAlone) {
   std::istringstream(read_text(dir + "/slurm-jobs")) >> array_job >> array_job;
 
   // Task 2 ([64, 96)) dies after its first checkpoint, task 9 ([288, 320)) before it wrote one.
+  // scancel's exit status is not checked (it may report "already completing" for a task it just
+  // killed); round 2's ranges below prove the kills.
   const std::string part2 = dir + "/part_064-096.exr", part9 = dir + "/part_288-320.exr";
   ASSERT_TRUE(poll_until(120, [&] { return fs::exists(part2); }, std::chrono::milliseconds(5)))
       << "task 2 never checkpointed";
-  EXPECT_EQ(run_command(fmt::format("scancel --signal=KILL --full {}_2", array_job), &log), 0) << log;
+  run_command(fmt::format("scancel --signal=KILL --full {}_2", array_job), &log);  // exit: see below
   ASSERT_TRUE(poll_until(120, [&] { return fs::exists(part9 + ".running"); }, std::chrono::milliseconds(5)))
       << "task 9 never started";
-  EXPECT_EQ(run_command(fmt::format("scancel --signal=KILL --full {}_9", array_job), &log), 0) << log;
+  run_command(fmt::format("scancel --signal=KILL --full {}_9", array_job), &log);  // exit: see below
   ASSERT_TRUE(slurm.wait_idle(180)) << "the array and its merge job did not finish";
   EXPECT_CONTAINS(read_text(dir + "/logs/round-1-merge.log"), "have no valid part yet");
   EXPECT_FALSE(fs::exists(out));
@@ -94,6 +105,49 @@ TEST_F(ClusterTest, SlurmArrayKilledTasksAreResumedAlone) {
   const double difference = max_relative_rgb_difference(read_image(out), reference(res, total));
   EXPECT_LE(difference, 1e-5);
   std::printf("merged 16 Slurm parts against one process: max relative difference %.3g\n", difference);
+}
+
+// Slurm's warning signal goes to the batch shell (--signal=B:TERM@60), which is render itself (the
+// task script execs it): render writes the whole samples it has, and --resume turns the rest of
+// that range into a new range. Sent here at once with scancel --batch instead of waiting for a
+// time limit.
+TEST_F(ClusterTest, SlurmWarningSignalKeepsTheSamplesDone) {
+  LocalSlurm slurm;
+  const std::string why = slurm.up();
+  if (slurm.not_installed()) GTEST_SKIP() << "Slurm is not installed here: " << why;
+  ASSERT_EQ(why, "") << "the local Slurm cluster did not come up";
+
+  const int res = 64, total = 512;
+  const std::string dir = path("parts"), out = path("out.exr");
+  std::string log;
+  ASSERT_EQ(run_command(fmt::format("{} {} -D res={} --spp {} --parts 4 --threads 1 --outdir {} -o {} --slurm",
+                                    kSubmit, kCornellBox, res, total, dir, out), &log), 0) << log;
+  std::string array_job;
+  std::istringstream(read_text(dir + "/slurm-jobs")) >> array_job >> array_job;
+  const std::string part1 = dir + "/part_128-256.exr";
+  // Signalled once render's own handler is in place (before, SIGTERM kills at once, by design).
+  ASSERT_TRUE(poll_until(120, [&] {
+    long pid = 0;
+    std::string host;
+    return (std::ifstream(part1 + ".running") >> host >> pid) && catches_sigterm(pid);
+  }, std::chrono::milliseconds(5))) << "task 1's render never started";
+  // Not checked: scancel may answer "already completing" (exit 229) when render, signalled, writes
+  // its part and exits before scancel's own reply; the task's log below is the proof.
+  run_command(fmt::format("scancel --signal=TERM --batch {}_1", array_job), &log);
+  ASSERT_TRUE(slurm.wait_idle(180));
+  EXPECT_CONTAINS(read_text(dir + "/logs/round-1-task-1.log"), "render: stopped by SIGTERM: wrote " + part1);
+  ASSERT_TRUE(fs::exists(part1)) << "the signalled task lost its samples";
+
+  ASSERT_EQ(run_command(fmt::format("{} --resume {} --slurm", kSubmit, dir), &log), 0) << log;
+  long long begin = 0, end = 0;
+  ASSERT_EQ(std::sscanf(read_text(dir + "/round-2.ranges").c_str(), "%lld %lld", &begin, &end), 2);
+  EXPECT_GT(begin, 128) << "the samples done before the signal are kept";
+  EXPECT_EQ(end, 256);
+  EXPECT_EQ(read_text(dir + "/round-2.ranges"), fmt::format("{} 256\n", begin)) << "one new range, the rest";
+  ASSERT_TRUE(slurm.wait_idle(120));
+  EXPECT_CONTAINS(read_text(dir + "/logs/round-2-merge.log"), "merged 5 parts, samples [0, 512)");
+  ASSERT_TRUE(fs::exists(out));
+  EXPECT_LE(max_relative_rgb_difference(read_image(out), reference(res, total)), 1e-5);
 }
 
 // A task killed (SIGKILL) while it writes its checkpoint state leaves the previous checkpoint
