@@ -3,6 +3,8 @@
 # the part of the suite that hostile files reach most directly — image readers and writers, the
 # EXR header checks, exrmerge end to end (the four test binaries below) — again under
 # AddressSanitizer, UndefinedBehaviorSanitizer and LeakSanitizer (the asan preset, build-asan/).
+# The Release suite includes the label `cluster` (darkroom-submit on a one-node Slurm cluster the
+# tests bring up themselves, tools/slurm_local.sh, and through GNU parallel; ~2 min).
 # Extra arguments go to the Release ctest (e.g. tools/test.sh -L slow for the long checks).
 #   tools/test.sh --asan-all   the whole default suite under the sanitizers instead of the part
 #                              (measured clean here: 272 tests in 4.7 min, after a ~7-min build)

@@ -170,7 +170,7 @@ TEST_F(ClusterTest, KillDuringCheckpointWriteKeepsThePreviousCheckpoint) {
   int tries = 0;
   while (tries < 20 && !hit) {
     ++tries;
-    const pid_t task = start_program({kSubmit, "--run-task", dir, "1", "0"}, path("task.log"));
+    const pid_t task = start_program({dir + "/round-1.task.sh", "0"}, path("task.log"));
     ASSERT_GT(task, 0);
     const std::string alive = "/proc/" + std::to_string(task) + "/exe";
     const bool seen = poll_until(60, [&] { return state_being_written() || !fs::exists(alive); },
@@ -183,7 +183,7 @@ TEST_F(ClusterTest, KillDuringCheckpointWriteKeepsThePreviousCheckpoint) {
   std::printf("killed inside a checkpoint write at try %d\n", tries);
   ASSERT_TRUE(fs::exists(part + ".state")) << "the previous checkpoint is gone";
 
-  ASSERT_EQ(run_command(fmt::format("{} --run-task {} 1 0", kSubmit, dir), &log), 0) << log;
+  ASSERT_EQ(run_command(dir + "/round-1.task.sh 0", &log), 0) << log;
   EXPECT_CONTAINS(log, "resuming " + part + " from its checkpoint");
   EXPECT_FALSE(fs::exists(part + ".state")) << "a finished render removes its state";
 

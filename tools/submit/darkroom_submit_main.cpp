@@ -24,7 +24,6 @@ enum class Backend { Parallel, Slurm };
 
 struct Args {
   std::string scene, outdir, output, resume_dir, status_dir, merge_dir;
-  std::vector<std::string> run_task;  // DIR ROUND INDEX
   std::vector<std::string> defines;
   std::int64_t total = 0;
   int parts = 0;
@@ -59,35 +58,6 @@ std::string current_scene_hash(const Plan& plan) {
 
 std::string describe(SampleRange r) { return fmt::format("[{}, {})", r.begin, r.end); }
 
-// The task: line INDEX of the round's ranges, rendered by render, which replaces this process.
-[[noreturn]] void run_task(const std::vector<std::string>& values) {
-  const std::string& dir = values[0];
-  int round = 0;
-  long index = -1;
-  try {
-    round = std::stoi(values[1]);
-    index = std::stol(values[2]);
-  } catch (const std::exception&) {
-    fail("--run-task {} {} {}: ROUND and INDEX must be integers (is SLURM_ARRAY_TASK_ID set?)", dir,
-         values[1], values[2]);
-  }
-  const Plan plan = read_plan(dir);
-  const std::vector<SampleRange> ranges = read_round(dir, round);
-  if (index < 0 || std::size_t(index) >= ranges.size())
-    fail("--run-task: {} has {} ranges, no index {}", round_file(dir, round), ranges.size(), index);
-  const SampleRange range = ranges[std::size_t(index)];
-  const std::string part = (fs::path(dir) / part_file_name(plan, range)).string();
-  std::vector<std::string> argv{plan.render_program, plan.scene};
-  for (const std::string& d : plan.defines) argv.insert(argv.end(), {"-D", d});
-  argv.insert(argv.end(), {"--spp", std::to_string(range.count()), "--sample-offset",
-                           std::to_string(range.begin), "--seed", std::to_string(plan.seed), "-q"});
-  argv.insert(argv.end(), plan.render_args.begin(), plan.render_args.end());
-  argv.insert(argv.end(), {"-o", part});
-  write_running_marker(part);
-  std::fflush(stdout);
-  exec_program(argv);
-}
-
 // Merges the valid parts into the plan's output; a range still missing is an error naming it.
 int merge(const std::string& dir, const std::string& output_override) {
   const Plan plan = read_plan(dir);
@@ -115,15 +85,17 @@ int merge(const std::string& dir, const std::string& output_override) {
 // Submits (or runs) round `round` of dir, then the merge.
 int launch(const Args& args, const std::string& dir, int round, std::size_t tasks) {
   const std::string self = self_path();
+  const std::string task_script = write_task_script(dir, round, read_plan(dir));
   if (args.backend == Backend::Slurm) {
-    const SlurmSubmission jobs = submit_slurm(self, dir, round, tasks, args.backend_args, args.dry_run);
+    const SlurmSubmission jobs =
+        submit_slurm(self, task_script, dir, round, tasks, args.backend_args, args.dry_run);
     if (!args.dry_run)
       std::printf("darkroom-submit: round %d: %zu tasks in Slurm array job %s, merge job %s "
                   "(afterany); darkroom-submit --status %s\n",
                   round, tasks, jobs.array_job.c_str(), jobs.merge_job.c_str(), dir.c_str());
     return 0;
   }
-  const int failed = run_parallel(self, dir, round, tasks, args.backend_args, args.dry_run);
+  const int failed = run_parallel(task_script, dir, round, tasks, args.backend_args, args.dry_run);
   if (args.dry_run) return 0;
   if (failed != 0)
     std::fprintf(stderr, "darkroom-submit: warning: GNU parallel reports %d failed tasks (%s)\n",
@@ -282,9 +254,6 @@ int run(int argc, char** argv) {
   app.add_option("--resume", args.resume_dir, "Render only the ranges of DIR without a valid part, then merge");
   app.add_option("--status", args.status_dir, "Print DIR's done, running and missing ranges");
   app.add_option("--merge", args.merge_dir, "Merge DIR's parts into the plan's output (or -o); what the merge job runs");
-  app.add_option("--run-task", args.run_task, "DIR ROUND INDEX: render one range (what each task runs)")
-      ->expected(3)
-      ->group("");
   app.add_flag("--dry-run", args.dry_run, "Write the plan, print the sbatch or parallel command, submit nothing");
   std::vector<const char*> c_args;
   for (const std::string& a : ours) c_args.push_back(a.c_str());
@@ -295,7 +264,6 @@ int run(int argc, char** argv) {
     std::fprintf(stderr, "darkroom-submit: error: %s (see --help)\n", e.what());
     return 2;
   }
-  if (!args.run_task.empty()) run_task(args.run_task);
   if (!args.status_dir.empty()) return status(args.status_dir);
   if (!args.merge_dir.empty()) return merge(absolute(args.merge_dir), args.output);
   if (!args.resume_dir.empty()) return resume(args);

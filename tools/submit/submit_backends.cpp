@@ -94,31 +94,39 @@ int run_program(const std::vector<std::string>& argv, std::string* captured) {
   return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : WEXITSTATUS(status);
 }
 
-void exec_program(const std::vector<std::string>& argv) {
-  std::vector<char*> args = c_argv(argv);
-  ::execv(argv[0].c_str(), args.data());
-  fail("cannot run {}: {}", argv[0], std::strerror(errno));
+std::string write_task_script(const std::string& dir, int round, const Plan& plan) {
+  const std::string ranges = round_file(dir, round);
+  std::string render = fmt::format("{} {}", shell_quote(plan.render_program), shell_quote(plan.scene));
+  for (const std::string& d : plan.defines) render += fmt::format(" -D {}", shell_quote(d));
+  render += fmt::format(" --spp $((end - begin)) --sample-offset \"$begin\" --seed {} -q", plan.seed);
+  for (const std::string& a : plan.render_args) render += fmt::format(" {}", shell_quote(a));
+  const int width = int(std::to_string(plan.total).size());  // as part_file_name pads
+  const std::string text = fmt::format(
+      "#!/bin/sh\n"
+      "# darkroom-submit round {round}: task INDEX (argument 1, or Slurm's SLURM_ARRAY_TASK_ID)\n"
+      "# renders line INDEX + 1 of {ranges}\n"
+      "set -eu\n"
+      "index=${{1:-${{SLURM_ARRAY_TASK_ID:?no task index: give one, or run as a Slurm array task}}}}\n"
+      "range=$(sed -n \"$((index + 1))p\" {q_ranges})\n"
+      "[ -n \"$range\" ] || {{ echo \"$0: no range $index in {ranges}\" >&2; exit 2; }}\n"
+      "begin=${{range% *}} end=${{range#* }}\n"
+      "part={q_dir}/part_$(printf '%0{w}d-%0{w}d' \"$begin\" \"$end\").exr\n"
+      "echo \"$(uname -n) $$\" > \"$part.running\"  # exec keeps the pid: --status sees render\n"
+      "exec {render} -o \"$part\"\n",
+      fmt::arg("round", round), fmt::arg("ranges", ranges), fmt::arg("q_ranges", shell_quote(ranges)),
+      fmt::arg("q_dir", shell_quote(dir)), fmt::arg("w", width), fmt::arg("render", render));
+  const std::string path = (fs::path(dir) / fmt::format("round-{}.task.sh", round)).string();
+  write_text_file(path, text, true);
+  return path;
 }
 
-void write_running_marker(const std::string& part_file) {
-  // Best effort: a marker that cannot be written only makes --status less precise.
-  std::ofstream(part_file + ".running") << this_host() << ' ' << ::getpid() << '\n';
-}
-
-SlurmSubmission submit_slurm(const std::string& self, const std::string& dir, int round,
+SlurmSubmission submit_slurm(const std::string& self, const std::string& task_script,
+                             const std::string& dir, int round,
                              std::size_t tasks, const std::vector<std::string>& sbatch_args,
                              bool dry_run) {
   const fs::path folder(dir);
   fs::create_directories(folder / "logs");
-  const std::string task_script = (folder / fmt::format("round-{}.task.sh", round)).string();
   const std::string merge_script = (folder / fmt::format("round-{}.merge.sh", round)).string();
-  // exec: the batch shell becomes render, which is what Slurm's B: warning signal reaches.
-  write_text_file(task_script,
-                  fmt::format("#!/bin/sh\n# darkroom-submit round {}: array task i renders line i "
-                              "of {}\nexec {} --run-task {} {} \"$SLURM_ARRAY_TASK_ID\"\n",
-                              round, round_file(dir, round), shell_quote(self), shell_quote(dir),
-                              round),
-                  true);
   write_text_file(merge_script,
                   fmt::format("#!/bin/sh\n# darkroom-submit round {}: merges the valid parts once "
                               "the array is over (afterany)\nexec {} --merge {}\n",
@@ -162,7 +170,7 @@ SlurmSubmission submit_slurm(const std::string& self, const std::string& dir, in
   return jobs;
 }
 
-int run_parallel(const std::string& self, const std::string& dir, int round, std::size_t tasks,
+int run_parallel(const std::string& task_script, const std::string& dir, int round, std::size_t tasks,
                  const std::vector<std::string>& parallel_args, bool dry_run) {
   const fs::path folder(dir);
   std::vector<std::string> argv{"parallel", "--joblog",
@@ -171,7 +179,7 @@ int run_parallel(const std::string& self, const std::string& dir, int round, std
   if (!has_option(parallel_args, "--retries")) argv.insert(argv.end(), {"--retries", "2"});
   argv.insert(argv.end(), parallel_args.begin(), parallel_args.end());
   // parallel hands the command to a shell (also over ssh): quoted once here.
-  argv.push_back(fmt::format("{} --run-task {} {} {{}}", shell_quote(self), shell_quote(dir), round));
+  argv.push_back(shell_quote(task_script) + " {}");
   argv.push_back(":::");
   for (std::size_t i = 0; i < tasks; ++i) argv.push_back(std::to_string(i));
   if (dry_run) {
