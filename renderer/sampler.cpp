@@ -11,8 +11,8 @@ namespace {
 // (their file new-joe-kuo-6.21201, columns s, a, m_1..m_s; dimension 1 is the van der Corput
 // sequence). Data, not code: the generator matrices below are built from it at compile time.
 struct DirectionData {
-  int degree;  // s
-  std::uint32_t polynomial;  // a: the inner coefficients of the primitive polynomial
+  int degree;                      // s
+  std::uint32_t polynomial;        // a: the inner coefficients of the primitive polynomial
   std::array<std::uint32_t, 7> m;  // m_1..m_s (odd, m_k < 2^k)
 };
 constexpr DirectionData kJoeKuo[kSobolDimensions - 1] = {
@@ -48,6 +48,16 @@ constexpr DirectionData kJoeKuo[kSobolDimensions - 1] = {
     {7, 41, {1, 3, 5, 13, 23, 1, 55}},
     {7, 42, {1, 3, 7, 3, 13, 59, 17}},
 };
+
+// A transcription check: every m_k is odd and below 2^k (else the columns are not a valid
+// Sobol generator matrix).
+constexpr bool valid_direction_data() {
+  for (const DirectionData& data : kJoeKuo)
+    for (int k = 0; k < data.degree; ++k)
+      if (data.m[std::size_t(k)] % 2 == 0 || data.m[std::size_t(k)] >= (2u << k)) return false;
+  return true;
+}
+static_assert(valid_direction_data());
 
 using Matrix = std::array<std::uint32_t, 32>;  // column k: the direction number v_{k+1}
 

@@ -44,7 +44,8 @@ CompareResult compare_to_reference(const MergePart& ours, const MergePart& refer
   CompareResult result;
   result.ours_samples = ours_samples > 0 ? ours_samples : double(ours.header.info.samples);
   if (ours.header.plain && !(ours_samples > 0))
-    fail("{}: a plain EXR without darkroom:samples; give its sample count (--spp)", ours.header.name);
+    fail("{}: a plain EXR without darkroom:samples; give its sample count (--spp)",
+         ours.header.name);
   if (!(result.ours_samples > 0)) fail("{}: holds no sample", ours.header.name);
   result.reference_samples = double(reference.header.info.samples);
   if (reference.header.plain || result.reference_samples < 2)

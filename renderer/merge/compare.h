@@ -29,11 +29,11 @@
 namespace darkroom {
 
 struct CompareParams {
-  double alpha = 0.01;             // significance level of the whole image, before Sidak
-  double pass_fraction = 0.9975;   // of the pixel channels that must pass
-  double variance_floor = 1e-4;    // lower bound on the reference's per-sample variance
-  bool reference_noise = true;     // add var_ref / m to the variance of the difference
-  int worst_count = 5;             // how many of the worst pixel channels to report
+  double alpha = 0.01;            // significance level of the whole image, before Sidak
+  double pass_fraction = 0.9975;  // of the pixel channels that must pass
+  double variance_floor = 1e-4;   // lower bound on the reference's per-sample variance
+  bool reference_noise = true;    // add var_ref / m to the variance of the difference
+  int worst_count = 5;            // how many of the worst pixel channels to report
 };
 
 struct PixelComparison {
@@ -43,13 +43,13 @@ struct PixelComparison {
 
 struct CompareResult {
   bool passed = false;
-  std::int64_t channels = 0;            // pixel channels tested: 3 per pixel
-  std::int64_t passing = 0;             // of them, with p > corrected alpha
-  std::int64_t non_finite = 0;          // failing because a value was NaN or infinite
-  std::int64_t floored = 0;             // whose reference variance was raised to the floor
-  double corrected_alpha = 0;           // Sidak's per-test level
+  std::int64_t channels = 0;    // pixel channels tested: 3 per pixel
+  std::int64_t passing = 0;     // of them, with p > corrected alpha
+  std::int64_t non_finite = 0;  // failing because a value was NaN or infinite
+  std::int64_t floored = 0;     // whose reference variance was raised to the floor
+  double corrected_alpha = 0;   // Sidak's per-test level
   double ours_samples = 0, reference_samples = 0;
-  std::vector<PixelComparison> worst;   // by decreasing z (non-finite first)
+  std::vector<PixelComparison> worst;  // by decreasing z (non-finite first)
   double passing_fraction() const { return channels ? double(passing) / double(channels) : 0; }
 };
 

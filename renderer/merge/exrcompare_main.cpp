@@ -22,21 +22,23 @@ int run(const std::string& image_path, const std::string& reference_path,
   if (!ours.header.plain && !reference.header.plain &&
       (ours.header.info.scene_hash != reference.header.info.scene_hash ||
        ours.header.info.max_depth != reference.header.info.max_depth))
-    fmt::print(stderr, "exrcompare: note: scene hash or max depth differ ({} depth {}, {} depth {})\n",
+    fmt::print(stderr,
+               "exrcompare: note: scene hash or max depth differ ({} depth {}, {} depth {})\n",
                ours.header.info.scene_hash, ours.header.info.max_depth,
                reference.header.info.scene_hash, reference.header.info.max_depth);
   const CompareResult result = compare_to_reference(ours, reference, params, spp);
-  fmt::print("{}: {} of {} pixel channels pass ({:.4f}%, needed {:.2f}%) at alpha {} Sidak-corrected to "
-             "{:.3g}; {} vs {} samples\n",
-             result.passed ? "PASS" : "FAIL", result.passing, result.channels,
-             100 * result.passing_fraction(), 100 * params.pass_fraction, params.alpha,
-             result.corrected_alpha, result.ours_samples, result.reference_samples);
+  fmt::print(
+      "{}: {} of {} pixel channels pass ({:.4f}%, needed {:.2f}%) at alpha {} Sidak-corrected to "
+      "{:.3g}; {} vs {} samples\n",
+      result.passed ? "PASS" : "FAIL", result.passing, result.channels,
+      100 * result.passing_fraction(), 100 * params.pass_fraction, params.alpha,
+      result.corrected_alpha, result.ours_samples, result.reference_samples);
   if (result.non_finite > 0)
     fmt::print("{} pixel channels with a NaN, infinity or no samples (counted as failing)\n",
                result.non_finite);
   if (result.floored > 0)
-    fmt::print("{} pixel channels with reference variance below {} (raised to it)\n", result.floored,
-               params.variance_floor);
+    fmt::print("{} pixel channels with reference variance below {} (raised to it)\n",
+               result.floored, params.variance_floor);
   static const char kChannel[] = {'R', 'G', 'B'};
   const Window& w = ours.image.data_window;
   for (const PixelComparison& pc : result.worst)

@@ -1,6 +1,8 @@
 // The statistical comparison (renderer/merge/compare.h) on real renders: two independent renders
 // of one scene pass, for either sampler; a 1% brighter image fails, and so does a biased one
 // (another path depth); NaN, infinity and zero-variance pixels are handled as stated.
+#include "renderer/merge/compare.h"
+
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -8,7 +10,6 @@
 #include <limits>
 
 #include "common/error.h"
-#include "renderer/merge/compare.h"
 #include "tests/renderer/render_test_util.h"
 #include "tests/support/test_support.h"
 

@@ -2,6 +2,8 @@
 // the stratification that Owen scrambling must keep (one point per elementary interval), the
 // scramble's nesting, the fallback to the independent stream, and what it buys on an analytic
 // direct-light scene, where it also pins how the reported standard error relates to the real one.
+#include "renderer/sampler.h"
+
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -10,7 +12,6 @@
 #include <vector>
 
 #include "renderer/merge/merge.h"
-#include "renderer/sampler.h"
 #include "tests/renderer/render_test_util.h"
 #include "tests/support/test_support.h"
 
@@ -61,6 +62,38 @@ bool is_02_net(const std::vector<std::uint32_t>& x, const std::vector<std::uint3
   return true;
 }
 
+// The t of the (t, m, 2)-net that the first 2^m points of dimensions (a, b) form: the least t
+// such that every elementary interval of area 2^(t-m) holds exactly 2^t points.
+int net_quality(int a, int b, int m) {
+  for (int t = 0; t <= m; ++t) {
+    const int k = m - t;
+    bool ok = true;
+    for (int i = 0; i <= k && ok; ++i) {
+      std::vector<int> count(std::size_t(1) << k, 0);
+      for (std::uint32_t n = 0; n < (1u << m); ++n) {
+        const std::uint32_t cx = i ? sobol_point(a, n) >> (32 - i) : 0;
+        const std::uint32_t cy = k - i ? sobol_point(b, n) >> (32 - (k - i)) : 0;
+        ++count[(std::size_t(cx) << (k - i)) | cy];
+      }
+      for (int c : count) ok &= c == (1 << t);
+    }
+    if (ok) return t;
+  }
+  return m;
+}
+
+TEST(Sobol, ConsecutiveDimensionsAreGoodTwoDimensionalNets) {
+  // The integrator's 2-D draws land on consecutive dimensions (light point 3-4, BSDF 6-7 at the
+  // first bounce, ...). Joe and Kuo chose their numbers for small t in 2-D projections; measured
+  // here: t <= 5 for every consecutive pair up to 4096 points, t = 0 for the pixel position.
+  // This pins the quality, not the digits: a valid but different m_k can keep t small.
+  for (int m = 2; m <= 12; m += 2) {
+    EXPECT_EQ(net_quality(0, 1, m), 0) << m;
+    for (int d = 1; d + 1 < kSobolDimensions; ++d)
+      EXPECT_LE(net_quality(d, d + 1, m), 5) << "dimensions " << d << "," << d + 1 << ", 2^" << m;
+  }
+}
+
 TEST(Sobol, EveryDimensionIsStratifiedAndScramblingKeepsIt) {
   for (int d = 0; d < kSobolDimensions; ++d)
     for (int m : {1, 4, 8}) {
@@ -96,7 +129,8 @@ TEST(Sobol, OwenScrambleIsNested) {
     const int k = int(rng.next_u32() % 32);
     const std::uint32_t y = x ^ (0x80000000u >> k) ^ ((rng.next_u32() >> k) >> 1);
     const std::uint32_t sx = owen_scramble(x, seed), sy = owen_scramble(y, seed);
-    ASSERT_EQ(__builtin_clz(sx ^ sy), k) << fmt::format("x {:08x} y {:08x} seed {:08x}", x, y, seed);
+    ASSERT_EQ(__builtin_clz(sx ^ sy), k)
+        << fmt::format("x {:08x} y {:08x} seed {:08x}", x, y, seed);
   }
 }
 
@@ -134,7 +168,8 @@ TEST(SobolSampler, ScramblesDifferPerPixelAndSeedAndStayUniform) {
   const int pixels = 20000;
   int same_across_seeds = 0;
   for (int p = 0; p < pixels; ++p) {
-    Sampler a(SamplerKind::Sobol, 1, std::uint64_t(p), 0), b(SamplerKind::Sobol, 2, std::uint64_t(p), 0);
+    Sampler a(SamplerKind::Sobol, 1, std::uint64_t(p), 0),
+        b(SamplerKind::Sobol, 2, std::uint64_t(p), 0);
     for (int d = 0; d < 4; ++d) {
       const double u = a.next_float();
       sum[d] += u;
@@ -177,8 +212,10 @@ TEST(SobolSampler, NamesRoundTrip) {
 class SamplerSceneTest : public TempDirTest {
  protected:
   Scene with_sampler(const std::string& element) {
-    write_text(path("s.xml"), "<scene version=\"3.0.0\">\n<sensor type=\"perspective\"><float name=\"fov\" value=\"40\"/>\n" + element +
-                                  "\n</sensor>\n</scene>");
+    write_text(path("s.xml"),
+               "<scene version=\"3.0.0\">\n<sensor type=\"perspective\"><float name=\"fov\" "
+               "value=\"40\"/>\n" +
+                   element + "\n</sensor>\n</scene>");
     return load_scene(path("s.xml"));
   }
 };
@@ -186,18 +223,23 @@ class SamplerSceneTest : public TempDirTest {
 TEST_F(SamplerSceneTest, TheScenesSamplerMaps) {
   Scene none = with_sampler("");
   EXPECT_FALSE(none.sampler);  // render then uses kDefaultSampler
-  Scene independent = with_sampler(R"(<sampler type="independent"><integer name="sample_count" value="9"/></sampler>)");
+  Scene independent = with_sampler(
+      R"(<sampler type="independent"><integer name="sample_count" value="9"/></sampler>)");
   EXPECT_EQ(independent.sampler, SamplerKind::Independent);
   EXPECT_EQ(independent.sample_count, 9);
   EXPECT_TRUE(independent.warnings.empty());
   for (const char* type : {"stratified", "multijitter", "orthogonal", "ldsampler", "sobol"}) {
-    Scene s = with_sampler(fmt::format(R"(<sampler type="{}"><integer name="sample_count" value="16"/>
-      <boolean name="jitter" value="true"/></sampler>)", type));
+    Scene s =
+        with_sampler(fmt::format(R"(<sampler type="{}"><integer name="sample_count" value="16"/>
+      <boolean name="jitter" value="true"/></sampler>)",
+                                 type));
     EXPECT_EQ(s.sampler, SamplerKind::Sobol) << type;
     EXPECT_EQ(s.sample_count, 16);
     ASSERT_EQ(s.warnings.size(), 2u) << type;
-    EXPECT_CONTAINS(s.warnings[0], fmt::format("s.xml:3: sampler '{}' rendered with Owen-scrambled Sobol", type));
-    EXPECT_CONTAINS(s.warnings[1], "s.xml:4: sampler '" + std::string(type) + "': parameter 'jitter' is not supported");
+    EXPECT_CONTAINS(s.warnings[0],
+                    fmt::format("s.xml:3: sampler '{}' rendered with Owen-scrambled Sobol", type));
+    EXPECT_CONTAINS(s.warnings[1], "s.xml:4: sampler '" + std::string(type) +
+                                       "': parameter 'jitter' is not supported");
   }
   EXPECT_CONTAINS(error_of([&] { with_sampler(R"(<sampler type="magic"/>)"); }),
                   "s.xml:3: sampler 'magic' is not supported");
@@ -255,9 +297,11 @@ class SobolConvergenceTest : public TempDirTest {
 };
 
 TEST_F(SobolConvergenceTest, ThreeTimesLowerErrorAt64Samples) {
-  Errors sobol = errors(SamplerKind::Sobol, 64, 200), independent = errors(SamplerKind::Independent, 64, 200);
-  fmt::print("64 spp, 200 seeds: RMSE sobol {:.3g}, independent {:.3g} (ratio {:.1f}); exact {:.5f}\n",
-             sobol.rmse, independent.rmse, independent.rmse / sobol.rmse, exact);
+  Errors sobol = errors(SamplerKind::Sobol, 64, 200),
+         independent = errors(SamplerKind::Independent, 64, 200);
+  fmt::print(
+      "64 spp, 200 seeds: RMSE sobol {:.3g}, independent {:.3g} (ratio {:.1f}); exact {:.5f}\n",
+      sobol.rmse, independent.rmse, independent.rmse / sobol.rmse, exact);
   EXPECT_GT(independent.rmse, 3 * sobol.rmse);
 }
 
@@ -271,9 +315,11 @@ TEST_F(SobolConvergenceTest, ReportedStandardErrorIsTrueForIndependentAndAnUpper
   for (int spp : {16, 64, 256}) {
     Errors independent = errors(SamplerKind::Independent, spp, 200);
     Errors sobol = errors(SamplerKind::Sobol, spp, 200);
-    fmt::print("{} spp: independent RMSE {:.3g} reported {:.3g}; sobol RMSE {:.3g} reported {:.3g} ({:.1f}x)\n",
-               spp, independent.rmse, independent.reported, sobol.rmse, sobol.reported,
-               sobol.reported / sobol.rmse);
+    fmt::print(
+        "{} spp: independent RMSE {:.3g} reported {:.3g}; sobol RMSE {:.3g} reported {:.3g} "
+        "({:.1f}x)\n",
+        spp, independent.rmse, independent.reported, sobol.rmse, sobol.reported,
+        sobol.reported / sobol.rmse);
     EXPECT_NEAR(independent.rmse / independent.reported, 1.0, 0.25) << spp;
     EXPECT_GT(sobol.reported / sobol.rmse, spp >= 64 ? 3.0 : 1.0) << spp;
     // The per-sample spread itself does not depend on the sampler (same integrand).

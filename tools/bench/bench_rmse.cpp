@@ -57,9 +57,10 @@ void run(const std::string& image_path, const std::string& reference_path,
          const std::string& second_reference_path) {
   const MergePart ours = load_part(image_path), ref = load_part(reference_path);
   const auto [mse, mean] = mean_squared_difference(ours, ref);
-  const double ref_noise = second_reference_path.empty()
-                               ? mean_error_squared(ref)
-                               : mean_squared_difference(load_part(second_reference_path), ref).first / 2;
+  const double ref_noise =
+      second_reference_path.empty()
+          ? mean_error_squared(ref)
+          : mean_squared_difference(load_part(second_reference_path), ref).first / 2;
   const double rmse = std::sqrt(std::max(0.0, mse - ref_noise));
   fmt::print("rmse {:.6g} rel {:.6g} reported {:.6g} ref_noise {:.6g}\n", rmse, rmse / mean,
              std::sqrt(mean_error_squared(ours)), std::sqrt(ref_noise));
@@ -73,7 +74,8 @@ int main(int argc, char** argv) {
   std::string image, reference, second;
   app.add_option("image", image)->required();
   app.add_option("reference", reference)->required();
-  app.add_option("second_reference", second, "Same kind as REF, another seed: estimates REF's error");
+  app.add_option("second_reference", second,
+                 "Same kind as REF, another seed: estimates REF's error");
   CLI11_PARSE(app, argc, argv);
   try {
     darkroom::run(image, reference, second);

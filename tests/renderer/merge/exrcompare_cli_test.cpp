@@ -29,7 +29,8 @@ class ExrcompareCli : public TempDirTest {
 
 TEST_F(ExrcompareCli, PassFailAndUsage) {
   // Two halves of the same samples: the same picture.
-  const std::string ref = write_part({"ref.exr", 0, 512}), ours = write_part({"ours.exr", 512, 1024});
+  const std::string ref = write_part({"ref.exr", 0, 512}),
+                    ours = write_part({"ours.exr", 512, 1024});
   std::string out;
   EXPECT_EQ(exrcompare(ours + " " + ref, &out), 0) << out;
   EXPECT_CONTAINS(out, "PASS: 90 of 90 pixel channels pass");
