@@ -203,9 +203,10 @@ MergeResult MergeAccumulator::finish() {
     // fewer samples than asked for, so it takes an explicit --allow-gaps.
     std::string list = format_ranges(report.gaps);
     if (!options_.allow_gaps)
-      fail("samples {} are missing between the merged ranges {}: the parts do not cover one range "
-           "(render the missing samples, or --allow-gaps to merge anyway)",
-           list, format_ranges(report.ranges));
+      fail(
+          "samples {} are missing between the merged ranges {}: the parts do not cover one range "
+          "(render the missing samples, or --allow-gaps to merge anyway)",
+          list, format_ranges(report.ranges));
     report.warnings.push_back(fmt::format("samples {} are missing between the merged ranges {}",
                                           list, format_ranges(report.ranges)));
   }

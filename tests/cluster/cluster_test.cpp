@@ -9,9 +9,9 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <map>
 #include <random>
+#include <sstream>
 #include <thread>
 
 #include "common/image_io.h"
@@ -30,7 +30,8 @@ const std::string kSubmit = bin_path("darkroom-submit");
 bool catches_sigterm(long pid) {
   std::ifstream status(fmt::format("/proc/{}/status", pid));
   for (std::string line; std::getline(status, line);)
-    if (line.starts_with("SigCgt:")) return (std::stoull(line.substr(7), nullptr, 16) >> (SIGTERM - 1)) & 1;
+    if (line.starts_with("SigCgt:"))
+      return (std::stoull(line.substr(7), nullptr, 16) >> (SIGTERM - 1)) & 1;
   return false;
 }
 
@@ -40,8 +41,11 @@ class ClusterTest : public TempDirTest {
   Image reference(int res, int spp) {
     const std::string out = path(fmt::format("reference-{}-{}.exr", res, spp));
     std::string log;
-    EXPECT_EQ(run_command(fmt::format("{} {} -D res={} --spp {} --seed 0 -q -o {}", bin_path("render"),
-                                      kCornellBox, res, spp, out), &log), 0) << log;
+    EXPECT_EQ(run_command(fmt::format("{} {} -D res={} --spp {} --seed 0 -q -o {}",
+                                      bin_path("render"), kCornellBox, res, spp, out),
+                          &log),
+              0)
+        << log;
     return read_image(out);
   }
 };
@@ -59,9 +63,13 @@ TEST_F(ClusterTest, SlurmArrayKilledTasksAreResumedAlone) {
   const int res = 64, total = 512, parts = 16;  // 32 samples per task
   const std::string dir = path("parts"), out = path("out.exr");
   std::string log;
-  ASSERT_EQ(run_command(fmt::format("{} {} -D res={} --spp {} --parts {} --threads 1 --checkpoint 0.05 "
-                                    "--outdir {} -o {} --slurm",
-                                    kSubmit, kCornellBox, res, total, parts, dir, out), &log), 0) << log;
+  ASSERT_EQ(
+      run_command(fmt::format("{} {} -D res={} --spp {} --parts {} --threads 1 --checkpoint 0.05 "
+                              "--outdir {} -o {} --slurm",
+                              kSubmit, kCornellBox, res, total, parts, dir, out),
+                  &log),
+      0)
+      << log;
   EXPECT_CONTAINS(log, "round 1: 16 tasks in Slurm array job");
   std::string array_job;  // DIR/slurm-jobs: "round array-job merge-job"
   std::istringstream(read_text(dir + "/slurm-jobs")) >> array_job >> array_job;
@@ -70,12 +78,16 @@ TEST_F(ClusterTest, SlurmArrayKilledTasksAreResumedAlone) {
   // scancel's exit status is not checked (it may report "already completing" for a task it just
   // killed); round 2's ranges below prove the kills.
   const std::string part2 = dir + "/part_064-096.exr", part9 = dir + "/part_288-320.exr";
-  ASSERT_TRUE(poll_until(120, [&] { return fs::exists(part2); }, std::chrono::milliseconds(5)))
+  ASSERT_TRUE(poll_until(
+      120, [&] { return fs::exists(part2); }, std::chrono::milliseconds(5)))
       << "task 2 never checkpointed";
-  run_command(fmt::format("scancel --signal=KILL --full {}_2", array_job), &log);  // exit: see below
-  ASSERT_TRUE(poll_until(120, [&] { return fs::exists(part9 + ".running"); }, std::chrono::milliseconds(5)))
+  run_command(fmt::format("scancel --signal=KILL --full {}_2", array_job),
+              &log);  // exit: see below
+  ASSERT_TRUE(poll_until(
+      120, [&] { return fs::exists(part9 + ".running"); }, std::chrono::milliseconds(5)))
       << "task 9 never started";
-  run_command(fmt::format("scancel --signal=KILL --full {}_9", array_job), &log);  // exit: see below
+  run_command(fmt::format("scancel --signal=KILL --full {}_9", array_job),
+              &log);  // exit: see below
   ASSERT_TRUE(slurm.wait_idle(180)) << "the array and its merge job did not finish";
   EXPECT_CONTAINS(read_text(dir + "/logs/round-1-merge.log"), "have no valid part yet");
   EXPECT_FALSE(fs::exists(out));
@@ -94,17 +106,20 @@ TEST_F(ClusterTest, SlurmArrayKilledTasksAreResumedAlone) {
   EXPECT_EQ(untouched.size(), 14u) << "the 14 tasks not killed wrote their parts";
 
   ASSERT_EQ(run_command(fmt::format("{} --resume {} --slurm", kSubmit, dir), &log), 0) << log;
-  EXPECT_EQ(read_text(dir + "/round-2.ranges"), "64 96\n288 320\n") << "resume renders only the killed ranges";
+  EXPECT_EQ(read_text(dir + "/round-2.ranges"), "64 96\n288 320\n")
+      << "resume renders only the killed ranges";
   EXPECT_CONTAINS(log, "(1 to continue from a checkpoint)");
   ASSERT_TRUE(slurm.wait_idle(120)) << "the resumed round did not finish";
   EXPECT_CONTAINS(read_text(dir + "/logs/round-2-task-0.log"), "resuming");
   EXPECT_CONTAINS(read_text(dir + "/logs/round-2-merge.log"), "merged 16 parts, samples [0, 512)");
-  for (const auto& [file, time] : untouched) EXPECT_EQ(fs::last_write_time(file), time) << file << " was rendered again";
+  for (const auto& [file, time] : untouched)
+    EXPECT_EQ(fs::last_write_time(file), time) << file << " was rendered again";
 
   ASSERT_TRUE(fs::exists(out));
   const double difference = max_relative_rgb_difference(read_image(out), reference(res, total));
   EXPECT_LE(difference, 1e-5);
-  std::printf("merged 16 Slurm parts against one process: max relative difference %.3g\n", difference);
+  std::printf("merged 16 Slurm parts against one process: max relative difference %.3g\n",
+              difference);
 }
 
 // Slurm's warning signal goes to the batch shell (--signal=B:TERM@60), which is render itself (the
@@ -120,22 +135,32 @@ TEST_F(ClusterTest, SlurmWarningSignalKeepsTheSamplesDone) {
   const int res = 64, total = 512;
   const std::string dir = path("parts"), out = path("out.exr");
   std::string log;
-  ASSERT_EQ(run_command(fmt::format("{} {} -D res={} --spp {} --parts 4 --threads 1 --outdir {} -o {} --slurm",
-                                    kSubmit, kCornellBox, res, total, dir, out), &log), 0) << log;
+  ASSERT_EQ(
+      run_command(
+          fmt::format("{} {} -D res={} --spp {} --parts 4 --threads 1 --outdir {} -o {} --slurm",
+                      kSubmit, kCornellBox, res, total, dir, out),
+          &log),
+      0)
+      << log;
   std::string array_job;
   std::istringstream(read_text(dir + "/slurm-jobs")) >> array_job >> array_job;
   const std::string part1 = dir + "/part_128-256.exr";
   // Signalled once render's own handler is in place (before, SIGTERM kills at once, by design).
-  ASSERT_TRUE(poll_until(120, [&] {
-    long pid = 0;
-    std::string host;
-    return (std::ifstream(part1 + ".running") >> host >> pid) && catches_sigterm(pid);
-  }, std::chrono::milliseconds(5))) << "task 1's render never started";
+  ASSERT_TRUE(poll_until(
+      120,
+      [&] {
+        long pid = 0;
+        std::string host;
+        return (std::ifstream(part1 + ".running") >> host >> pid) && catches_sigterm(pid);
+      },
+      std::chrono::milliseconds(5)))
+      << "task 1's render never started";
   // Not checked: scancel may answer "already completing" (exit 229) when render, signalled, writes
   // its part and exits before scancel's own reply; the task's log below is the proof.
   run_command(fmt::format("scancel --signal=TERM --batch {}_1", array_job), &log);
   ASSERT_TRUE(slurm.wait_idle(180));
-  EXPECT_CONTAINS(read_text(dir + "/logs/round-1-task-1.log"), "render: stopped by SIGTERM: wrote " + part1);
+  EXPECT_CONTAINS(read_text(dir + "/logs/round-1-task-1.log"),
+                  "render: stopped by SIGTERM: wrote " + part1);
   ASSERT_TRUE(fs::exists(part1)) << "the signalled task lost its samples";
 
   ASSERT_EQ(run_command(fmt::format("{} --resume {} --slurm", kSubmit, dir), &log), 0) << log;
@@ -143,7 +168,8 @@ TEST_F(ClusterTest, SlurmWarningSignalKeepsTheSamplesDone) {
   ASSERT_EQ(std::sscanf(read_text(dir + "/round-2.ranges").c_str(), "%lld %lld", &begin, &end), 2);
   EXPECT_GT(begin, 128) << "the samples done before the signal are kept";
   EXPECT_EQ(end, 256);
-  EXPECT_EQ(read_text(dir + "/round-2.ranges"), fmt::format("{} 256\n", begin)) << "one new range, the rest";
+  EXPECT_EQ(read_text(dir + "/round-2.ranges"), fmt::format("{} 256\n", begin))
+      << "one new range, the rest";
   ASSERT_TRUE(slurm.wait_idle(120));
   EXPECT_CONTAINS(read_text(dir + "/logs/round-2-merge.log"), "merged 5 parts, samples [0, 512)");
   ASSERT_TRUE(fs::exists(out));
@@ -155,9 +181,13 @@ TEST_F(ClusterTest, SlurmWarningSignalKeepsTheSamplesDone) {
 TEST_F(ClusterTest, KillDuringCheckpointWriteKeepsThePreviousCheckpoint) {
   const std::string dir = path("parts");
   std::string log;
-  ASSERT_EQ(run_command(fmt::format("{} {} -D res=128 --spp 48 --parts 1 --threads 1 --checkpoint 0.001 "
-                                    "--outdir {} -o {} --dry-run",
-                                    kSubmit, kCornellBox, dir, path("out.exr")), &log), 0) << log;
+  ASSERT_EQ(
+      run_command(fmt::format("{} {} -D res=128 --spp 48 --parts 1 --threads 1 --checkpoint 0.001 "
+                              "--outdir {} -o {} --dry-run",
+                              kSubmit, kCornellBox, dir, path("out.exr")),
+                  &log),
+      0)
+      << log;
   const std::string part = dir + "/part_00-48.exr";
   // A rewrite, not the first write: there is a previous checkpoint to keep.
   auto state_being_written = [&] {
@@ -173,8 +203,9 @@ TEST_F(ClusterTest, KillDuringCheckpointWriteKeepsThePreviousCheckpoint) {
     const pid_t task = start_program({dir + "/round-1.task.sh", "0"}, path("task.log"));
     ASSERT_GT(task, 0);
     const std::string alive = "/proc/" + std::to_string(task) + "/exe";
-    const bool seen = poll_until(60, [&] { return state_being_written() || !fs::exists(alive); },
-                                 std::chrono::milliseconds(0));
+    const bool seen = poll_until(
+        60, [&] { return state_being_written() || !fs::exists(alive); },
+        std::chrono::milliseconds(0));
     kill(task, SIGKILL);
     wait_program(task);
     hit = seen && state_being_written();  // the temporary state outlived the kill: it was mid-write
@@ -189,37 +220,52 @@ TEST_F(ClusterTest, KillDuringCheckpointWriteKeepsThePreviousCheckpoint) {
 
   const std::string whole = path("uninterrupted.exr");
   ASSERT_EQ(run_command(fmt::format("{} {} -D res=128 --spp 48 --seed 0 --threads 2 -q -o {}",
-                                    bin_path("render"), kCornellBox, whole), &log), 0) << log;
+                                    bin_path("render"), kCornellBox, whole),
+                        &log),
+            0)
+      << log;
   ReadOptions every_channel;
   every_channel.all_channels = true;
-  const Image resumed = read_image(part, every_channel), expected = read_image(whole, every_channel);
+  const Image resumed = read_image(part, every_channel),
+              expected = read_image(whole, every_channel);
   ASSERT_EQ(resumed.channel_names, expected.channel_names);
   EXPECT_TRUE(std::equal(resumed.pixels.begin(), resumed.pixels.end(), expected.pixels.begin()))
-      << "resumed from the checkpoint kept through the kill, not bit for bit the uninterrupted render";
+      << "resumed from the checkpoint kept through the kill, not bit for bit the uninterrupted "
+         "render";
 }
 
 // The same kind of plan through GNU parallel, one task failing once: --retries runs it again and
 // the merge is the single-process image.
 TEST_F(ClusterTest, ParallelRetriesATaskThatFailsOnce) {
-  const std::string wrapper = path("flaky-render"), attempts = path("attempts"), failed = path("failed-once");
+  const std::string wrapper = path("flaky-render"), attempts = path("attempts"),
+                    failed = path("failed-once");
   std::ofstream(wrapper) << fmt::format(
       "#!/bin/sh\necho \"$*\" >> {0}\n"
-      "case \" $* \" in *\" --sample-offset 24 \"*) if [ ! -e {1} ]; then : > {1}; exit 3; fi;; esac\n"
-      "exec {2} \"$@\"\n", attempts, failed, bin_path("render"));
+      "case \" $* \" in *\" --sample-offset 24 \"*) if [ ! -e {1} ]; then : > {1}; exit 3; fi;; "
+      "esac\n"
+      "exec {2} \"$@\"\n",
+      attempts, failed, bin_path("render"));
   fs::permissions(wrapper, fs::perms::owner_all);
   const std::string dir = path("parts"), out = path("out.exr");
   std::string log;
-  ASSERT_EQ(run_command(fmt::format("{} {} -D res=32 --spp 64 --parts 8 --threads 1 --render {} --outdir {} "
-                                    "-o {} --parallel --jobs 2",
-                                    kSubmit, kCornellBox, wrapper, dir, out), &log), 0) << log;
+  ASSERT_EQ(
+      run_command(
+          fmt::format("{} {} -D res=32 --spp 64 --parts 8 --threads 1 --render {} --outdir {} "
+                      "-o {} --parallel --jobs 2",
+                      kSubmit, kCornellBox, wrapper, dir, out),
+          &log),
+      0)
+      << log;
   EXPECT_TRUE(fs::exists(failed));
   const std::string tries = read_text(attempts);
   EXPECT_EQ(std::count(tries.begin(), tries.end(), '\n'), 9) << tries;
   std::size_t retried = 0;
-  for (std::size_t at = 0; (at = tries.find("--sample-offset 24 ", at)) != std::string::npos; ++at) ++retried;
+  for (std::size_t at = 0; (at = tries.find("--sample-offset 24 ", at)) != std::string::npos; ++at)
+    ++retried;
   EXPECT_EQ(retried, 2u) << "the failing task ran twice";
   const std::string joblog = read_text(dir + "/round-1.joblog");
-  EXPECT_EQ(std::count(joblog.begin(), joblog.end(), '\n'), 9) << joblog;  // header + 8 tasks, all done
+  EXPECT_EQ(std::count(joblog.begin(), joblog.end(), '\n'), 9)
+      << joblog;  // header + 8 tasks, all done
   EXPECT_CONTAINS(log, "merged 8 parts, samples [0, 64)");
   EXPECT_LE(max_relative_rgb_difference(read_image(out), reference(32, 64)), 1e-5);
 }
@@ -244,13 +290,19 @@ TEST_F(ClusterTest, AnyPartitionMergesToTheSameImage) {
     int offset = 0;
     for (int n : sizes) {
       const std::string part = path(fmt::format("p{}-{}.exr", index, offset));
-      ASSERT_EQ(run_command(fmt::format("{} {} -D res=32 --spp {} --sample-offset {} --seed 0 --threads 1 -q -o {}",
-                                        bin_path("render"), kCornellBox, n, offset, part), &log), 0) << log;
+      ASSERT_EQ(run_command(
+                    fmt::format(
+                        "{} {} -D res=32 --spp {} --sample-offset {} --seed 0 --threads 1 -q -o {}",
+                        bin_path("render"), kCornellBox, n, offset, part),
+                    &log),
+                0)
+          << log;
       files += " " + part;
       offset += n;
     }
     const std::string merged = path(fmt::format("merged{}.exr", index++));
-    ASSERT_EQ(run_command(fmt::format("{} {} -o {}", bin_path("exrmerge"), files, merged), &log), 0) << log;
+    ASSERT_EQ(run_command(fmt::format("{} {} -o {}", bin_path("exrmerge"), files, merged), &log), 0)
+        << log;
     const double difference = max_relative_rgb_difference(read_image(merged), whole);
     EXPECT_LE(difference, 1e-5) << sizes.size() << " parts";
     std::printf("%zu parts: max relative difference %.3g\n", sizes.size(), difference);

@@ -1,5 +1,6 @@
 #include "tests/cluster/cluster_test_util.h"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <spawn.h>
 #include <stdlib.h>
@@ -7,7 +8,6 @@
 #include <unistd.h>
 
 #include <cmath>
-#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -21,7 +21,8 @@ namespace fs = std::filesystem;
 pid_t start_program(const std::vector<std::string>& argv, const std::string& log_file) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_file.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_file.c_str(),
+                                   O_WRONLY | O_CREAT | O_APPEND, 0644);
   posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
@@ -38,7 +39,8 @@ int wait_program(pid_t pid) {
   return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : WEXITSTATUS(status);
 }
 
-bool poll_until(double seconds, const std::function<bool()>& done, std::chrono::milliseconds interval) {
+bool poll_until(double seconds, const std::function<bool()>& done,
+                std::chrono::milliseconds interval) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   while (!done()) {
     if (std::chrono::steady_clock::now() > deadline) return false;
@@ -72,7 +74,8 @@ std::string LocalSlurm::up() {
   if (!mkdtemp(pattern)) return "cannot make a temporary folder for Slurm";
   dir_ = pattern;
   std::string output;
-  const int status = run_command(fmt::format("{}/tools/slurm_local.sh up {}", DARKROOM_SOURCE_DIR, dir_), &output);
+  const int status =
+      run_command(fmt::format("{}/tools/slurm_local.sh up {}", DARKROOM_SOURCE_DIR, dir_), &output);
   if (status == 77) {
     not_installed_ = true;
     return output;
@@ -88,7 +91,8 @@ std::string LocalSlurm::up() {
 }
 
 void LocalSlurm::down() {
-  if (running_) run_command(fmt::format("{}/tools/slurm_local.sh down {}", DARKROOM_SOURCE_DIR, dir_));
+  if (running_)
+    run_command(fmt::format("{}/tools/slurm_local.sh down {}", DARKROOM_SOURCE_DIR, dir_));
   running_ = false;
   if (!dir_.empty()) {
     std::error_code ignored;
@@ -98,10 +102,13 @@ void LocalSlurm::down() {
 }
 
 bool LocalSlurm::wait_idle(double seconds) const {
-  return poll_until(seconds, [] {
-    std::string out;
-    return run_command("squeue --noheader", &out) == 0 && out.empty();
-  }, std::chrono::milliseconds(250));
+  return poll_until(
+      seconds,
+      [] {
+        std::string out;
+        return run_command("squeue --noheader", &out) == 0 && out.empty();
+      },
+      std::chrono::milliseconds(250));
 }
 
 }  // namespace darkroom::testing

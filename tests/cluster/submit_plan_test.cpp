@@ -1,8 +1,9 @@
 // darkroom-submit's range arithmetic and part names (tools/submit/submit_plan.h).
+#include "tools/submit/submit_plan.h"
+
 #include <gtest/gtest.h>
 
 #include "common/error.h"
-#include "tools/submit/submit_plan.h"
 
 namespace darkroom::submit {
 namespace {

@@ -1,8 +1,6 @@
 // darkroom-submit: one render split into sample ranges, run as a Slurm job array or through GNU
 // parallel, merged when done; --resume renders only what is missing, --status says where it is.
 // Options are parsed here; the plan, the scan of the parts and the backends are in this folder.
-#include <unistd.h>
-
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -36,7 +34,9 @@ struct Args {
   std::vector<std::string> backend_args;  // everything after --slurm / --parallel
 };
 
-std::string absolute(const std::string& path) { return fs::absolute(path).lexically_normal().string(); }
+std::string absolute(const std::string& path) {
+  return fs::absolute(path).lexically_normal().string();
+}
 
 // The program's own folder: render and exrmerge are built beside it (build/bin).
 std::string self_path() {
@@ -90,9 +90,10 @@ int launch(const Args& args, const std::string& dir, int round, std::size_t task
     const SlurmSubmission jobs =
         submit_slurm(self, task_script, dir, round, tasks, args.backend_args, args.dry_run);
     if (!args.dry_run)
-      std::printf("darkroom-submit: round %d: %zu tasks in Slurm array job %s, merge job %s "
-                  "(afterany); darkroom-submit --status %s\n",
-                  round, tasks, jobs.array_job.c_str(), jobs.merge_job.c_str(), dir.c_str());
+      std::printf(
+          "darkroom-submit: round %d: %zu tasks in Slurm array job %s, merge job %s "
+          "(afterany); darkroom-submit --status %s\n",
+          round, tasks, jobs.array_job.c_str(), jobs.merge_job.c_str(), dir.c_str());
     return 0;
   }
   const int failed = run_parallel(task_script, dir, round, tasks, args.backend_args, args.dry_run);
@@ -100,13 +101,14 @@ int launch(const Args& args, const std::string& dir, int round, std::size_t task
   if (failed != 0)
     std::fprintf(stderr, "darkroom-submit: warning: GNU parallel reports %d failed tasks (%s)\n",
                  failed, (fs::path(dir) / fmt::format("round-{}.joblog", round)).c_str());
-  return merge(dir, args.output);
+  return merge(dir, {});  // the plan's output (--resume -o has updated it)
 }
 
 int plan_and_launch(const Args& args) {
   if (args.scene.empty()) fail("a SCENE (or --resume DIR, --status DIR) is required");
   if (args.output.empty()) fail("-o OUT.exr is required: where the merged image goes");
-  if (args.total < 1) fail("--spp {}: the total number of samples per pixel must be >= 1", args.total);
+  if (args.total < 1)
+    fail("--spp {}: the total number of samples per pixel must be >= 1", args.total);
   if (args.parts < 1 || args.parts > args.total)
     fail("--parts {}: must be between 1 and --spp ({})", args.parts, args.total);
   Plan plan;
@@ -117,20 +119,32 @@ int plan_and_launch(const Args& args) {
   plan.seed = args.seed;
   plan.output = absolute(args.output);
   const fs::path bin = fs::path(self_path()).parent_path();
-  plan.render_program = args.render_program.empty() ? (bin / "render").string() : absolute(args.render_program);
+  plan.render_program =
+      args.render_program.empty() ? (bin / "render").string() : absolute(args.render_program);
   plan.exrmerge_program = (bin / "exrmerge").string();
-  if (args.checkpoint > 0) plan.render_args.insert(plan.render_args.end(), {"--checkpoint", fmt::format("{}", args.checkpoint)});
-  if (args.time_limit > 0) plan.render_args.insert(plan.render_args.end(), {"--time-limit", fmt::format("{}", args.time_limit)});
-  if (args.threads > 0) plan.render_args.insert(plan.render_args.end(), {"--threads", std::to_string(args.threads)});
-  if (args.max_depth != -2) plan.render_args.insert(plan.render_args.end(), {"--max-depth", std::to_string(args.max_depth)});
+  if (args.checkpoint > 0)
+    plan.render_args.insert(plan.render_args.end(),
+                            {"--checkpoint", fmt::format("{}", args.checkpoint)});
+  if (args.time_limit > 0)
+    plan.render_args.insert(plan.render_args.end(),
+                            {"--time-limit", fmt::format("{}", args.time_limit)});
+  if (args.threads > 0)
+    plan.render_args.insert(plan.render_args.end(), {"--threads", std::to_string(args.threads)});
+  if (args.max_depth != -2)
+    plan.render_args.insert(plan.render_args.end(),
+                            {"--max-depth", std::to_string(args.max_depth)});
   // Loading the scene here finds its errors once, not in every task, and gives the hash.
   plan.scene_hash = current_scene_hash(plan);
 
   std::string dir = args.outdir;
-  if (dir.empty()) dir = (fs::path(plan.output).parent_path() / (fs::path(plan.output).stem().string() + ".parts")).string();
+  if (dir.empty())
+    dir = (fs::path(plan.output).parent_path() / (fs::path(plan.output).stem().string() + ".parts"))
+              .string();
   dir = absolute(dir);
   fs::create_directories(dir);
-  if (has_plan(dir)) fail("--outdir {} already holds a plan: darkroom-submit --resume {} (or another --outdir)", dir, dir);
+  if (has_plan(dir))
+    fail("--outdir {} already holds a plan: darkroom-submit --resume {} (or another --outdir)", dir,
+         dir);
   write_plan(dir, plan);
   const std::vector<SampleRange> ranges = split_evenly({0, plan.total}, plan.parts);
   write_round(dir, 1, ranges);
@@ -156,29 +170,33 @@ void set_aside(const std::string& dir, const Coverage& coverage) {
 
 int resume(const Args& args) {
   const std::string dir = absolute(args.resume_dir);
-  const Plan plan = read_plan(dir);
+  Plan plan = read_plan(dir);
   for (const RunningTask& task : running_tasks(dir))
-    fail("{}: {} is still queued or running; wait for it (or cancel it) before --resume", dir, task.what);
+    fail("{}: {} is still queued or running; wait for it (or cancel it) before --resume", dir,
+         task.what);
   const std::string hash = current_scene_hash(plan);
   if (hash != plan.scene_hash)
-    std::fprintf(stderr, "darkroom-submit: warning: the scene changed since it was planned (hash %s, now "
-                         "%s): parts of the old scene are rendered again\n",
+    std::fprintf(stderr,
+                 "darkroom-submit: warning: the scene changed since it was planned (hash %s, now "
+                 "%s): parts of the old scene are rendered again\n",
                  plan.scene_hash.c_str(), hash.c_str());
+  if (!args.output.empty() && absolute(args.output) != plan.output) {
+    plan.output = absolute(args.output);  // the merge job reads it from the plan
+    write_plan(dir, plan);
+  }
   const Coverage coverage = scan_parts(dir, plan, hash);
   if (!args.dry_run) set_aside(dir, coverage);
   const std::vector<SampleRange> todo = coverage.todo();
   if (todo.empty()) {
-    std::printf("darkroom-submit: every sample of [0, %lld) has a valid part; merging\n", (long long)plan.total);
-    if (args.backend == Backend::Slurm && !args.dry_run) {
-      // Nothing to wait for: merge here rather than queue a job for it.
-      return merge(dir, args.output);
-    }
-    return args.dry_run ? 0 : merge(dir, args.output);
+    std::printf("darkroom-submit: every sample of [0, %lld) has a valid part; merging\n",
+                (long long)plan.total);
+    return args.dry_run ? 0 : merge(dir, {});  // nothing to wait for: no job needed
   }
   const int round = latest_round(dir) + 1;
   write_round(dir, round, todo);
-  std::printf("darkroom-submit: round %d renders %zu ranges: %s (%zu to continue from a checkpoint)\n",
-              round, todo.size(), format_ranges(todo).c_str(), coverage.resume.size());
+  std::printf(
+      "darkroom-submit: round %d renders %zu ranges: %s (%zu to continue from a checkpoint)\n",
+      round, todo.size(), format_ranges(todo).c_str(), coverage.resume.size());
   return launch(args, dir, round, todo.size());
 }
 
@@ -188,7 +206,8 @@ int status(const std::string& dir_arg) {
   const std::vector<RunningTask> running = running_tasks(dir);
   const Coverage coverage = scan_parts(dir, plan, current_scene_hash(plan));
   std::printf("plan %s: %s, samples [0, %lld) in %d parts, seed %u, output %s\n", dir.c_str(),
-              plan.scene.c_str(), (long long)plan.total, plan.parts, plan.seed, plan.output.c_str());
+              plan.scene.c_str(), (long long)plan.total, plan.parts, plan.seed,
+              plan.output.c_str());
   auto running_on = [&](SampleRange r) -> std::string {
     for (const RunningTask& t : running)
       if (t.range.count() > 0 && t.range.begin < r.end && r.begin < t.range.end) return t.what;
@@ -197,24 +216,36 @@ int status(const std::string& dir_arg) {
   std::size_t n_running = 0, n_missing = 0;
   for (const ScannedPart& p : coverage.valid) {
     const bool whole = p.held.end == p.named.end;
-    std::printf("done     %-20s %s%s\n", describe(p.held).c_str(), fs::path(p.file).filename().c_str(),
-                whole ? "" : fmt::format(" (of {}{})", describe(p.named), p.has_state ? ", checkpoint" : "").c_str());
+    std::printf(
+        "done     %-20s %s%s\n", describe(p.held).c_str(), fs::path(p.file).filename().c_str(),
+        whole ? ""
+              : fmt::format(" (of {}{})", describe(p.named), p.has_state ? ", checkpoint" : "")
+                    .c_str());
   }
   for (const SampleRange& r : coverage.todo()) {
     const std::string who = running_on(r);
-    const bool partial = std::find(coverage.resume.begin(), coverage.resume.end(), r) != coverage.resume.end();
-    std::printf("%s %-20s %s\n", !who.empty() ? "running " : partial ? "partial " : "missing ",
-                describe(r).c_str(), !who.empty() ? who.c_str() : partial ? "continues from its checkpoint" : "");
+    const bool partial =
+        std::find(coverage.resume.begin(), coverage.resume.end(), r) != coverage.resume.end();
+    std::printf("%s %-20s %s\n",
+                !who.empty() ? "running "
+                : partial    ? "partial "
+                             : "missing ",
+                describe(r).c_str(),
+                !who.empty() ? who.c_str()
+                : partial    ? "continues from its checkpoint"
+                             : "");
     (who.empty() ? n_missing : n_running) += 1;
   }
   for (const ScannedPart& p : coverage.invalid)
-    std::printf("invalid  %-20s %s: %s\n", describe(p.named).c_str(), fs::path(p.file).filename().c_str(),
-                p.why_invalid.c_str());
+    std::printf("invalid  %-20s %s: %s\n", describe(p.named).c_str(),
+                fs::path(p.file).filename().c_str(), p.why_invalid.c_str());
   for (const RunningTask& t : running)
     if (t.range.count() == 0) std::printf("queued   %s\n", t.what.c_str());
-  std::printf("%lld of %lld samples done (%zu parts), %zu ranges running, %zu missing or partial%s\n",
-              (long long)coverage.done_samples(), (long long)plan.total, coverage.valid.size(), n_running,
-              n_missing, fs::exists(plan.output) ? fmt::format("; merged image {}", plan.output).c_str() : "");
+  std::printf(
+      "%lld of %lld samples done (%zu parts), %zu ranges running, %zu missing or partial%s\n",
+      (long long)coverage.done_samples(), (long long)plan.total, coverage.valid.size(), n_running,
+      n_missing,
+      fs::exists(plan.output) ? fmt::format("; merged image {}", plan.output).c_str() : "");
   return 0;
 }
 
@@ -232,7 +263,8 @@ int run(int argc, char** argv) {
     }
     (backend_given ? args.backend_args : ours).push_back(a);
   }
-  CLI::App app{"darkroom-submit: a render split into sample ranges over Slurm or GNU parallel, merged"};
+  CLI::App app{
+      "darkroom-submit: a render split into sample ranges over Slurm or GNU parallel, merged"};
   app.set_version_flag("--version", fmt::format("Darkroom darkroom-submit {}", kVersion));
   app.footer(
       "--slurm [SBATCH-OPTIONS...] or --parallel [PARALLEL-OPTIONS...] comes last: what follows it "
@@ -244,17 +276,22 @@ int run(int argc, char** argv) {
   app.add_option("-D", args.defines, "Scene parameter name=value for render (repeatable)")
       ->allow_extra_args(false);
   app.add_option("--seed", args.seed, "render --seed");
-  app.add_option("--outdir", args.outdir, "Folder of the plan and the parts (default: OUT.parts beside -o)");
+  app.add_option("--outdir", args.outdir,
+                 "Folder of the plan and the parts (default: OUT.parts beside -o)");
   app.add_option("-o,--output", args.output, "Merged image");
   app.add_option("--checkpoint", args.checkpoint, "render --checkpoint SECONDS for every task");
   app.add_option("--time-limit", args.time_limit, "render --time-limit SECONDS for every task");
   app.add_option("--threads", args.threads, "render --threads for every task");
   app.add_option("--max-depth", args.max_depth, "render --max-depth for every task");
-  app.add_option("--render", args.render_program, "The render program (default: the one beside darkroom-submit)");
-  app.add_option("--resume", args.resume_dir, "Render only the ranges of DIR without a valid part, then merge");
+  app.add_option("--render", args.render_program,
+                 "The render program (default: the one beside darkroom-submit)");
+  app.add_option("--resume", args.resume_dir,
+                 "Render only the ranges of DIR without a valid part, then merge");
   app.add_option("--status", args.status_dir, "Print DIR's done, running and missing ranges");
-  app.add_option("--merge", args.merge_dir, "Merge DIR's parts into the plan's output (or -o); what the merge job runs");
-  app.add_flag("--dry-run", args.dry_run, "Write the plan, print the sbatch or parallel command, submit nothing");
+  app.add_option("--merge", args.merge_dir,
+                 "Merge DIR's parts into the plan's output (or -o); what the merge job runs");
+  app.add_flag("--dry-run", args.dry_run,
+               "Write the plan, print the sbatch or parallel command, submit nothing");
   std::vector<const char*> c_args;
   for (const std::string& a : ours) c_args.push_back(a.c_str());
   try {

@@ -1,10 +1,10 @@
 // Checking a plan folder's parts (part_scan.h).
 #include "tools/submit/part_scan.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <filesystem>
-
-#include <fmt/format.h>
 
 #include "renderer/merge/merge.h"
 
@@ -27,8 +27,10 @@ std::string check_part(const std::string& file, const Plan& plan, const std::str
   if (info.scene_hash != scene_hash)
     return fmt::format("scene hash {} is not the scene's {} (scene or -D values changed)",
                        info.scene_hash, scene_hash);
-  if (info.seed != plan.seed) return fmt::format("seed {} is not the plan's {}", info.seed, plan.seed);
-  if (info.ranges.size() != 1) return fmt::format("holds ranges {}, not one", format_ranges(info.ranges));
+  if (info.seed != plan.seed)
+    return fmt::format("seed {} is not the plan's {}", info.seed, plan.seed);
+  if (info.ranges.size() != 1)
+    return fmt::format("holds ranges {}, not one", format_ranges(info.ranges));
   held = info.ranges.front();
   if (held.begin != named.begin || held.end > named.end || held.count() < 1)
     return fmt::format("holds samples {}, not a start of its name's range {}-{}",
@@ -56,7 +58,8 @@ Coverage scan_parts(const std::string& dir, const Plan& plan, const std::string&
   std::vector<ScannedPart> found;
   for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
     ScannedPart part;
-    if (!entry.is_regular_file() || !parse_part_file_name(entry.path().filename().string(), part.named))
+    if (!entry.is_regular_file() ||
+        !parse_part_file_name(entry.path().filename().string(), part.named))
       continue;
     part.file = entry.path().string();
     part.has_state = fs::exists(part.file + ".state");
@@ -67,7 +70,8 @@ Coverage scan_parts(const std::string& dir, const Plan& plan, const std::string&
     found.push_back(part);
   }
   std::sort(found.begin(), found.end(), [](const ScannedPart& a, const ScannedPart& b) {
-    return a.named.begin != b.named.begin ? a.named.begin < b.named.begin : a.named.end < b.named.end;
+    return a.named.begin != b.named.begin ? a.named.begin < b.named.begin
+                                          : a.named.end < b.named.end;
   });
 
   Coverage coverage;
@@ -80,18 +84,18 @@ Coverage scan_parts(const std::string& dir, const Plan& plan, const std::string&
     // Its whole named range is claimed when a state will continue it, else what it holds.
     const SampleRange claim = part.has_state ? part.named : part.held;
     if (claim.begin < covered_until) {
-      part.why_invalid = fmt::format("overlaps an earlier part (samples before {} are taken)",
-                                     covered_until);
+      part.why_invalid =
+          fmt::format("overlaps an earlier part (samples before {} are taken)", covered_until);
       coverage.invalid.push_back(part);
       continue;
     }
     covered_until = claim.end;
-    if (part.has_state && part.held.end < part.named.end)
-      coverage.resume.push_back(part.named);
+    if (part.has_state && part.held.end < part.named.end) coverage.resume.push_back(part.named);
     coverage.valid.push_back(part);
   }
   std::vector<SampleRange> claimed;
-  for (const ScannedPart& part : coverage.valid) claimed.push_back(part.has_state ? part.named : part.held);
+  for (const ScannedPart& part : coverage.valid)
+    claimed.push_back(part.has_state ? part.named : part.held);
   coverage.missing = missing_ranges(plan.total, claimed, plan.max_part_samples());
   return coverage;
 }

@@ -26,10 +26,10 @@ struct ScannedPart {
 };
 
 struct Coverage {
-  std::vector<ScannedPart> valid;    // disjoint, sorted by range: what the merge takes
-  std::vector<ScannedPart> invalid;  // with the reason
-  std::vector<SampleRange> resume;   // ranges to render again from their checkpoint state
-  std::vector<SampleRange> missing;  // holes, cut to at most the plan's part size
+  std::vector<ScannedPart> valid;         // disjoint, sorted by range: what the merge takes
+  std::vector<ScannedPart> invalid;       // with the reason
+  std::vector<SampleRange> resume;        // ranges to render again from their checkpoint state
+  std::vector<SampleRange> missing;       // holes, cut to at most the plan's part size
   std::vector<SampleRange> todo() const;  // resume + missing, sorted
   std::int64_t done_samples() const;
 };

@@ -96,9 +96,11 @@ int run_program(const std::vector<std::string>& argv, std::string* captured) {
 
 std::string write_task_script(const std::string& dir, int round, const Plan& plan) {
   const std::string ranges = round_file(dir, round);
-  std::string render = fmt::format("{} {}", shell_quote(plan.render_program), shell_quote(plan.scene));
+  std::string render =
+      fmt::format("{} {}", shell_quote(plan.render_program), shell_quote(plan.scene));
   for (const std::string& d : plan.defines) render += fmt::format(" -D {}", shell_quote(d));
-  render += fmt::format(" --spp $((end - begin)) --sample-offset \"$begin\" --seed {} -q", plan.seed);
+  render +=
+      fmt::format(" --spp $((end - begin)) --sample-offset \"$begin\" --seed {} -q", plan.seed);
   for (const std::string& a : plan.render_args) render += fmt::format(" {}", shell_quote(a));
   const int width = int(std::to_string(plan.total).size());  // as part_file_name pads
   const std::string text = fmt::format(
@@ -106,24 +108,25 @@ std::string write_task_script(const std::string& dir, int round, const Plan& pla
       "# darkroom-submit round {round}: task INDEX (argument 1, or Slurm's SLURM_ARRAY_TASK_ID)\n"
       "# renders line INDEX + 1 of {ranges}\n"
       "set -eu\n"
-      "index=${{1:-${{SLURM_ARRAY_TASK_ID:?no task index: give one, or run as a Slurm array task}}}}\n"
+      "index=${{1:-${{SLURM_ARRAY_TASK_ID:?no task index: give one, or run as a Slurm array "
+      "task}}}}\n"
       "range=$(sed -n \"$((index + 1))p\" {q_ranges})\n"
       "[ -n \"$range\" ] || {{ echo \"$0: no range $index in {ranges}\" >&2; exit 2; }}\n"
       "begin=${{range% *}} end=${{range#* }}\n"
       "part={q_dir}/part_$(printf '%0{w}d-%0{w}d' \"$begin\" \"$end\").exr\n"
       "echo \"$(uname -n) $$\" > \"$part.running\"  # exec keeps the pid: --status sees render\n"
       "exec {render} -o \"$part\"\n",
-      fmt::arg("round", round), fmt::arg("ranges", ranges), fmt::arg("q_ranges", shell_quote(ranges)),
-      fmt::arg("q_dir", shell_quote(dir)), fmt::arg("w", width), fmt::arg("render", render));
+      fmt::arg("round", round), fmt::arg("ranges", ranges),
+      fmt::arg("q_ranges", shell_quote(ranges)), fmt::arg("q_dir", shell_quote(dir)),
+      fmt::arg("w", width), fmt::arg("render", render));
   const std::string path = (fs::path(dir) / fmt::format("round-{}.task.sh", round)).string();
   write_text_file(path, text, true);
   return path;
 }
 
 SlurmSubmission submit_slurm(const std::string& self, const std::string& task_script,
-                             const std::string& dir, int round,
-                             std::size_t tasks, const std::vector<std::string>& sbatch_args,
-                             bool dry_run) {
+                             const std::string& dir, int round, std::size_t tasks,
+                             const std::vector<std::string>& sbatch_args, bool dry_run) {
   const fs::path folder(dir);
   fs::create_directories(folder / "logs");
   const std::string merge_script = (folder / fmt::format("round-{}.merge.sh", round)).string();
@@ -133,16 +136,17 @@ SlurmSubmission submit_slurm(const std::string& self, const std::string& task_sc
                               round, shell_quote(self), shell_quote(dir)),
                   true);
 
-  std::vector<std::string> array{"sbatch", "--parsable", "--job-name=darkroom-render",
-                                 fmt::format("--array=0-{}", tasks - 1),
-                                 "--chdir=" + dir,
-                                 "--output=" + (folder / "logs" / fmt::format("round-{}-task-%a.log", round)).string(),
-                                 // SIGTERM to render 60 s before the time limit: it writes what it has.
-                                 "--signal=B:TERM@60"};
+  std::vector<std::string> array{
+      "sbatch", "--parsable", "--job-name=darkroom-render", fmt::format("--array=0-{}", tasks - 1),
+      "--chdir=" + dir,
+      "--output=" + (folder / "logs" / fmt::format("round-{}-task-%a.log", round)).string(),
+      // SIGTERM to render 60 s before the time limit: it writes what it has.
+      "--signal=B:TERM@60"};
   array.insert(array.end(), sbatch_args.begin(), sbatch_args.end());
   array.push_back(task_script);
-  std::vector<std::string> merge{"sbatch", "--parsable", "--job-name=darkroom-merge", "--chdir=" + dir,
-                                 "--output=" + (folder / "logs" / fmt::format("round-{}-merge.log", round)).string()};
+  std::vector<std::string> merge{
+      "sbatch", "--parsable", "--job-name=darkroom-merge", "--chdir=" + dir,
+      "--output=" + (folder / "logs" / fmt::format("round-{}-merge.log", round)).string()};
   merge.insert(merge.end(), sbatch_args.begin(), sbatch_args.end());
 
   SlurmSubmission jobs;
@@ -170,12 +174,13 @@ SlurmSubmission submit_slurm(const std::string& self, const std::string& task_sc
   return jobs;
 }
 
-int run_parallel(const std::string& task_script, const std::string& dir, int round, std::size_t tasks,
-                 const std::vector<std::string>& parallel_args, bool dry_run) {
+int run_parallel(const std::string& task_script, const std::string& dir, int round,
+                 std::size_t tasks, const std::vector<std::string>& parallel_args, bool dry_run) {
   const fs::path folder(dir);
-  std::vector<std::string> argv{"parallel", "--joblog",
-                                (folder / fmt::format("round-{}.joblog", round)).string(),
-                                "--resume-failed", "--halt", "never", "--line-buffer"};
+  std::vector<std::string> argv{
+      "parallel",        "--joblog", (folder / fmt::format("round-{}.joblog", round)).string(),
+      "--resume-failed", "--halt",   "never",
+      "--line-buffer"};
   if (!has_option(parallel_args, "--retries")) argv.insert(argv.end(), {"--retries", "2"});
   argv.insert(argv.end(), parallel_args.begin(), parallel_args.end());
   // parallel hands the command to a shell (also over ssh): quoted once here.
@@ -208,10 +213,12 @@ std::vector<RunningTask> running_tasks(const std::string& dir) {
     std::string out;
     int status = 0;
     try {
-      status = run_program({"squeue", "--noheader", "--array", "--jobs=" + array + "," + merge,
-                            "--format=%i|%K|%T"}, &out);
+      status = run_program(
+          {"squeue", "--noheader", "--array", "--jobs=" + array + "," + merge, "--format=%i|%K|%T"},
+          &out);
     } catch (const UserError&) {
-      running.push_back({fmt::format("slurm jobs {} and {}: unknown (no squeue here)", array, merge)});
+      running.push_back(
+          {fmt::format("slurm jobs {} and {}: unknown (no squeue here)", array, merge)});
       continue;
     }
     if (status != 0) continue;  // squeue forgets finished jobs: "Invalid job id specified"
@@ -234,16 +241,19 @@ std::vector<RunningTask> running_tasks(const std::string& dir) {
   for (const fs::directory_entry& entry : fs::directory_iterator(folder)) {
     const std::string name = entry.path().filename().string();
     const std::string suffix = ".running";
-    if (name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+    if (name.size() <= suffix.size() ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
       continue;
     const std::string part = name.substr(0, name.size() - suffix.size());
     SampleRange range;
     if (!parse_part_file_name(part, range)) continue;
     std::string marker_host;
     long pid = 0;
-    if (!(std::ifstream(entry.path()) >> marker_host >> pid) || marker_host != host || pid <= 0) continue;
+    if (!(std::ifstream(entry.path()) >> marker_host >> pid) || marker_host != host || pid <= 0)
+      continue;
     std::ifstream cmdline(fmt::format("/proc/{}/cmdline", pid), std::ios::binary);
-    const std::string text((std::istreambuf_iterator<char>(cmdline)), std::istreambuf_iterator<char>());
+    const std::string text((std::istreambuf_iterator<char>(cmdline)),
+                           std::istreambuf_iterator<char>());
     if (text.find(part) == std::string::npos) continue;  // gone, or the pid now belongs to another
     running.push_back({fmt::format("pid {} on this host: {}", pid, part), range});
   }

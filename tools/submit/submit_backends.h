@@ -32,15 +32,14 @@ struct SlurmSubmission {
 // --dependency=afterany on it. sbatch_args go to both jobs, after ours (so they can override).
 // With dry_run, prints the sbatch command lines instead. Records the jobs in DIR/slurm-jobs.
 SlurmSubmission submit_slurm(const std::string& self, const std::string& task_script,
-                             const std::string& dir, int round,
-                             std::size_t tasks, const std::vector<std::string>& sbatch_args,
-                             bool dry_run);
+                             const std::string& dir, int round, std::size_t tasks,
+                             const std::vector<std::string>& sbatch_args, bool dry_run);
 
 // Runs the round's tasks through GNU parallel (--joblog DIR/round-K.joblog, --retries 2 unless
 // parallel_args say otherwise, --resume-failed so that running the same round again reruns only
 // what failed) and waits; returns parallel's exit status (the number of failed tasks, capped).
-int run_parallel(const std::string& task_script, const std::string& dir, int round, std::size_t tasks,
-                 const std::vector<std::string>& parallel_args, bool dry_run);
+int run_parallel(const std::string& task_script, const std::string& dir, int round,
+                 std::size_t tasks, const std::vector<std::string>& parallel_args, bool dry_run);
 
 // What is still queued or running for the plan in dir, one line each ("slurm job 12_3 RUNNING:
 // samples 0-128", "pid 4711 on this host: part_0000-0128.exr"), with the ranges concerned.

@@ -1,10 +1,9 @@
 // The plan's arithmetic and its files (submit_plan.h).
 #include "tools/submit/submit_plan.h"
 
+#include <fmt/format.h>
 #include <sys/stat.h>
 #include <unistd.h>
-
-#include <fmt/format.h>
 
 #include <algorithm>
 #include <cstring>
@@ -131,17 +130,28 @@ Plan read_plan(const std::string& dir) {
     const std::size_t space = text.find(' ');
     const std::string key = text.substr(0, space);
     const std::string value = space == std::string::npos ? "" : text.substr(space + 1);
-    if (key == "scene") plan.scene = value;
-    else if (key == "scene_hash") plan.scene_hash = value;
-    else if (key == "total") plan.total = parse_count(file, key, value);
-    else if (key == "parts") plan.parts = int(parse_count(file, key, value));
-    else if (key == "seed") plan.seed = std::uint32_t(parse_count(file, key, value));
-    else if (key == "output") plan.output = value;
-    else if (key == "render") plan.render_program = value;
-    else if (key == "exrmerge") plan.exrmerge_program = value;
-    else if (key == "define") plan.defines.push_back(value);
-    else if (key == "render_arg") plan.render_args.push_back(value);
-    else fail("{}:{}: unknown key '{}'", file, number, key);
+    if (key == "scene")
+      plan.scene = value;
+    else if (key == "scene_hash")
+      plan.scene_hash = value;
+    else if (key == "total")
+      plan.total = parse_count(file, key, value);
+    else if (key == "parts")
+      plan.parts = int(parse_count(file, key, value));
+    else if (key == "seed")
+      plan.seed = std::uint32_t(parse_count(file, key, value));
+    else if (key == "output")
+      plan.output = value;
+    else if (key == "render")
+      plan.render_program = value;
+    else if (key == "exrmerge")
+      plan.exrmerge_program = value;
+    else if (key == "define")
+      plan.defines.push_back(value);
+    else if (key == "render_arg")
+      plan.render_args.push_back(value);
+    else
+      fail("{}:{}: unknown key '{}'", file, number, key);
   }
   if (plan.scene.empty() || plan.total < 1 || plan.parts < 1 || plan.parts > plan.total ||
       plan.render_program.empty() || plan.exrmerge_program.empty())

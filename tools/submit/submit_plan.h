@@ -1,6 +1,7 @@
 // darkroom-submit's plan: a render of samples [0, total) split into contiguous sample ranges, one
 // partial render (task) each, written to a folder that also receives the parts. Everything a task,
-// the merge or a later --resume needs is in that folder, so any machine that mounts it can run them.
+// the merge or a later --resume needs is in that folder, so any machine that mounts it can run
+// them.
 //
 //   DIR/plan              what to render: scene, -D values, total, parts, seed, scene hash, output,
 //                         the programs, extra render options (text, "key value" lines)
@@ -20,15 +21,16 @@
 namespace darkroom::submit {
 
 struct Plan {
-  std::string scene;               // absolute path
+  std::string scene;                 // absolute path
   std::vector<std::string> defines;  // render's -D name=value, in order
-  std::int64_t total = 0;          // samples per pixel in all: the plan covers [0, total)
-  int parts = 0;                   // ranges of the first round
+  std::int64_t total = 0;            // samples per pixel in all: the plan covers [0, total)
+  int parts = 0;                     // ranges of the first round
   std::uint32_t seed = 0;
-  std::string scene_hash;          // when planned (render's darkroom:sceneHash)
-  std::string output;              // merged image, absolute
+  std::string scene_hash;                        // when planned (render's darkroom:sceneHash)
+  std::string output;                            // merged image, absolute
   std::string render_program, exrmerge_program;  // absolute
-  std::vector<std::string> render_args;  // extra render options (--checkpoint 30, ...), one token each
+  std::vector<std::string>
+      render_args;  // extra render options (--checkpoint 30, ...), one token each
 
   // Samples per part of the first round, rounded up: the largest range a round submits.
   std::int64_t max_part_samples() const { return (total + parts - 1) / parts; }

@@ -109,8 +109,9 @@ TEST_F(ExrmergeCli, GapIsAnErrorUnlessAllowed) {
   std::string a = write_part({"a.exr", 0, 8}), c = write_part({"c.exr", 16, 32});
   std::string output;
   EXPECT_EQ(exrmerge(fmt::format("{} {} -o {}", a, c, path("out.exr")), &output), 1) << output;
-  EXPECT_CONTAINS(output, "exrmerge: error: samples 8-16 are missing between the merged ranges "
-                          "0-8,16-32: the parts do not cover one range");
+  EXPECT_CONTAINS(output,
+                  "exrmerge: error: samples 8-16 are missing between the merged ranges "
+                  "0-8,16-32: the parts do not cover one range");
   EXPECT_FALSE(std::filesystem::exists(path("out.exr")));
   EXPECT_EQ(exrmerge(fmt::format("{} {} -o {} --allow-gaps", a, c, path("out.exr")), &output), 0)
       << output;

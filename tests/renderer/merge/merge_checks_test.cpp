@@ -27,7 +27,8 @@ TEST(MergeChecks, GapIsRefusedInOneLineNamingTheMissingSamples) {
   MergePart a = make_part(s, {"a.exr", 0, 10}), b = make_part(s, {"b.exr", 10, 15}),
             c = make_part(s, {"c.exr", 20, 25}), d = make_part(s, {"d.exr", 30, 40});
   const std::string message = error_of([&] { merge_parts({a, c, b, d}, {}); });
-  EXPECT_CONTAINS(message, "samples 15-20,25-30 are missing between the merged ranges 0-15,20-25,30-40");
+  EXPECT_CONTAINS(message,
+                  "samples 15-20,25-30 are missing between the merged ranges 0-15,20-25,30-40");
   EXPECT_CONTAINS(message, "--allow-gaps");
   EXPECT_EQ(message.find('\n'), std::string::npos) << message;
   // One contiguous cover, in any order and not starting at 0, is no gap.
