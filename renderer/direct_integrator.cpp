@@ -42,7 +42,7 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
     result.radiance += shape.emission;
   if (shape.bsdf < 0) return result;
   const Bsdf& bsdf = scene.bsdfs[shape.bsdf];
-  result.albedo = bsdf_albedo(bsdf, sp.uv);
+  result.albedo = bsdf_albedo(bsdf, sp.texture_coords());
   result.normal = sp.ns;
 
   const Frame frame(sp.ns);
@@ -58,7 +58,7 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
       const LightSample ls = ctx.lights.sample(sp.p, u_select, u);
       if (!(ls.pdf > 0) || is_black(ls.radiance)) continue;
       const V3f wi = frame.to_local(ls.wi);
-      const Color f = bsdf_eval(bsdf, wo, wi, sp.uv) * std::fabs(wi.z);
+      const Color f = bsdf_eval(bsdf, wo, wi, sp.texture_coords()) * std::fabs(wi.z);
       if (is_black(f)) continue;
       const V3f origin = offset_ray_origin(sp.p, dot(ls.wi, sp.ng) > 0 ? sp.ng : -sp.ng);
       // Lights at infinity: the shadow ray is unbounded.
@@ -72,7 +72,7 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
       const float weight =
           ls.delta || n_bsdf == 0
               ? 1
-              : mis_weight(n_light, ls.pdf, n_bsdf, bsdf_pdf(bsdf, wo, wi, sp.uv));
+              : mis_weight(n_light, ls.pdf, n_bsdf, bsdf_pdf(bsdf, wo, wi, sp.texture_coords()));
       result.radiance += f * ls.radiance * (weight / (ls.pdf * n_light));
     }
   }
@@ -80,7 +80,7 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
   for (int i = 0; i < settings.bsdf_samples; ++i) {
     const float u_lobe = rng.next_float();
     const V2f u(rng.next_float(), rng.next_float());
-    const auto s = bsdf_sample(bsdf, wo, sp.uv, u, u_lobe);
+    const auto s = bsdf_sample(bsdf, wo, sp.texture_coords(), u, u_lobe);
     if (!s || is_black(s->weight)) continue;
     const V3f dir = normalize(frame.to_world(s->wi));
     const V3f origin = offset_ray_origin(sp.p, dot(dir, sp.ng) > 0 ? sp.ng : -sp.ng);

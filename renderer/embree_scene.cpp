@@ -199,6 +199,12 @@ bool EmbreeScene::occluded(const V3f& o, const V3f& d, float t_max) const {
 }
 
 SurfacePoint EmbreeScene::surface(const RayHit& hit, const V3f& o, const V3f& d) const {
+  SurfacePoint sp = geometry_surface(hit, o, d);
+  sp.p_object = transform_point(scene_.shapes[hit.shape].world_to_object, sp.p);
+  return sp;
+}
+
+SurfacePoint EmbreeScene::geometry_surface(const RayHit& hit, const V3f& o, const V3f& d) const {
   const Shape& shape = scene_.shapes[hit.shape];
   if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry))
     return mesh_surface(*mesh, hit.primitive, hit.u, hit.v, shape.flip_normals);

@@ -36,6 +36,8 @@ class EmbreeScene {
   struct Impl;  // Embree handles (public only so the C error callback can name it)
 
  private:
+  // The surface from the geometry alone (surface() adds the object-space point).
+  SurfacePoint geometry_surface(const RayHit& hit, const V3f& o, const V3f& d) const;
   const Scene& scene_;
   std::unique_ptr<Impl> impl_;
   double build_seconds_ = 0;

@@ -80,7 +80,7 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
     if (shape.bsdf < 0) break;
     const Bsdf& bsdf = scene.bsdfs[shape.bsdf];
     if (depth == 1) {
-      result.albedo = bsdf_albedo(bsdf, sp.uv);
+      result.albedo = bsdf_albedo(bsdf, sp.texture_coords());
       result.normal = sp.ns;
     }
     if (max_depth >= 0 && depth >= max_depth) break;
@@ -95,7 +95,7 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
       LightSample ls = ctx.lights.sample(sp.p, u_select, u);
       if (ls.pdf > 0 && !is_black(ls.radiance)) {
         V3f wi = frame.to_local(ls.wi);
-        Color f = bsdf_eval(bsdf, wo, wi, sp.uv) * std::fabs(wi.z);
+        Color f = bsdf_eval(bsdf, wo, wi, sp.texture_coords()) * std::fabs(wi.z);
         if (!is_black(f)) {
           V3f origin = offset_ray_origin(sp.p, dot(ls.wi, sp.ng) > 0 ? sp.ng : -sp.ng);
           // Lights at infinity: the shadow ray is unbounded.
@@ -107,7 +107,7 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
           if (dist > 0 && light_visible(ctx, origin, dir, dist, ls.shape, result.rays)) {
             float weight = 1;
             if (!ls.delta && settings.strategy == LightStrategy::Mis)
-              weight = power_heuristic(ls.pdf, bsdf_pdf(bsdf, wo, wi, sp.uv));
+              weight = power_heuristic(ls.pdf, bsdf_pdf(bsdf, wo, wi, sp.texture_coords()));
             result.radiance += throughput * f * ls.radiance * (weight / ls.pdf);
           }
         }
@@ -117,7 +117,7 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
     // BSDF sampling: the next segment.
     float u_lobe = rng.next_float();
     V2f u(rng.next_float(), rng.next_float());
-    auto s = bsdf_sample(bsdf, wo, sp.uv, u, u_lobe);
+    auto s = bsdf_sample(bsdf, wo, sp.texture_coords(), u, u_lobe);
     if (!s) break;
     throughput *= s->weight;
     if (is_black(throughput)) break;

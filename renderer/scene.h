@@ -55,6 +55,7 @@ struct Shape {
   int bsdf = -1;              // index into Scene::bsdfs
   bool flip_normals = false;  // Mitsuba's flipNormals: the front side is the other one
   Color emission{0};          // area emitter radiance (front side only, as Mitsuba)
+  M44f world_to_object;       // its to_world undone: where solid textures (marble) look
   bool emissive() const { return !is_black(emission); }
 };
 
@@ -115,6 +116,8 @@ struct SurfacePoint {
   V3f ng;  // geometric normal of the front side
   V3f ns;  // shading normal, on the side of ng
   V2f uv;
+  V3f p_object{0, 0, 0};  // p in the shape's object space (EmbreeScene::surface fills it)
+  TextureCoords texture_coords() const { return {uv, p_object}; }
 };
 
 // Surface at a hit: a triangle with Embree's barycentrics (u, v), or a sphere at a point near it.

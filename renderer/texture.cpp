@@ -63,16 +63,18 @@ Color checkerboard_lookup(const CheckerboardTexture& t, const V2f& uv_in) {
 
 }  // namespace
 
-Color eval_texture(const Texture& texture, const V2f& uv) {
+Color eval_texture(const Texture& texture, const TextureCoords& at) {
   return std::visit(
       [&](const auto& t) -> Color {
         using T = std::decay_t<decltype(t)>;
         if constexpr (std::is_same_v<T, ConstantTexture>) {
           return t.value;
         } else if constexpr (std::is_same_v<T, BitmapTexture>) {
-          return bitmap_lookup(t, uv);
+          return bitmap_lookup(t, at.uv);
+        } else if constexpr (std::is_same_v<T, CheckerboardTexture>) {
+          return checkerboard_lookup(t, at.uv);
         } else {
-          return checkerboard_lookup(t, uv);
+          return marble(t.marble, at.object_point);
         }
       },
       texture);
@@ -88,8 +90,19 @@ Color texture_mean(const Texture& texture) {
           Color sum(0);
           for (const Color& c : *t.texels) sum += c;
           return t.texels->empty() ? Color(0) : sum / float(t.texels->size());
-        } else {
+        } else if constexpr (std::is_same_v<T, CheckerboardTexture>) {
           return (t.color0 + t.color1) * 0.5f;
+        } else {
+          // Over many vein periods: a fixed lattice of 16^3 points through the unit cube of
+          // object space (scaled), enough for the light-power estimate it serves.
+          Color sum(0);
+          constexpr int n = 16;
+          for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j)
+              for (int k = 0; k < n; ++k)
+                sum += marble(t.marble, V3f(float(i) + 0.5f, float(j) + 0.5f, float(k) + 0.5f) /
+                                            float(n) * 2.0f - V3f(1));
+          return sum / float(n * n * n);
         }
       },
       texture);

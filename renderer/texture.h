@@ -1,5 +1,6 @@
-// Textures: a value per surface point, looked up by (u, v). Plain structs in a variant (lajolla
-// style): a constant colour, a bitmap read through OpenImageIO, Mitsuba's checkerboard.
+// Textures: a value per surface point, looked up by (u, v) or, for the solid marble, by the point
+// in the shape's object space. Plain structs in a variant (lajolla style): a constant colour, a
+// bitmap read through OpenImageIO, Mitsuba's checkerboard, Darkroom's marble.
 #pragma once
 
 #include <memory>
@@ -8,8 +9,20 @@
 #include <vector>
 
 #include "renderer/math.h"
+#include "renderer/texture/perlin_noise.h"
 
 namespace darkroom {
+
+// Where a texture is looked up: the surface's uv and the hit point in the shape's object space
+// (its to_world undone), which solid textures use. From a uv alone (tests, uv-only callers) the
+// object point is the origin.
+struct TextureCoords {
+  V2f uv{0, 0};
+  V3f object_point{0, 0, 0};
+  TextureCoords() = default;
+  TextureCoords(const V2f& uv_) : uv(uv_) {}  // NOLINT: implicit, a uv is a lookup
+  TextureCoords(const V2f& uv_, const V3f& object_point_) : uv(uv_), object_point(object_point_) {}
+};
 
 struct ConstantTexture {
   Color value{0.5f};
@@ -41,9 +54,15 @@ struct CheckerboardTexture {
   bool truncate = false;
 };
 
-using Texture = std::variant<ConstantTexture, BitmapTexture, CheckerboardTexture>;
+// Perlin marble (a Darkroom extension, issue 12): veins through the object, evaluated at the
+// object-space hit point (perlin_noise.h).
+struct MarbleTexture {
+  MarbleParameters marble;
+};
 
-Color eval_texture(const Texture& texture, const V2f& uv);
+using Texture = std::variant<ConstantTexture, BitmapTexture, CheckerboardTexture, MarbleTexture>;
+
+Color eval_texture(const Texture& texture, const TextureCoords& at);
 // The texture's mean value (for light power estimates and the albedo of the whole texture).
 Color texture_mean(const Texture& texture);
 

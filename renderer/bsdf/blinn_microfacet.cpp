@@ -29,21 +29,21 @@ float smith_g1(float n, const V3f& w) {
 
 }  // namespace
 
-Color eval(const BlinnMicrofacetBsdf& b, const V3f& wo, const V3f& wi, const V2f& uv) {
+Color eval(const BlinnMicrofacetBsdf& b, const V3f& wo, const V3f& wi, const TextureCoords& uv) {
   V3f h = normalize(wo + wi);
   Color f = schlick_fresnel(eval_texture(b.reflectance, uv), dot(h, wo));
   float g = smith_g1(b.exponent, wo) * smith_g1(b.exponent, wi);
   return f * (blinn_d(b.exponent, h.z) * g / (4 * wo.z * wi.z));
 }
 
-float pdf(const BlinnMicrofacetBsdf& b, const V3f& wo, const V3f& wi, const V2f&) {
+float pdf(const BlinnMicrofacetBsdf& b, const V3f& wo, const V3f& wi, const TextureCoords&) {
   V3f h = normalize(wo + wi);
   float wo_h = dot(wo, h);
   if (wo_h <= 0) return 0;
   return blinn_d(b.exponent, h.z) * h.z / (4 * wo_h);
 }
 
-std::optional<BsdfSample> sample(const BlinnMicrofacetBsdf& b, const V3f& wo, const V2f& uv,
+std::optional<BsdfSample> sample(const BlinnMicrofacetBsdf& b, const V3f& wo, const TextureCoords& uv,
                                  const V2f& u, float) {
   V3f h = spherical_direction(std::pow(u.x, 1 / (b.exponent + 2)), 2 * kPi * u.y);
   if (dot(wo, h) <= 0) return std::nullopt;

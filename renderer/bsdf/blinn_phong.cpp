@@ -12,13 +12,13 @@ namespace {
 float normalisation(float n) { return (n + 2) / (4 * kPi * (2 - std::exp2(-n / 2))); }
 }  // namespace
 
-Color eval(const BlinnPhongBsdf& b, const V3f& wo, const V3f& wi, const V2f& uv) {
+Color eval(const BlinnPhongBsdf& b, const V3f& wo, const V3f& wi, const TextureCoords& uv) {
   V3f h = normalize(wo + wi);
   Color f = schlick_fresnel(eval_texture(b.reflectance, uv), dot(h, wo));
   return f * (normalisation(b.exponent) * std::pow(std::max(0.0f, h.z), b.exponent));
 }
 
-float pdf(const BlinnPhongBsdf& b, const V3f& wo, const V3f& wi, const V2f&) {
+float pdf(const BlinnPhongBsdf& b, const V3f& wo, const V3f& wi, const TextureCoords&) {
   V3f h = normalize(wo + wi);
   float wo_h = dot(wo, h);
   if (h.z <= 0 || wo_h <= 0) return 0;
@@ -26,7 +26,7 @@ float pdf(const BlinnPhongBsdf& b, const V3f& wo, const V3f& wi, const V2f&) {
   return pdf_h / (4 * wo_h);
 }
 
-std::optional<BsdfSample> sample(const BlinnPhongBsdf& b, const V3f& wo, const V2f& uv,
+std::optional<BsdfSample> sample(const BlinnPhongBsdf& b, const V3f& wo, const TextureCoords& uv,
                                  const V2f& u, float) {
   V3f h = spherical_direction(std::pow(u.x, 1 / (b.exponent + 1)), 2 * kPi * u.y);
   if (dot(wo, h) <= 0) return std::nullopt;

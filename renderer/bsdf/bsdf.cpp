@@ -21,12 +21,12 @@ bool to_front(const Bsdf& bsdf, V3f& wo, V3f& wi) {
   return wo.z > 0 && wi.z > 0;
 }
 
-float opacity_at(const Bsdf& bsdf, const V2f& uv) {
+float opacity_at(const Bsdf& bsdf, const TextureCoords& uv) {
   if (!bsdf.opacity) return 1;
   return std::clamp(luminance(eval_texture(*bsdf.opacity, uv)), 0.0f, 1.0f);
 }
 
-Color model_eval(const Bsdf& bsdf, const V3f& wo_in, const V3f& wi_in, const V2f& uv) {
+Color model_eval(const Bsdf& bsdf, const V3f& wo_in, const V3f& wi_in, const TextureCoords& uv) {
   return std::visit(
       [&](const auto& m) -> Color {
         if constexpr (kTransmitsV<std::decay_t<decltype(m)>>) {
@@ -41,7 +41,7 @@ Color model_eval(const Bsdf& bsdf, const V3f& wo_in, const V3f& wi_in, const V2f
       bsdf.model);
 }
 
-float model_pdf(const Bsdf& bsdf, const V3f& wo_in, const V3f& wi_in, const V2f& uv) {
+float model_pdf(const Bsdf& bsdf, const V3f& wo_in, const V3f& wi_in, const TextureCoords& uv) {
   return std::visit(
       [&](const auto& m) -> float {
         if constexpr (kTransmitsV<std::decay_t<decltype(m)>>) {
@@ -56,7 +56,7 @@ float model_pdf(const Bsdf& bsdf, const V3f& wo_in, const V3f& wi_in, const V2f&
       bsdf.model);
 }
 
-std::optional<BsdfSample> model_sample(const Bsdf& bsdf, const V3f& wo_in, const V2f& uv,
+std::optional<BsdfSample> model_sample(const Bsdf& bsdf, const V3f& wo_in, const TextureCoords& uv,
                                        const V2f& u, float u_lobe) {
   return std::visit(
       [&](const auto& m) -> std::optional<BsdfSample> {
@@ -83,19 +83,19 @@ std::optional<BsdfSample> model_sample(const Bsdf& bsdf, const V3f& wo_in, const
 
 }  // namespace
 
-Color bsdf_eval(const Bsdf& bsdf, const V3f& wo, const V3f& wi, const V2f& uv) {
+Color bsdf_eval(const Bsdf& bsdf, const V3f& wo, const V3f& wi, const TextureCoords& uv) {
   if (!bsdf.opacity) return model_eval(bsdf, wo, wi, uv);
   const float opacity = opacity_at(bsdf, uv);
   return opacity > 0 ? model_eval(bsdf, wo, wi, uv) * opacity : Color(0);
 }
 
-float bsdf_pdf(const Bsdf& bsdf, const V3f& wo, const V3f& wi, const V2f& uv) {
+float bsdf_pdf(const Bsdf& bsdf, const V3f& wo, const V3f& wi, const TextureCoords& uv) {
   if (!bsdf.opacity) return model_pdf(bsdf, wo, wi, uv);
   const float opacity = opacity_at(bsdf, uv);
   return opacity > 0 ? model_pdf(bsdf, wo, wi, uv) * opacity : 0;
 }
 
-std::optional<BsdfSample> bsdf_sample(const Bsdf& bsdf, const V3f& wo, const V2f& uv,
+std::optional<BsdfSample> bsdf_sample(const Bsdf& bsdf, const V3f& wo, const TextureCoords& uv,
                                       const V2f& u, float u_lobe) {
   if (!bsdf.opacity) return model_sample(bsdf, wo, uv, u, u_lobe);
   // mask: the null lobe with probability 1 - opacity (weight (1 - opacity) / (1 - opacity)),
@@ -118,7 +118,7 @@ bool bsdf_transmits(const BsdfModel& model) {
   return std::visit([](const auto& m) { return kTransmitsV<std::decay_t<decltype(m)>>; }, model);
 }
 
-Color bsdf_albedo(const Bsdf& bsdf, const V2f& uv) {
+Color bsdf_albedo(const Bsdf& bsdf, const TextureCoords& uv) {
   return std::visit(
       [&](const auto& m) -> Color {
         if constexpr (requires { m.diffuse; })

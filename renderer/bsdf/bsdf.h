@@ -168,43 +168,43 @@ struct BsdfSample {
 };
 
 // The models (front side, wo.z > 0 and wi.z > 0 guaranteed by the dispatchers).
-Color eval(const DiffuseBsdf&, const V3f& wo, const V3f& wi, const V2f& uv);
-float pdf(const DiffuseBsdf&, const V3f& wo, const V3f& wi, const V2f& uv);
-std::optional<BsdfSample> sample(const DiffuseBsdf&, const V3f& wo, const V2f& uv, const V2f& u,
+Color eval(const DiffuseBsdf&, const V3f& wo, const V3f& wi, const TextureCoords& uv);
+float pdf(const DiffuseBsdf&, const V3f& wo, const V3f& wi, const TextureCoords& uv);
+std::optional<BsdfSample> sample(const DiffuseBsdf&, const V3f& wo, const TextureCoords& uv, const V2f& u,
                                  float u_lobe);
 
-Color eval(const MirrorBsdf&, const V3f& wo, const V3f& wi, const V2f& uv);
-float pdf(const MirrorBsdf&, const V3f& wo, const V3f& wi, const V2f& uv);
-std::optional<BsdfSample> sample(const MirrorBsdf&, const V3f& wo, const V2f& uv, const V2f& u,
+Color eval(const MirrorBsdf&, const V3f& wo, const V3f& wi, const TextureCoords& uv);
+float pdf(const MirrorBsdf&, const V3f& wo, const V3f& wi, const TextureCoords& uv);
+std::optional<BsdfSample> sample(const MirrorBsdf&, const V3f& wo, const TextureCoords& uv, const V2f& u,
                                  float u_lobe);
 
-Color eval(const PlasticBsdf&, const V3f& wo, const V3f& wi, const V2f& uv);
-float pdf(const PlasticBsdf&, const V3f& wo, const V3f& wi, const V2f& uv);
-std::optional<BsdfSample> sample(const PlasticBsdf&, const V3f& wo, const V2f& uv, const V2f& u,
+Color eval(const PlasticBsdf&, const V3f& wo, const V3f& wi, const TextureCoords& uv);
+float pdf(const PlasticBsdf&, const V3f& wo, const V3f& wi, const TextureCoords& uv);
+std::optional<BsdfSample> sample(const PlasticBsdf&, const V3f& wo, const TextureCoords& uv, const V2f& u,
                                  float u_lobe);
 // Probability that sample() picks the delta (coat) lobe for this wo.
 float plastic_specular_probability(const PlasticBsdf&, float cos_wo);
 
-Color eval(const PhongBsdf&, const V3f& wo, const V3f& wi, const V2f& uv);
-float pdf(const PhongBsdf&, const V3f& wo, const V3f& wi, const V2f& uv);
-std::optional<BsdfSample> sample(const PhongBsdf&, const V3f& wo, const V2f& uv, const V2f& u,
+Color eval(const PhongBsdf&, const V3f& wo, const V3f& wi, const TextureCoords& uv);
+float pdf(const PhongBsdf&, const V3f& wo, const V3f& wi, const TextureCoords& uv);
+std::optional<BsdfSample> sample(const PhongBsdf&, const V3f& wo, const TextureCoords& uv, const V2f& u,
                                  float u_lobe);
 
-Color eval(const BlinnPhongBsdf&, const V3f& wo, const V3f& wi, const V2f& uv);
-float pdf(const BlinnPhongBsdf&, const V3f& wo, const V3f& wi, const V2f& uv);
-std::optional<BsdfSample> sample(const BlinnPhongBsdf&, const V3f& wo, const V2f& uv, const V2f& u,
+Color eval(const BlinnPhongBsdf&, const V3f& wo, const V3f& wi, const TextureCoords& uv);
+float pdf(const BlinnPhongBsdf&, const V3f& wo, const V3f& wi, const TextureCoords& uv);
+std::optional<BsdfSample> sample(const BlinnPhongBsdf&, const V3f& wo, const TextureCoords& uv, const V2f& u,
                                  float u_lobe);
 
-Color eval(const BlinnMicrofacetBsdf&, const V3f& wo, const V3f& wi, const V2f& uv);
-float pdf(const BlinnMicrofacetBsdf&, const V3f& wo, const V3f& wi, const V2f& uv);
-std::optional<BsdfSample> sample(const BlinnMicrofacetBsdf&, const V3f& wo, const V2f& uv,
+Color eval(const BlinnMicrofacetBsdf&, const V3f& wo, const V3f& wi, const TextureCoords& uv);
+float pdf(const BlinnMicrofacetBsdf&, const V3f& wo, const V3f& wi, const TextureCoords& uv);
+std::optional<BsdfSample> sample(const BlinnMicrofacetBsdf&, const V3f& wo, const TextureCoords& uv,
                                  const V2f& u, float u_lobe);
 
 // Mitsuba 3's models (the dielectrics get wo and wi on either side, the others the front).
 #define DARKROOM_DECLARE_BSDF(T)                                                              \
-  Color eval(const T&, const V3f& wo, const V3f& wi, const V2f& uv);                          \
-  float pdf(const T&, const V3f& wo, const V3f& wi, const V2f& uv);                           \
-  std::optional<BsdfSample> sample(const T&, const V3f& wo, const V2f& uv, const V2f& u,      \
+  Color eval(const T&, const V3f& wo, const V3f& wi, const TextureCoords& uv);                          \
+  float pdf(const T&, const V3f& wo, const V3f& wi, const TextureCoords& uv);                           \
+  std::optional<BsdfSample> sample(const T&, const V3f& wo, const TextureCoords& uv, const V2f& u,      \
                                    float u_lobe);
 DARKROOM_DECLARE_BSDF(DielectricBsdf)
 DARKROOM_DECLARE_BSDF(ThinDielectricBsdf)
@@ -218,15 +218,15 @@ DARKROOM_DECLARE_BSDF(RoughPlasticBsdf)
 float plastic_specular_probability(const MitsubaPlasticBsdf&, float cos_wo);
 
 // Dispatchers over any side: wo and wi in the local frame of the surface's front side.
-Color bsdf_eval(const Bsdf& bsdf, const V3f& wo, const V3f& wi, const V2f& uv);
-float bsdf_pdf(const Bsdf& bsdf, const V3f& wo, const V3f& wi, const V2f& uv);
-std::optional<BsdfSample> bsdf_sample(const Bsdf& bsdf, const V3f& wo, const V2f& uv, const V2f& u,
+Color bsdf_eval(const Bsdf& bsdf, const V3f& wo, const V3f& wi, const TextureCoords& uv);
+float bsdf_pdf(const Bsdf& bsdf, const V3f& wo, const V3f& wi, const TextureCoords& uv);
+std::optional<BsdfSample> bsdf_sample(const Bsdf& bsdf, const V3f& wo, const TextureCoords& uv, const V2f& u,
                                       float u_lobe);
 // True when the BSDF has only delta lobes (light sampling cannot help).
 bool bsdf_is_delta(const Bsdf& bsdf);
 // True when the model refracts or passes light to the other side (not allowed in `twosided`).
 bool bsdf_transmits(const BsdfModel& model);
 // A colour for the albedo AOV: the model's reflectance parameter at uv.
-Color bsdf_albedo(const Bsdf& bsdf, const V2f& uv);
+Color bsdf_albedo(const Bsdf& bsdf, const TextureCoords& uv);
 
 }  // namespace darkroom

@@ -5,11 +5,11 @@
 
 namespace darkroom {
 
-Color eval(const ConductorBsdf&, const V3f&, const V3f&, const V2f&) { return Color(0); }
+Color eval(const ConductorBsdf&, const V3f&, const V3f&, const TextureCoords&) { return Color(0); }
 
-float pdf(const ConductorBsdf&, const V3f&, const V3f&, const V2f&) { return 0; }
+float pdf(const ConductorBsdf&, const V3f&, const V3f&, const TextureCoords&) { return 0; }
 
-std::optional<BsdfSample> sample(const ConductorBsdf& b, const V3f& wo, const V2f& uv, const V2f&,
+std::optional<BsdfSample> sample(const ConductorBsdf& b, const V3f& wo, const TextureCoords& uv, const V2f&,
                                  float) {
   Color weight = eval_texture(b.specular_reflectance, uv) * fresnel_conductor(wo.z, b.eta, b.k);
   return BsdfSample{V3f(-wo.x, -wo.y, wo.z), weight, 1, true};

@@ -7,11 +7,11 @@
 
 namespace darkroom {
 
-Color eval(const DielectricBsdf&, const V3f&, const V3f&, const V2f&) { return Color(0); }
+Color eval(const DielectricBsdf&, const V3f&, const V3f&, const TextureCoords&) { return Color(0); }
 
-float pdf(const DielectricBsdf&, const V3f&, const V3f&, const V2f&) { return 0; }
+float pdf(const DielectricBsdf&, const V3f&, const V3f&, const TextureCoords&) { return 0; }
 
-std::optional<BsdfSample> sample(const DielectricBsdf& b, const V3f& wo, const V2f& uv,
+std::optional<BsdfSample> sample(const DielectricBsdf& b, const V3f& wo, const TextureCoords& uv,
                                  const V2f&, float u_lobe) {
   const DielectricFresnel f = fresnel_dielectric(wo.z, b.eta);
   if (u_lobe < f.reflectance)

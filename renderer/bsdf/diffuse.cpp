@@ -5,15 +5,15 @@
 
 namespace darkroom {
 
-Color eval(const DiffuseBsdf& b, const V3f&, const V3f&, const V2f& uv) {
+Color eval(const DiffuseBsdf& b, const V3f&, const V3f&, const TextureCoords& uv) {
   return eval_texture(b.reflectance, uv) * kInvPi;
 }
 
-float pdf(const DiffuseBsdf&, const V3f&, const V3f& wi, const V2f&) {
+float pdf(const DiffuseBsdf&, const V3f&, const V3f& wi, const TextureCoords&) {
   return cosine_hemisphere_pdf(wi.z);
 }
 
-std::optional<BsdfSample> sample(const DiffuseBsdf& b, const V3f&, const V2f& uv, const V2f& u,
+std::optional<BsdfSample> sample(const DiffuseBsdf& b, const V3f&, const TextureCoords& uv, const V2f& u,
                                  float) {
   V3f wi = sample_cosine_hemisphere(u);
   if (wi.z <= 0) return std::nullopt;

@@ -68,7 +68,7 @@ V2f beckmann_standard_slopes(double cos_theta, const V2f& u) {
 
 }  // namespace
 
-Microfacet microfacet_at(const Roughness& r, const V2f& uv) {
+Microfacet microfacet_at(const Roughness& r, const TextureCoords& uv) {
   Microfacet d;
   d.type = r.type;
   d.alpha_u = std::max(1e-4f, luminance(eval_texture(r.alpha_u, uv)));

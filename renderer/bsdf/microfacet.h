@@ -29,7 +29,7 @@ struct Roughness {
 };
 
 // The distribution at a surface point; alphas clamped to >= 1e-4 as Mitsuba does.
-Microfacet microfacet_at(const Roughness& roughness, const V2f& uv);
+Microfacet microfacet_at(const Roughness& roughness, const TextureCoords& uv);
 
 // D(m), normalised so that the integral of D(m) m.z over the hemisphere is 1.
 // Beckmann: exp(-(x^2/au^2 + y^2/av^2)/z^2) / (pi au av z^4); GGX: Walter et al. 2007, eq. 33,

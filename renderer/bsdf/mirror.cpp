@@ -5,11 +5,11 @@
 
 namespace darkroom {
 
-Color eval(const MirrorBsdf&, const V3f&, const V3f&, const V2f&) { return Color(0); }
+Color eval(const MirrorBsdf&, const V3f&, const V3f&, const TextureCoords&) { return Color(0); }
 
-float pdf(const MirrorBsdf&, const V3f&, const V3f&, const V2f&) { return 0; }
+float pdf(const MirrorBsdf&, const V3f&, const V3f&, const TextureCoords&) { return 0; }
 
-std::optional<BsdfSample> sample(const MirrorBsdf& b, const V3f& wo, const V2f& uv, const V2f&,
+std::optional<BsdfSample> sample(const MirrorBsdf& b, const V3f& wo, const TextureCoords& uv, const V2f&,
                                  float) {
   V3f wi(-wo.x, -wo.y, wo.z);
   return BsdfSample{wi, schlick_fresnel(eval_texture(b.reflectance, uv), wo.z), 1, true};

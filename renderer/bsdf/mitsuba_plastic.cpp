@@ -22,7 +22,7 @@ float coat_fresnel(const MitsubaPlasticBsdf& b, float cos_theta) {
   return fresnel_dielectric(cos_theta, b.eta).reflectance;
 }
 
-Color base(const MitsubaPlasticBsdf& b, const V2f& uv) {
+Color base(const MitsubaPlasticBsdf& b, const TextureCoords& uv) {
   Color rho = eval_texture(b.diffuse, uv);
   Color internal = b.nonlinear ? rho * b.fdr_internal : Color(b.fdr_internal);
   return rho / (Color(1) - internal) / (b.eta * b.eta);
@@ -42,15 +42,15 @@ float plastic_specular_probability(const MitsubaPlasticBsdf& b, float cos_wo) {
   return p_s + p_d > 0 ? p_s / (p_s + p_d) : 0;
 }
 
-Color eval(const MitsubaPlasticBsdf& b, const V3f& wo, const V3f& wi, const V2f& uv) {
+Color eval(const MitsubaPlasticBsdf& b, const V3f& wo, const V3f& wi, const TextureCoords& uv) {
   return base(b, uv) * (kInvPi * (1 - coat_fresnel(b, wo.z)) * (1 - coat_fresnel(b, wi.z)));
 }
 
-float pdf(const MitsubaPlasticBsdf& b, const V3f& wo, const V3f& wi, const V2f&) {
+float pdf(const MitsubaPlasticBsdf& b, const V3f& wo, const V3f& wi, const TextureCoords&) {
   return (1 - plastic_specular_probability(b, wo.z)) * cosine_hemisphere_pdf(wi.z);
 }
 
-std::optional<BsdfSample> sample(const MitsubaPlasticBsdf& b, const V3f& wo, const V2f& uv,
+std::optional<BsdfSample> sample(const MitsubaPlasticBsdf& b, const V3f& wo, const TextureCoords& uv,
                                  const V2f& u, float u_lobe) {
   const float p_specular = plastic_specular_probability(b, wo.z);
   const float f_o = coat_fresnel(b, wo.z);

@@ -15,17 +15,17 @@ float cos_alpha(const V3f& wo, const V3f& wi) {
 }
 }  // namespace
 
-Color eval(const PhongBsdf& b, const V3f& wo, const V3f& wi, const V2f& uv) {
+Color eval(const PhongBsdf& b, const V3f& wo, const V3f& wi, const TextureCoords& uv) {
   float n = b.exponent;
   return eval_texture(b.reflectance, uv) * ((n + 2) / (2 * kPi) * std::pow(cos_alpha(wo, wi), n));
 }
 
-float pdf(const PhongBsdf& b, const V3f& wo, const V3f& wi, const V2f&) {
+float pdf(const PhongBsdf& b, const V3f& wo, const V3f& wi, const TextureCoords&) {
   float n = b.exponent;
   return (n + 1) / (2 * kPi) * std::pow(cos_alpha(wo, wi), n);
 }
 
-std::optional<BsdfSample> sample(const PhongBsdf& b, const V3f& wo, const V2f& uv, const V2f& u,
+std::optional<BsdfSample> sample(const PhongBsdf& b, const V3f& wo, const TextureCoords& uv, const V2f& u,
                                  float) {
   float cos_a = std::pow(u.x, 1 / (b.exponent + 1));
   Frame lobe(V3f(-wo.x, -wo.y, wo.z));

@@ -19,16 +19,16 @@ float plastic_specular_probability(const PlasticBsdf& b, float cos_wo) {
   return coat_fresnel(b, cos_wo);
 }
 
-Color eval(const PlasticBsdf& b, const V3f& wo, const V3f& wi, const V2f& uv) {
+Color eval(const PlasticBsdf& b, const V3f& wo, const V3f& wi, const TextureCoords& uv) {
   return eval_texture(b.diffuse, uv) *
          (kInvPi * (1 - coat_fresnel(b, wi.z)) * (1 - coat_fresnel(b, wo.z)));
 }
 
-float pdf(const PlasticBsdf& b, const V3f& wo, const V3f& wi, const V2f&) {
+float pdf(const PlasticBsdf& b, const V3f& wo, const V3f& wi, const TextureCoords&) {
   return (1 - plastic_specular_probability(b, wo.z)) * cosine_hemisphere_pdf(wi.z);
 }
 
-std::optional<BsdfSample> sample(const PlasticBsdf& b, const V3f& wo, const V2f& uv, const V2f& u,
+std::optional<BsdfSample> sample(const PlasticBsdf& b, const V3f& wo, const TextureCoords& uv, const V2f& u,
                                  float u_lobe) {
   float p_specular = plastic_specular_probability(b, wo.z);
   if (u_lobe < p_specular) {

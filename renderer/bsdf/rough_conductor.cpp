@@ -8,7 +8,7 @@
 
 namespace darkroom {
 
-Color eval(const RoughConductorBsdf& b, const V3f& wo, const V3f& wi, const V2f& uv) {
+Color eval(const RoughConductorBsdf& b, const V3f& wo, const V3f& wi, const TextureCoords& uv) {
   const Microfacet d = microfacet_at(b.roughness, uv);
   const V3f m = normalize(wo + wi);
   const float g = smith_g1(d, wo, m) * smith_g1(d, wi, m);
@@ -18,7 +18,7 @@ Color eval(const RoughConductorBsdf& b, const V3f& wo, const V3f& wi, const V2f&
          (microfacet_d(d, m) * g / (4 * wo.z * wi.z));
 }
 
-float pdf(const RoughConductorBsdf& b, const V3f& wo, const V3f& wi, const V2f& uv) {
+float pdf(const RoughConductorBsdf& b, const V3f& wo, const V3f& wi, const TextureCoords& uv) {
   const Microfacet d = microfacet_at(b.roughness, uv);
   const V3f m = normalize(wo + wi);
   const float wi_m = dot(wi, m);
@@ -26,7 +26,7 @@ float pdf(const RoughConductorBsdf& b, const V3f& wo, const V3f& wi, const V2f& 
   return visible_normal_pdf(d, wo, m) / (4 * wi_m);
 }
 
-std::optional<BsdfSample> sample(const RoughConductorBsdf& b, const V3f& wo, const V2f& uv,
+std::optional<BsdfSample> sample(const RoughConductorBsdf& b, const V3f& wo, const TextureCoords& uv,
                                  const V2f& u, float) {
   const Microfacet d = microfacet_at(b.roughness, uv);
   const V3f m = sample_visible_normal(d, wo, u);

@@ -41,7 +41,7 @@ float half_vector_jacobian(const HalfVector& h, const V3f& wo, const V3f& wi) {
 
 }  // namespace
 
-Color eval(const RoughDielectricBsdf& b, const V3f& wo, const V3f& wi, const V2f& uv) {
+Color eval(const RoughDielectricBsdf& b, const V3f& wo, const V3f& wi, const TextureCoords& uv) {
   const Microfacet d = microfacet_at(b.roughness, uv);
   const HalfVector h = half_vector(b, wo, wi);
   const float g = smith_g1(d, wo, h.m) * smith_g1(d, wi, h.m);
@@ -58,7 +58,7 @@ Color eval(const RoughDielectricBsdf& b, const V3f& wo, const V3f& wi, const V2f
   return eval_texture(b.specular_transmittance, uv) * value;
 }
 
-float pdf(const RoughDielectricBsdf& b, const V3f& wo, const V3f& wi, const V2f& uv) {
+float pdf(const RoughDielectricBsdf& b, const V3f& wo, const V3f& wi, const TextureCoords& uv) {
   const Microfacet d = microfacet_at(b.roughness, uv);
   const HalfVector h = half_vector(b, wo, wi);
   // Both directions must see the microfacet from their own side (as smith_g1 demands).
@@ -69,7 +69,7 @@ float pdf(const RoughDielectricBsdf& b, const V3f& wo, const V3f& wi, const V2f&
   return p_m * (h.reflection ? f : 1 - f) * half_vector_jacobian(h, wo, wi);
 }
 
-std::optional<BsdfSample> sample(const RoughDielectricBsdf& b, const V3f& wo, const V2f& uv,
+std::optional<BsdfSample> sample(const RoughDielectricBsdf& b, const V3f& wo, const TextureCoords& uv,
                                  const V2f& u, float u_lobe) {
   const Microfacet d = microfacet_at(b.roughness, uv);
   const V3f w_up = wo.z > 0 ? wo : -wo;

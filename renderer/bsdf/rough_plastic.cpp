@@ -87,7 +87,7 @@ void prepare(RoughPlasticBsdf& b) {
   b.specular_sampling_weight = d + s > 0 ? s / (d + s) : 0.5f;
 }
 
-Color eval(const RoughPlasticBsdf& b, const V3f& wo, const V3f& wi, const V2f& uv) {
+Color eval(const RoughPlasticBsdf& b, const V3f& wo, const V3f& wi, const TextureCoords& uv) {
   const Microfacet& d = b.distribution;
   const V3f h = normalize(wo + wi);
   const float f = fresnel_dielectric(dot(wo, h), b.eta).reflectance;
@@ -100,7 +100,7 @@ Color eval(const RoughPlasticBsdf& b, const V3f& wo, const V3f& wi, const V2f& u
   return value;
 }
 
-float pdf(const RoughPlasticBsdf& b, const V3f& wo, const V3f& wi, const V2f&) {
+float pdf(const RoughPlasticBsdf& b, const V3f& wo, const V3f& wi, const TextureCoords&) {
   const LobeProbability p = lobes(b, wo.z);
   const V3f h = normalize(wo + wi);
   const float wi_h = dot(wi, h);
@@ -108,7 +108,7 @@ float pdf(const RoughPlasticBsdf& b, const V3f& wo, const V3f& wi, const V2f&) {
   return p.specular * specular + p.diffuse * cosine_hemisphere_pdf(wi.z);
 }
 
-std::optional<BsdfSample> sample(const RoughPlasticBsdf& b, const V3f& wo, const V2f& uv,
+std::optional<BsdfSample> sample(const RoughPlasticBsdf& b, const V3f& wo, const TextureCoords& uv,
                                  const V2f& u, float u_lobe) {
   const LobeProbability p = lobes(b, wo.z);
   V3f wi = u_lobe < p.specular ? reflect(wo, sample_visible_normal(b.distribution, wo, u))

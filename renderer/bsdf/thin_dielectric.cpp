@@ -10,11 +10,11 @@
 
 namespace darkroom {
 
-Color eval(const ThinDielectricBsdf&, const V3f&, const V3f&, const V2f&) { return Color(0); }
+Color eval(const ThinDielectricBsdf&, const V3f&, const V3f&, const TextureCoords&) { return Color(0); }
 
-float pdf(const ThinDielectricBsdf&, const V3f&, const V3f&, const V2f&) { return 0; }
+float pdf(const ThinDielectricBsdf&, const V3f&, const V3f&, const TextureCoords&) { return 0; }
 
-std::optional<BsdfSample> sample(const ThinDielectricBsdf& b, const V3f& wo, const V2f& uv,
+std::optional<BsdfSample> sample(const ThinDielectricBsdf& b, const V3f& wo, const TextureCoords& uv,
                                  const V2f&, float u_lobe) {
   float r = fresnel_dielectric(std::fabs(wo.z), b.eta).reflectance;
   r *= 2 / (1 + r);

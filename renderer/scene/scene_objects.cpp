@@ -86,9 +86,22 @@ Texture build_texture(BuildContext& ctx, SceneObject& t) {
     c.to_uv = texture_uv_transform(t);
     c.truncate = !t.mitsuba3;
     result = c;
+  } else if (t.type == "marble") {
+    // Darkroom's own solid texture (Mitsuba has none): Perlin marble at the object-space point.
+    MarbleTexture m;
+    m.marble.scale = float(t.get_float("scale", m.marble.scale));
+    const std::int64_t octaves = t.get_integer("octaves", m.marble.octaves);
+    if (octaves < 1 || octaves > 24)
+      fail_at(t.where, fmt::format("marble octaves {} is not between 1 and 24", octaves));
+    m.marble.octaves = int(octaves);
+    m.marble.frequency = float(t.get_float("frequency", m.marble.frequency));
+    m.marble.amplitude = float(t.get_float("amplitude", m.marble.amplitude));
+    m.marble.color0 = t.get_color("color0", m.marble.color0);
+    m.marble.color1 = t.get_color("color1", m.marble.color1);
+    result = m;
   } else {
-    fail_at(t.where,
-            fmt::format("texture type '{}' is not supported (bitmap, checkerboard)", t.type));
+    fail_at(t.where, fmt::format("texture type '{}' is not supported (bitmap, checkerboard, marble)",
+                                 t.type));
   }
   t.report_unused(ctx.scene.warnings);
   return result;
@@ -203,7 +216,9 @@ void build_shape(BuildContext& ctx, SceneObject& o, const M44f& parent_to_world)
   }
   Shape shape;
   bool empty = false;  // a mesh file with no triangle: nothing to trace or to sample as a light
-  shape.geometry = build_geometry(ctx, o, o.get_transform("to_world", M44f()) * parent_to_world, empty);
+  const M44f to_world = o.get_transform("to_world", M44f()) * parent_to_world;
+  shape.geometry = build_geometry(ctx, o, to_world, empty);
+  shape.world_to_object = to_world.inverse();
   shape.flip_normals = o.get_boolean("flip_normals", false);
 
   auto bsdfs = o.children_with("bsdf");

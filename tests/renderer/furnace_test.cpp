@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "renderer/texture/perlin_noise.h"
 #include "tests/renderer/render_test_util.h"
 #include "tests/support/test_support.h"
 
@@ -243,6 +244,61 @@ TEST_F(MaterialFurnaceTest, TransmissionAgreesForEveryLightStrategy) {
   }
   for (int k = 1; k < 3; ++k)
     EXPECT_NEAR(mean[k], mean[0], kSigmas * std::hypot(error[k], error[0]) + kRounding) << k;
+}
+
+// Issue 12 sect. 1: a marble-textured diffuse sphere in radiance 1 returns its mean albedo, i.e.
+// the marble colour averaged over what each pixel sees, and the veins belong to the object: moving
+// sphere and camera together leaves the picture as it was.
+TEST_F(FurnaceTest, MarbleSphereInUniformBackgroundGivesItsMeanAlbedo) {
+  const std::string marble_bsdf = R"(<bsdf type="diffuse"><texture type="marble" name="reflectance">
+      <float name="scale" value="1.5"/><rgb name="color0" value="0.9, 0.8, 0.7"/>
+      <rgb name="color1" value="0.1, 0.2, 0.4"/></texture></bsdf>)";
+  auto sphere_scene = [&](const std::string& file, float shift) {
+    const std::string body = fmt::format(
+        R"(<shape type="sphere"><transform name="toWorld"><translate x="{}"/></transform>{}</shape>
+      <background><rgb name="radiance" value="1"/></background>)",
+        shift, marble_bsdf);
+    write_text(path(file), scene_xml(16, 16, fmt::format("{},0,-3", shift), fmt::format("{},0,0", shift),
+                                     "0,1,0", 20, body, -1));
+    return load_scene(path(file));
+  };
+  const Scene scene = sphere_scene("marble.xml", 0);
+  RenderSettings settings;
+  settings.spp = 64;
+  settings.strategy = LightStrategy::BsdfOnly;  // each sample is then exactly rho(hit point)
+  const Image image = render_scene(scene, settings).image;
+  // The expected mean: the same marble at the hits of camera rays through a fine grid of film
+  // positions, intersected with the unit sphere here.
+  MarbleParameters m;
+  m.scale = 1.5f;
+  m.color0 = Color(0.9f, 0.8f, 0.7f);
+  m.color1 = Color(0.1f, 0.2f, 0.4f);
+  Color expected(0);
+  int rays = 0;
+  constexpr int kGrid = 8;  // per pixel and axis
+  for (int y = 0; y < 16 * kGrid; ++y)
+    for (int x = 0; x < 16 * kGrid; ++x) {
+      V3f o, d;
+      camera_ray(scene.camera, (float(x) + 0.5f) / kGrid, (float(y) + 0.5f) / kGrid, o, d);
+      const float b = dot(o, d), c = dot(o, o) - 1;
+      const float disc = b * b - c;
+      ASSERT_GT(disc, 0) << "the sphere fills the view";
+      expected += marble(m, o + d * (-b - std::sqrt(disc)));
+      ++rays;
+    }
+  expected /= float(rays);
+  for (int ch = 0; ch < 3; ++ch) {
+    const ChannelStats s = channel_stats(image, ch);
+    // The grid's own error (a finite average of a smooth pattern) dominates the tolerance.
+    EXPECT_NEAR(s.mean, expected[ch], 4 * s.standard_error + 2e-3) << ch;
+  }
+  EXPECT_GT(std::fabs(expected[0] - expected[2]), 0.05);  // veins of both colours are seen
+  // Object space: the moved sphere, seen by the moved camera, shows the same veins.
+  const Image moved = render_scene(sphere_scene("moved.xml", 5), settings).image;
+  double largest = 0;
+  for (std::size_t i = 0; i < image.pixels.size(); ++i)
+    largest = std::max(largest, double(std::fabs(image.pixels[i] - moved.pixels[i])));
+  EXPECT_LT(largest, 0.02);
 }
 
 }  // namespace
