@@ -1,5 +1,6 @@
 #include "renderer/color.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace darkroom {
@@ -68,6 +69,31 @@ Color spectrum_to_rgb(const std::vector<std::pair<float, float>>& s) {
   static const Color white = xyz_to_linear_srgb(integrate_xyz([](float) { return 1.0f; }));
   Color rgb = xyz_to_linear_srgb(integrate_xyz(value));
   return Color(rgb.x / white.x, rgb.y / white.y, rgb.z / white.z);
+}
+
+Color spectrum_to_rgb_mitsuba3(const std::vector<std::pair<float, float>>& s, bool bounded,
+                               bool* clamped) {
+  if (clamped) *clamped = false;
+  if (s.empty()) return Color(0);
+  if (s.size() == 1) return Color(s[0].second);
+  auto value = [&](float l) -> float {
+    if (l < s.front().first || l > s.back().first) return 0;
+    for (std::size_t i = 1; i < s.size(); ++i)
+      if (l <= s[i].first) {
+        float span = s[i].first - s[i - 1].first;
+        float t = span > 0 ? (l - s[i - 1].first) / span : 1;
+        return s[i - 1].second * (1 - t) + s[i].second * t;
+      }
+    return s.back().second;
+  };
+  static const float white_y = integrate_xyz([](float) { return 1.0f; }).y;
+  Color rgb = xyz_to_linear_srgb(integrate_xyz(value) / white_y);
+  for (int c = 0; c < 3; ++c) {
+    const float limited = bounded ? std::clamp(rgb[c], 0.0f, 1.0f) : std::max(rgb[c], 0.0f);
+    if (clamped && limited != rgb[c]) *clamped = true;
+    rgb[c] = limited;
+  }
+  return rgb;
 }
 
 }  // namespace darkroom

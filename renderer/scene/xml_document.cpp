@@ -279,7 +279,25 @@ class Reader {
     return r;
   }
 
-  Color read_color(const SourceFile& file, const pugi::xml_node& node, const std::string& tag) {
+  // A sampled spectrum as the file's dialect reads it: white-balanced for 0.6 files (as
+  // always), as Mitsuba 3's RGB modes do for its files (clamped to [0, 1] unless emitted or an
+  // index of refraction; clamping is a warning there too).
+  Color spectrum_color(const SourceFile& file, const pugi::xml_node& node,
+                       const std::vector<std::pair<float, float>>& samples, bool within_emitter) {
+    if (!file.mitsuba3) return spectrum_to_rgb(samples);
+    static const std::set<std::string> unbounded = {"eta", "k", "int_ior", "ext_ior"};
+    const bool bounded = !within_emitter && !unbounded.count(attr(file, node, "name", false));
+    bool clamped = false;
+    const Color rgb = spectrum_to_rgb_mitsuba3(samples, bounded, &clamped);
+    if (clamped)
+      out_.warnings.push_back(fmt::format("{}: spectrum outside the sRGB gamut clamped to ({}, {}, "
+                                          "{}), as Mitsuba 3 does", file.at(node).str(), rgb.x,
+                                          rgb.y, rgb.z));
+    return rgb;
+  }
+
+  Color read_color(const SourceFile& file, const pugi::xml_node& node, const std::string& tag,
+                   bool within_emitter) {
     Location where = file.at(node);
     if (tag == "spectrum" && node.attribute("type"))
       fail_at(where, fmt::format("spectrum plugins (<spectrum type=\"{}\">) are not supported; "
@@ -287,7 +305,8 @@ class Reader {
     if (tag == "spectrum" && node.attribute("filename")) {
       if (node.attribute("value"))
         fail_at(where, "<spectrum> takes a value or a filename, not both");
-      return spectrum_to_rgb(read_spectrum_file(attr(file, node, "filename", true), where));
+      return spectrum_color(file, node, read_spectrum_file(attr(file, node, "filename", true), where),
+                            within_emitter);
     }
     std::string value = attr(file, node, "value", true);
     if (tag == "spectrum") {
@@ -299,10 +318,12 @@ class Reader {
               fmt::format("spectrum '{}' is neither one value nor wavelength:value pairs", value));
         return Color(float(v[0]));
       }
+      // Pairs separated by commas and/or spaces, as Mitsuba tokenizes them.
       std::vector<std::pair<float, float>> samples;
-      std::string item;
-      std::stringstream list(value);
-      while (std::getline(list, item, ',')) {
+      std::string item, separated = value;
+      std::replace(separated.begin(), separated.end(), ',', ' ');
+      std::stringstream list(separated);
+      while (list >> item) {
         std::size_t colon = item.find(':');
         if (colon == std::string::npos)
           fail_at(where, fmt::format("spectrum entry '{}' is not wavelength:value", item));
@@ -313,7 +334,7 @@ class Reader {
         samples.emplace_back(float(l[0]), float(v[0]));
       }
       std::sort(samples.begin(), samples.end());
-      return spectrum_to_rgb(samples);
+      return spectrum_color(file, node, samples, within_emitter);
     }
     Color c;
     if (!value.empty() && value[0] == '#') {  // Mitsuba's hexadecimal sRGB form, #rrggbb
@@ -490,7 +511,7 @@ class Reader {
       } else if (tag == "string") {
         p.value = attr(file, child, "value", true);
       } else if (tag == "rgb" || tag == "srgb" || tag == "spectrum" || tag == "color") {
-        p.value = ColorValue{read_color(file, child, tag)};
+        p.value = ColorValue{read_color(file, child, tag, object->tag == "emitter")};
         p.tag = "rgb";
       } else if (tag == "point" || tag == "vector") {
         p.value = read_xyz(file, child, 0);

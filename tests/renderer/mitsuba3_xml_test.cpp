@@ -210,15 +210,33 @@ TEST_F(Mitsuba3XmlTest, LookatWithoutUpTakesAPerpendicular) {
 }
 
 TEST_F(Mitsuba3XmlTest, SpectrumFilesAndUnsupportedSpectra) {
-  write_text(path("grey.spd"), "# a flat spectrum\n400 0.4\n500 0.4\n\n600 0.4  # comment\n700 0.4\n");
+  // A constant 0.4 over the whole visible range: Mitsuba 3 reads it as 0.4 times the
+  // equal-energy white (X = Y = Z = 1) in linear sRGB, no white balance; a 0.6 file as grey.
+  write_text(path("flat.spd"), "# a flat spectrum\n360 0.4\n500 0.4\n\n600 0.4  # comment\n830 0.4\n");
+  const Color equal_energy(3.2404542f - 1.5371385f - 0.4985314f, -0.9692660f + 1.8760108f + 0.0415560f,
+                           0.0556434f - 0.2040259f + 1.0572252f);
+  auto reflectance_in = [&](const std::string& version, const std::string& spectrum) {
+    write_text(path("s.xml"), fmt::format(R"(<scene version="{}"><shape type="sphere"><bsdf type="diffuse">
+    <spectrum name="reflectance" {}/></bsdf></shape></scene>)", version, spectrum));
+    Scene scene = load_scene(path("s.xml"));
+    EXPECT_TRUE(warnings(scene).empty()) << warnings(scene)[0];
+    return std::get<ConstantTexture>(std::get<DiffuseBsdf>(scene.bsdfs[0].model).reflectance).value;
+  };
+  for (const char* spectrum : {R"(filename="flat.spd")", R"(value="360:0.4 830:0.4")",
+                               R"(value="360:0.4, 600:0.4,830:0.4")"}) {
+    const Color c = reflectance_in("3.0.0", spectrum);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(c[k], 0.4f * equal_energy[k], 0.01f) << spectrum << k;
+    const Color grey = reflectance_in("0.6.0", spectrum);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(grey[k], 0.4f, 0.01f) << spectrum << k;
+  }
+  // Out of gamut: clamped to [0, 1] for a reflectance, with a warning naming the line.
   write_text(path("s.xml"), R"(<scene version="3.0.0"><shape type="sphere"><bsdf type="diffuse">
-    <spectrum name="reflectance" filename="grey.spd"/></bsdf></shape></scene>)");
+    <spectrum name="reflectance" value="360:0.9, 830:0.9"/></bsdf></shape></scene>)");
   Scene scene = load_scene(path("s.xml"));
-  const Color c =
-      std::get<ConstantTexture>(std::get<DiffuseBsdf>(scene.bsdfs[0].model).reflectance).value;
-  EXPECT_NEAR(c.y, 0.4f, 0.02f);
-  EXPECT_NEAR(c.x, c.z, 0.03f);
-  EXPECT_TRUE(warnings(scene).empty()) << warnings(scene)[0];
+  ASSERT_EQ(warnings(scene).size(), 1u);
+  EXPECT_NE(warnings(scene)[0].find("s.xml:2: spectrum outside the sRGB gamut clamped"), std::string::npos);
+  EXPECT_FLOAT_EQ(
+      std::get<ConstantTexture>(std::get<DiffuseBsdf>(scene.bsdfs[0].model).reflectance).value.x, 1);
   write_text(path("bad.spd"), "400 0.4\n300 0.4\n");
   std::string e = error_of(R"(<scene version="3.0.0"><shape type="sphere"><bsdf type="diffuse">
     <spectrum name="reflectance" filename="bad.spd"/></bsdf></shape></scene>)");
