@@ -172,6 +172,9 @@ int run(int argc, char** argv) {
   if (!sampler.empty()) settings.sampler = parse_sampler_name(sampler);
   if (max_depth != -2) {
     if (max_depth < -1 || max_depth == 0) fail("--max-depth {}: must be -1 or positive", max_depth);
+    // Mitsuba's direct integrator has no depth: it is always emitters plus one reflection.
+    if (scene.integrator.type == IntegratorSettings::Type::Direct)
+      fail("--max-depth {}: the scene's integrator is 'direct' (always depth 2)", max_depth);
     settings.max_depth = max_depth;
   }
   settings.time_limit = time_limit;

@@ -138,6 +138,19 @@ std::string testing_read(const std::string& file) {
 }
 
 // Issue 14 sect. 3: hostile scenes and options are refused or bounded, in one line, fast.
+TEST_F(RenderCliTest, DirectIntegratorRecordsDepthTwoAndRefusesMaxDepth) {
+  write_text(path("d.xml"), R"(<scene version="3.0.0"><integrator type="direct"/>
+  <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="4"/>
+    <integer name="height" value="4"/></film></sensor><shape type="sphere"/></scene>)");
+  std::string log;
+  EXPECT_NE(run_command(bin_path("render") + " " + path("d.xml") + " --max-depth 3 -o " + path("d.exr"), &log), 0);
+  EXPECT_NE(log.find("--max-depth 3: the scene's integrator is 'direct'"), std::string::npos) << log;
+  ASSERT_EQ(run_command(bin_path("render") + " -q " + path("d.xml") + " --spp 1 -o " + path("d.exr"), &log), 0) << log;
+  PartialRenderInfo info;
+  load_partial_info(read_image(path("d.exr")).attributes, info);
+  EXPECT_EQ(info.max_depth, 2);
+}
+
 TEST_F(RenderCliTest, ResourceLimitsAreOneLineAndBounded) {
   std::string log;
   auto one_line_error = [&](const std::string& command, const std::string& word) {
