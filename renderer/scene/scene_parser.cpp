@@ -148,14 +148,17 @@ void build_sensor(Scene& scene, SceneObject& s) {
   }
 
   for (auto& sampler : s.children_with("sampler")) {
-    // independent is ours exactly; every stratified or low-discrepancy sampler of Mitsuba 0.6
-    // and 3 becomes our Owen-scrambled Sobol points (renderer/sampler.h): the same purpose, other
-    // points, so a warning. Their own parameters (scramble, dimension, jitter...) mean nothing
-    // to ours and are reported unused.
+    // independent is ours exactly, and so is sobol (Mitsuba 0.6 had a scrambled Sobol sampler;
+    // ours is Owen-scrambled Sobol: the same sequence, another scramble). Every other stratified
+    // or low-discrepancy sampler of Mitsuba 0.6 and 3 becomes our Sobol points
+    // (renderer/sampler.h): the same purpose, other points, so a warning. Their own parameters
+    // (scramble, dimension, jitter...) mean nothing to ours and are reported unused.
     static const char* const kStratified[] = {"stratified", "multijitter", "orthogonal", "ldsampler",
-                                              "halton",     "hammersley",  "sobol"};
+                                              "halton",     "hammersley"};
     if (sampler->type == "independent") {
       scene.sampler = SamplerKind::Independent;
+    } else if (sampler->type == "sobol") {
+      scene.sampler = SamplerKind::Sobol;
     } else if (std::find(std::begin(kStratified), std::end(kStratified), sampler->type) !=
                std::end(kStratified)) {
       scene.sampler = SamplerKind::Sobol;

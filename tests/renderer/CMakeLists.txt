@@ -25,6 +25,7 @@ darkroom_add_gtest(renderer_test LABELS unit
     sampler_test.cpp
     compare_test.cpp
     mitsuba3_scene_test.cpp
+    radiance_experiment_test.cpp
   LIBS darkroom_renderer darkroom_tonemap darkroom_merge ZLIB::ZLIB)
 
 # End-to-end: the render executable, its options, the file it writes.

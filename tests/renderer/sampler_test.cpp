@@ -228,7 +228,13 @@ TEST_F(SamplerSceneTest, TheScenesSamplerMaps) {
   EXPECT_EQ(independent.sampler, SamplerKind::Independent);
   EXPECT_EQ(independent.sample_count, 9);
   EXPECT_TRUE(independent.warnings.empty());
-  for (const char* type : {"stratified", "multijitter", "orthogonal", "ldsampler", "sobol"}) {
+  // sobol is ours: no warning.
+  Scene sobol =
+      with_sampler(R"(<sampler type="sobol"><integer name="sample_count" value="8"/></sampler>)");
+  EXPECT_EQ(sobol.sampler, SamplerKind::Sobol);
+  EXPECT_EQ(sobol.sample_count, 8);
+  EXPECT_TRUE(sobol.warnings.empty());
+  for (const char* type : {"stratified", "multijitter", "orthogonal", "ldsampler"}) {
     Scene s =
         with_sampler(fmt::format(R"(<sampler type="{}"><integer name="sample_count" value="16"/>
       <boolean name="jitter" value="true"/></sampler>)",

@@ -1,0 +1,88 @@
+// The report's findings, pinned on a small fast version of its experiment (issue 12 sect. 3):
+// scenes/bathroom.xml at 80 x 60 pixels and 16 samples (two halves of 8), its window light at
+// radiance 30, 300, 1000 and 3000 while sky and sun stay as they are, every operator applied
+// (tonemap/radiance_series.h). The full-size run is tools/radiance_experiment.sh.
+#include <fmt/core.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <map>
+
+#include "renderer/render.h"
+#include "renderer/scene/scene_parser.h"
+#include "tonemap/radiance_series.h"
+
+namespace darkroom {
+namespace {
+
+Image render_bathroom(double radiance, std::int64_t first_sample, std::int64_t samples) {
+  const Scene scene = load_scene(DARKROOM_SOURCE_DIR "/scenes/bathroom.xml",
+                                 {{"radiance", fmt::format("{}", radiance)},
+                                  {"res", "80"},
+                                  {"height", "60"}});
+  RenderSettings settings;
+  settings.spp = samples;
+  settings.sample_offset = first_sample;
+  return render_scene(scene, settings).image;
+}
+
+// One row's figures: the largest step's mean code change and the smallest step's SSIM.
+struct RowFigures {
+  double worst_mean_codes = 0, worst_ssim = 1, mean_noise_gain = 0;
+};
+
+TEST(RadianceExperiment, WhichOperatorsStayConsistentAcrossTheRadiances) {
+  std::vector<SeriesRender> series;
+  for (double radiance : {30.0, 300.0, 1000.0, 3000.0}) {
+    SeriesRender r;
+    r.radiance = radiance;
+    r.half_a = render_bathroom(radiance, 0, 8);
+    r.half_b = render_bathroom(radiance, 8, 8);
+    r.full = render_bathroom(radiance, 0, 16);
+    series.push_back(std::move(r));
+  }
+  std::map<std::string, RowFigures> rows;
+  for (const OperatorSeries& row : run_radiance_series(series)) {
+    RowFigures& f = rows[row.name];
+    for (const DisplayDifference& d : row.steps) {
+      f.worst_mean_codes = std::max(f.worst_mean_codes, d.mean_codes);
+      f.worst_ssim = std::min(f.worst_ssim, d.ssim);
+    }
+    for (const HalvesNoise& n : row.noise) f.mean_noise_gain += n.gain / double(row.noise.size());
+    std::printf("[ measured ] %-15s largest step %6.2f codes, lowest SSIM %.4f, noise gain %.3f\n",
+                row.name.c_str(), f.worst_mean_codes, f.worst_ssim, f.mean_noise_gain);
+  }
+  ASSERT_EQ(rows.size(), 5u);
+  // Measured here (this size, these samples): raw 54.8 codes / SSIM 0.20 at its worst step;
+  // every operator 14-17 codes / SSIM 0.73-0.74; noise gains durand 0.56, drago 0.73, reinhard
+  // 0.89, reinhard-local 0.99. The bounds leave room for small changes, not for another finding.
+  // The raw render changes most: the window light x10 moves it by tens of codes.
+  EXPECT_GT(rows["raw"].worst_mean_codes, 40);
+  EXPECT_LT(rows["raw"].worst_ssim, 0.4);
+  // Every operator absorbs most of it, none all of it: only the window light changes, sky and sun
+  // stay, so the picture's light really changes and no operator can be invariant here (a pure
+  // scale changes none of them by more than a code: tests/tonemap/scale_consistency_test.cpp).
+  for (const char* op : {"reinhard", "reinhard-local", "durand", "drago"}) {
+    EXPECT_LT(rows[op].worst_mean_codes, 0.5 * rows["raw"].worst_mean_codes) << op;
+    EXPECT_LT(rows[op].worst_mean_codes, 25) << op;
+    EXPECT_GT(rows[op].worst_mean_codes, 5) << op;
+    EXPECT_GT(rows[op].worst_ssim, 0.6) << op;
+  }
+  // The report found Durand and the logarithmic map the most consistent; here the four are within
+  // 3 codes of one another at their worst step.
+  double lowest = 1e9, highest = 0;
+  for (const char* op : {"reinhard", "reinhard-local", "durand", "drago"}) {
+    lowest = std::min(lowest, rows[op].worst_mean_codes);
+    highest = std::max(highest, rows[op].worst_mean_codes);
+  }
+  EXPECT_LT(highest - lowest, 4);
+  // Render noise passed on: Durand passes on the least, Drago less than either Reinhard; no
+  // operator amplifies it (gain < 1.1), where the report called Drago's map not robust to noise.
+  EXPECT_LT(rows["durand"].mean_noise_gain, rows["drago"].mean_noise_gain);
+  EXPECT_LT(rows["drago"].mean_noise_gain, rows["reinhard"].mean_noise_gain);
+  EXPECT_LT(rows["drago"].mean_noise_gain, rows["reinhard-local"].mean_noise_gain);
+  for (const auto& [name, f] : rows) EXPECT_LT(f.mean_noise_gain, 1.1) << name;
+}
+
+}  // namespace
+}  // namespace darkroom
