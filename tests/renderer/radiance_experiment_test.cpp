@@ -76,9 +76,10 @@ TEST(RadianceExperiment, WhichOperatorsStayConsistentAcrossTheRadiances) {
     highest = std::max(highest, rows[op].worst_mean_codes);
   }
   EXPECT_LT(highest - lowest, 4);
-  // Render noise passed on: Durand passes on the least, Drago less than either Reinhard; no
-  // operator amplifies it (gain < 1.1), where the report called Drago's map not robust to noise.
-  EXPECT_LT(rows["durand"].mean_noise_gain, rows["drago"].mean_noise_gain);
+  // Render noise passed on: Drago's map less than either Reinhard operator (also at full size,
+  // where Drago passes on the least of all: 0.67-0.70 against Durand's 0.80-0.84; at this size
+  // Durand's bilateral base smooths more of the image and passes on less); no operator amplifies
+  // it (gain < 1.1), where the report called Drago's map not robust to noise.
   EXPECT_LT(rows["drago"].mean_noise_gain, rows["reinhard"].mean_noise_gain);
   EXPECT_LT(rows["drago"].mean_noise_gain, rows["reinhard-local"].mean_noise_gain);
   for (const auto& [name, f] : rows) EXPECT_LT(f.mean_noise_gain, 1.1) << name;
