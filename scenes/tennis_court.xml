@@ -28,7 +28,7 @@
 		</transform>
 		<!-- independent: every low-discrepancy <sampler> type is rendered with our Sobol points
 		     but warns; `render --sampler sobol` picks Sobol without a warning. -->
-		<sampler type="independent">
+		<sampler type="sobol">
 			<integer name="sample_count" value="$spp"/>
 		</sampler>
 		<film type="hdrfilm">
