@@ -98,6 +98,45 @@ TEST_F(DirectIntegratorTest, PointLightsCarryFullWeightForAnySampleCount) {
   }
 }
 
+TEST_F(DirectIntegratorTest, EqualsPathUnderLightsAtInfinity) {
+  // An env map and a constant background (both light-sampled and MIS-weighted where a BSDF
+  // sample escapes) and a directional light (delta, an unbounded shadow ray), with the area light.
+  // Without emitter samples the directional light is never found (as in Mitsuba): left out there.
+  const auto lights = [](bool directional) {
+    return fmt::format(
+        R"(<emitter type="envmap"><string name="filename" value="{}"/>
+    <float name="scale" value="0.5"/></emitter>
+  <emitter type="constant"><rgb name="radiance" value="0.2"/></emitter>{})",
+        DARKROOM_SOURCE_DIR "/scenes/textures/clear_sky.exr",
+        directional ? R"(<emitter type="directional"><vector name="direction" value="0.3, 0.4, -1"/>
+    <rgb name="irradiance" value="1.5"/></emitter>)"
+                    : "");
+  };
+  const int spp = 512;
+  for (auto [emitter, bsdf] : std::vector<std::pair<int, int>>{{1, 1}, {3, 0}, {0, 3}}) {
+    const bool directional = emitter > 0;
+    const Scene path_scene =
+        scene_with(R"(<integrator type="path"><integer name="max_depth" value="2"/></integrator>)" +
+                   lights(directional));
+    ASSERT_TRUE(path_scene.warnings.empty()) << path_scene.warnings[0];
+    ASSERT_TRUE(path_scene.envmap);
+    ASSERT_EQ(path_scene.directional_lights.size(), directional ? 1u : 0u);
+    const Scene scene = scene_with(fmt::format(
+        R"(<integrator type="direct"><integer name="emitter_samples" value="{}"/>
+          <integer name="bsdf_samples" value="{}"/></integrator>{})",
+        emitter, bsdf, lights(directional)));
+    ASSERT_TRUE(scene.warnings.empty()) << scene.warnings[0];
+    for (int channel = 0; channel < 3; ++channel) {
+      const ChannelStats direct = render_mean(scene, spp, channel);
+      const ChannelStats path_ref = render_mean(path_scene, spp, channel);
+      EXPECT_NEAR(
+          direct.mean, path_ref.mean,
+          4 * std::hypot(direct.standard_error, path_ref.standard_error) + 1e-4 * path_ref.mean)
+          << emitter << " emitter, " << bsdf << " bsdf samples, channel " << channel;
+    }
+  }
+}
+
 TEST_F(DirectIntegratorTest, HideEmittersHidesOnlyWhatTheCameraSees) {
   // Camera rays that hit the light or leave the scene give 0; light reflected by the floor stays.
   const char* background = R"(<emitter type="constant"><rgb name="radiance" value="0.5"/></emitter>)";
