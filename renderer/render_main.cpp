@@ -93,7 +93,9 @@ void print_progress(double fraction, double rate, double left) {
 }
 
 int run(int argc, char** argv) {
-  CLI::App app{"render: path-trace a Mitsuba 0.6 / torrey scene into a partial-sample float EXR"};
+  CLI::App app{
+      "render: path-trace a Mitsuba scene (0.6 / torrey or Mitsuba 3 XML) into a partial-sample "
+      "float EXR"};
   app.set_version_flag("--version", fmt::format("Darkroom render {}", kVersion));
   std::string scene_path, output;
   std::vector<std::string> define_items;
@@ -103,7 +105,8 @@ int run(int argc, char** argv) {
   double time_limit = 0, checkpoint = 0;
   std::string crop, aov, sampler;
   bool quiet = false, stats = false, bench = false;
-  app.add_option("scene", scene_path, "Scene file (Mitsuba 0.6 XML as torrey reads it)")
+  app.add_option("scene", scene_path,
+                 "Scene file (Mitsuba XML: the 0.6 dialect torrey reads, or Mitsuba 3)")
       ->required();
   app.add_option("-o,--output", output,
                  "Output EXR (float32; written to a temporary file, then renamed)");
@@ -123,7 +126,8 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"sobol", "independent"}));
   app.add_option("--max-depth", max_depth,
                  "Path segments (1 = emitters seen directly, 2 = direct light, -1 = unbounded; "
-                 "default: the scene's integrator maxDepth)");
+                 "default: the scene's integrator max_depth; an error with the direct "
+                 "integrator)");
   app.add_option("--threads", threads,
                  "Worker threads (default: all cores); the output does not depend on it")
       ->check(CLI::NonNegativeNumber);
