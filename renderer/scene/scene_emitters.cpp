@@ -94,6 +94,9 @@ void build_spot(BuildContext& ctx, SceneObject& e) {
   if (!e.children_with("texture", "texture").empty()) {
     if (cutoff >= 90) fail_at(e.where, "a spot 'texture' needs cutoff_angle < 90 degrees");
     spot.texture = build_texture_parameter(ctx, e, "texture", Color(1));
+    // The texture is projected over the cone by uv: a solid texture has no point to look at.
+    if (std::holds_alternative<MarbleTexture>(*spot.texture))
+      fail_at(e.where, "a spot 'texture' must be a 2-D texture (bitmap, checkerboard), not 'marble'");
   }
   ctx.scene.spot_lights.push_back(spot);
 }

@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "common/error.h"
 #include "renderer/lights.h"
 #include "tests/renderer/render_test_util.h"
 #include "tests/support/test_support.h"
@@ -148,6 +149,16 @@ TEST_F(DirectLightingTest, SpotLightProjectsItsTexture) {
   expect_all_strategies(scene(-3 * std::tan(psi)), kRho / kPi * 9 * 1.0 / 9, 16, false);
   expect_all_strategies(scene(3 * std::tan(psi)), kRho / kPi * 9 * 0.25 / 9, 16, false);
   EXPECT_LT(centre(scene(3 * std::tan(psi)), LightStrategy::Mis, 16).standard_error, 1e-4);
+  // The projection looks a texture up by uv: a solid (marble) texture is refused, with the line.
+  try {
+    plane_scene(R"(<emitter type="spot"><float name="cutoffAngle" value="40"/>
+      <texture type="marble" name="texture"/></emitter>)");
+    ADD_FAILURE() << "a marble spot texture was accepted";
+  } catch (const UserError& e) {
+    EXPECT_NE(std::string(e.what()).find("plane.xml:12: a spot 'texture' must be a 2-D texture"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST_F(DirectLightingTest, LightChoiceByPowerWithTheSceneRadiusForLightsAtInfinity) {
