@@ -19,26 +19,6 @@ namespace {
 
 constexpr double kPiD = 3.14159265358979323846;
 
-// scene_xml's scene written as a Mitsuba 3 file (snake_case names), or as the 0.6 file it is.
-std::string versioned_scene(bool mitsuba3, int width, int height, const std::string& origin,
-                            const std::string& target, const std::string& up, float fov,
-                            const std::string& body, int max_depth = -1) {
-  if (!mitsuba3) return scene_xml(width, height, origin, target, up, fov, body, max_depth);
-  return fmt::format(R"(<?xml version="1.0"?>
-<scene version="3.0.0">
-  <integrator type="path"><integer name="max_depth" value="{}"/></integrator>
-  <sensor type="perspective">
-    <float name="fov" value="{}"/>
-    <transform name="to_world"><lookat origin="{}" target="{}" up="{}"/></transform>
-    <sampler type="independent"><integer name="sample_count" value="4"/></sampler>
-    <film type="hdrfilm"><integer name="width" value="{}"/><integer name="height" value="{}"/></film>
-  </sensor>
-{}
-</scene>
-)",
-                     max_depth, fov, origin, target, up, width, height, body);
-}
-
 class EnvmapTest : public TempDirTest {
  protected:
   // A w x h map, texel (i, j) = value(i, j), as a float EXR.
@@ -56,7 +36,7 @@ class EnvmapTest : public TempDirTest {
   double seen_along(const V3f& dir, const std::string& emitter, bool mitsuba3 = true) {
     std::string target = fmt::format("{},{},{}", dir.x, dir.y, dir.z);
     const char* up = std::fabs(dir.y) > 0.9f ? "1,0,0" : "0,1,0";
-    write_text(path("look.xml"), versioned_scene(mitsuba3, 3, 3, "0,0,0", target, up, 0.01f, emitter, 1));
+    write_text(path("look.xml"), scene_xml(3, 3, "0,0,0", target, up, 0.01f, emitter, 1, mitsuba3));
     RenderSettings settings;
     settings.spp = 4;
     settings.crop = Window{1, 1, 1, 1};
@@ -122,12 +102,12 @@ TEST_F(EnvmapTest, SamplingPdfIsConsistentAndIntegratesToOne) {
     return Color(0.1f + float((i * 7 + j * 3) % 5), 0.5f, i == 3 && j == 2 ? 500.0f : 0.2f);
   });
   for (bool mitsuba3 : {true, false}) {
-  write_text(path("s.xml"), versioned_scene(mitsuba3, 2, 2, "0,0,0", "0,0,1", "0,1,0", 30,
+  write_text(path("s.xml"), scene_xml(2, 2, "0,0,0", "0,0,1", "0,1,0", 30,
                                       R"(<emitter type="envmap"><string name="filename" value="map.exr"/>
-        <transform name="to_world"><rotate x="1" angle="30"/></transform></emitter>)"));
+        <transform name="to_world"><rotate x="1" angle="30"/></transform></emitter>)", -1, mitsuba3));
   Scene scene = load_scene(path("s.xml"));
-  EXPECT_EQ(scene.envmap->centred_rows, !mitsuba3);
   ASSERT_TRUE(scene.envmap);
+  EXPECT_EQ(scene.envmap->centred_rows, !mitsuba3);
   const EnvironmentMap& map = *scene.envmap;
   Rng rng(9, 0, 0);
   // E[pdf / uniform pdf] over uniform directions = integral of pdf over the sphere = 1.
@@ -222,7 +202,7 @@ TEST_F(EnvmapTest, DiffusePlaneUnderAnEnvironmentForEveryStrategy) {
     <bsdf type="diffuse"><rgb name="reflectance" value="0.6"/></bsdf></shape>
   <emitter type="envmap"><string name="filename" value="sky.exr"/>
     <transform name="to_world"><rotate x="1" angle="90"/></transform></emitter>)";
-  write_text(path("plane.xml"), versioned_scene(mitsuba3, 3, 3, "40,0,30", "0,0,0", "0,0,1", 0.01f, body, 2));
+  write_text(path("plane.xml"), scene_xml(3, 3, "40,0,30", "0,0,0", "0,0,1", 0.01f, body, 2, mitsuba3));
   Scene scene = load_scene(path("plane.xml"));
   for (LightStrategy strategy : {LightStrategy::Mis, LightStrategy::LightOnly, LightStrategy::BsdfOnly}) {
     RenderSettings settings;

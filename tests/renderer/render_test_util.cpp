@@ -15,20 +15,25 @@ void write_text(const std::string& path, const std::string& text) {
 }
 
 std::string scene_xml(int width, int height, const std::string& origin, const std::string& target,
-                      const std::string& up, float fov, const std::string& body, int max_depth) {
+                      const std::string& up, float fov, const std::string& body, int max_depth,
+                      bool mitsuba3) {
+  // The same scene in either dialect: Mitsuba 3's snake_case names, or 0.6's camelCase ones.
+  const auto name = [&](const char* snake, const char* camel) { return mitsuba3 ? snake : camel; };
   return fmt::format(R"(<?xml version="1.0"?>
-<scene version="0.6.0">
-  <integrator type="path"><integer name="maxDepth" value="{}"/></integrator>
+<scene version="{}">
+  <integrator type="path"><integer name="{}" value="{}"/></integrator>
   <sensor type="perspective">
     <float name="fov" value="{}"/>
-    <transform name="toWorld"><lookAt origin="{}" target="{}" up="{}"/></transform>
-    <sampler type="independent"><integer name="sampleCount" value="4"/></sampler>
+    <transform name="{}"><{} origin="{}" target="{}" up="{}"/></transform>
+    <sampler type="independent"><integer name="{}" value="4"/></sampler>
     <film type="hdrfilm"><integer name="width" value="{}"/><integer name="height" value="{}"/></film>
   </sensor>
 {}
 </scene>
 )",
-                     max_depth, fov, origin, target, up, width, height, body);
+                     mitsuba3 ? "3.0.0" : "0.6.0", name("max_depth", "maxDepth"), max_depth, fov,
+                     name("to_world", "toWorld"), name("lookat", "lookAt"), origin, target, up,
+                     name("sample_count", "sampleCount"), width, height, body);
 }
 
 ChannelStats channel_stats(const Image& image, int c) {

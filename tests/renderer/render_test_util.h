@@ -13,10 +13,11 @@ namespace darkroom::testing {
 void write_text(const std::string& path, const std::string& text);
 
 // A complete scene file: a sensor (perspective, fov degrees, lookAt) with a film of w x h,
-// followed by `body` (shapes, BSDFs, emitters).
+// followed by `body` (shapes, BSDFs, emitters); a 0.6 file, or with `mitsuba3` a 3.0 one
+// (snake_case names: the body must then use them too).
 std::string scene_xml(int width, int height, const std::string& origin, const std::string& target,
                       const std::string& up, float fov, const std::string& body,
-                      int max_depth = -1);
+                      int max_depth = -1, bool mitsuba3 = false);
 
 // Mean over all pixels of channel c, and the standard error of that mean from the moment2
 // channel: each pixel's sample variance s^2 = n/(n-1) (m2 - m^2), var(mean) = sum(s^2 / n) / P^2.
