@@ -26,12 +26,7 @@ class BsdfParserTest : public TempDirTest {
   }
   std::string error_of(const std::string& bsdf, const std::string& version = "3.0.0") {
     write_text(path("s.xml"), scene_text(bsdf, version));
-    try {
-      load_scene(path("s.xml"));
-    } catch (const UserError& e) {
-      return e.what();
-    }
-    return {};
+    return load_error(path("s.xml"));
   }
   std::vector<std::string> warnings;
 };

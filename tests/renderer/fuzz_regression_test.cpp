@@ -18,12 +18,7 @@ class FuzzRegressionTest : public TempDirTest {
   // The UserError message of loading `text` as s.xml with root `root` (empty when it loads).
   std::string scene_error(const std::string& text, const std::string& root = {}) {
     write_text(path("s.xml"), text);
-    try {
-      load_scene(path("s.xml"), {}, root);
-    } catch (const UserError& e) {
-      return e.what();
-    }
-    return {};
+    return load_error(path("s.xml"), {}, root);
   }
   std::string ply_error(const std::string& bytes) {
     write_text(path("m.ply"), bytes);

@@ -17,12 +17,7 @@ class Mitsuba3XmlTest : public TempDirTest {
  protected:
   std::string error_of(const std::string& text, const std::string& root = {}) {
     write_text(path("s.xml"), text);
-    try {
-      load_scene(path("s.xml"), {}, root);
-    } catch (const UserError& e) {
-      return e.what();
-    }
-    return {};
+    return load_error(path("s.xml"), {}, root);
   }
   // One triangle whose x coordinates are all `x`: tells apart which file was found.
   void write_triangle(const std::string& name, float x) {

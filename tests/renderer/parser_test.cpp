@@ -18,12 +18,7 @@ class ParserTest : public TempDirTest {
   std::string error_of(const std::string& text,
                        const std::map<std::string, std::string>& defines = {}) {
     write_text(path("s.xml"), text);
-    try {
-      load_scene(path("s.xml"), defines);
-    } catch (const UserError& e) {
-      return e.what();
-    }
-    return {};
+    return load_error(path("s.xml"), defines);
   }
 };
 

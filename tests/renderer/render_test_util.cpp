@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "common/error.h"
 #include "common/partial_render.h"
 
 namespace darkroom::testing {
@@ -12,6 +13,17 @@ namespace darkroom::testing {
 void write_text(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
+}
+
+std::string load_error(const std::string& file,
+                       const std::map<std::string, std::string>& defines,
+                       const std::string& root) {
+  try {
+    load_scene(file, defines, root);
+  } catch (const UserError& e) {
+    return e.what();
+  }
+  return {};
 }
 
 std::string scene_xml(int width, int height, const std::string& origin, const std::string& target,

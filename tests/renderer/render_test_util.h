@@ -2,6 +2,7 @@
 // Monte Carlo standard errors.
 #pragma once
 
+#include <map>
 #include <string>
 
 #include "common/image.h"
@@ -11,6 +12,11 @@
 namespace darkroom::testing {
 
 void write_text(const std::string& path, const std::string& text);
+
+// The UserError message of loading the scene file `file` (empty when it loads).
+std::string load_error(const std::string& file,
+                       const std::map<std::string, std::string>& defines = {},
+                       const std::string& root = {});
 
 // A complete scene file: a sensor (perspective, fov degrees, lookAt) with a film of w x h,
 // followed by `body` (shapes, BSDFs, emitters); a 0.6 file, or with `mitsuba3` a 3.0 one
