@@ -25,6 +25,12 @@ double seconds_since(Clock::time_point start) {
 
 }  // namespace
 
+void check_max_depth_option(int max_depth, const Scene& scene) {
+  if (max_depth < -1 || max_depth == 0) fail("--max-depth {}: must be -1 or positive", max_depth);
+  if (scene.integrator.type == IntegratorSettings::Type::Direct)
+    fail("--max-depth {}: the scene's integrator is 'direct' (always depth 2)", max_depth);
+}
+
 RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
                           const ProgressFn& progress) {
   const Camera& camera = scene.camera;

@@ -67,6 +67,11 @@ struct RenderOutput {
 using ProgressFn =
     std::function<void(double fraction, double samples_per_second, double seconds_left)>;
 
+// A --max-depth for `scene`, or a UserError: -1 or positive, and not with the direct integrator
+// (Mitsuba's `direct` has no depth: always emitters plus one reflection). render and
+// darkroom-submit (which checks it once at submission) share it.
+void check_max_depth_option(int max_depth, const Scene& scene);
+
 // The sampler a render uses: settings.sampler (--sampler), else the scene's <sampler>, else
 // kDefaultSampler.
 inline SamplerKind resolve_sampler(const RenderSettings& settings, const Scene& scene) {

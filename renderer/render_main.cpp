@@ -175,10 +175,7 @@ int run(int argc, char** argv) {
   settings.seed = seed;
   if (!sampler.empty()) settings.sampler = parse_sampler_name(sampler);
   if (max_depth != -2) {
-    if (max_depth < -1 || max_depth == 0) fail("--max-depth {}: must be -1 or positive", max_depth);
-    // Mitsuba's direct integrator has no depth: it is always emitters plus one reflection.
-    if (scene.integrator.type == IntegratorSettings::Type::Direct)
-      fail("--max-depth {}: the scene's integrator is 'direct' (always depth 2)", max_depth);
+    check_max_depth_option(max_depth, scene);
     settings.max_depth = max_depth;
   }
   settings.time_limit = time_limit;

@@ -309,5 +309,27 @@ TEST_F(ClusterTest, AnyPartitionMergesToTheSameImage) {
   }
 }
 
+// What render would refuse in every task is refused once, at submission, before any plan exists:
+// --max-depth out of range, or with the direct integrator (which has no depth).
+TEST_F(ClusterTest, SubmissionRefusesAMaxDepthEveryTaskWouldRefuse) {
+  const std::string scene = path("direct.xml");
+  std::ofstream(scene) << R"(<scene version="3.0.0"><integrator type="direct"/>
+  <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="4"/>
+    <integer name="height" value="4"/></film></sensor><shape type="sphere"/></scene>)";
+  const std::string dir = path("parts");
+  std::string log;
+  EXPECT_NE(run_command(fmt::format("{} {} --spp 8 --parts 2 --max-depth 3 --outdir {} -o {} --dry-run",
+                                    kSubmit, scene, dir, path("out.exr")),
+                        &log),
+            0);
+  EXPECT_CONTAINS(log, "--max-depth 3: the scene's integrator is 'direct'");
+  EXPECT_NE(run_command(fmt::format("{} {} --spp 8 --parts 2 --max-depth 0 --outdir {} -o {} --dry-run",
+                                    kSubmit, kCornellBox, dir, path("out.exr")),
+                        &log),
+            0);
+  EXPECT_CONTAINS(log, "--max-depth 0: must be -1 or positive");
+  EXPECT_FALSE(fs::exists(dir));
+}
+
 }  // namespace
 }  // namespace darkroom::testing

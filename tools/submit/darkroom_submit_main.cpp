@@ -8,6 +8,7 @@
 
 #include "common/error.h"
 #include "common/version.h"
+#include "renderer/render.h"
 #include "renderer/scene/scene_parser.h"
 #include "tools/submit/part_scan.h"
 #include "tools/submit/submit_backends.h"
@@ -46,15 +47,17 @@ std::string self_path() {
   return self.string();
 }
 
-std::string current_scene_hash(const Plan& plan) {
+Scene load_plan_scene(const Plan& plan) {
   std::map<std::string, std::string> defines;
   for (const std::string& item : plan.defines) {
     const std::size_t eq = item.find('=');
     if (eq == std::string::npos || eq == 0) fail("-D {}: expected name=value", item);
     defines[item.substr(0, eq)] = item.substr(eq + 1);
   }
-  return load_scene(plan.scene, defines).hash;
+  return load_scene(plan.scene, defines);
 }
+
+std::string current_scene_hash(const Plan& plan) { return load_plan_scene(plan).hash; }
 
 std::string describe(SampleRange r) { return fmt::format("[{}, {})", r.begin, r.end); }
 
@@ -133,8 +136,11 @@ int plan_and_launch(const Args& args) {
   if (args.max_depth != -2)
     plan.render_args.insert(plan.render_args.end(),
                             {"--max-depth", std::to_string(args.max_depth)});
-  // Loading the scene here finds its errors once, not in every task, and gives the hash.
-  plan.scene_hash = current_scene_hash(plan);
+  // Loading the scene here finds its errors (and a --max-depth render would refuse) once, not in
+  // every task, and gives the hash.
+  const Scene scene = load_plan_scene(plan);
+  if (args.max_depth != -2) check_max_depth_option(args.max_depth, scene);
+  plan.scene_hash = scene.hash;
 
   std::string dir = args.outdir;
   if (dir.empty())
