@@ -34,7 +34,7 @@ struct RenderStateKey {
 // previous state whole. UserError naming the file on failure.
 void write_render_state(const std::string& path, const RenderStateKey& key, const RenderState& state);
 // The state in `path`; a UserError naming the file when it is malformed, truncated, or does not
-// match `key` (another scene, seed, range start, crop, AOVs or depth).
+// match `key` (another scene, seed, range start, crop, AOVs, depth or sampler).
 RenderState read_render_state(const std::string& path, const RenderStateKey& key);
 
 }  // namespace darkroom
