@@ -55,8 +55,9 @@ PathResult trace_path(const PathContext& context, V3f o, V3f d, Sampler& rng);
 // Emitters seen along the ray plus light reflected once at its first hit (direct_integrator.cpp).
 PathResult trace_direct(const PathContext& context, V3f o, V3f d, Sampler& rng);
 
-// Whether the point `dist` along o + t d on light shape `light_shape` (-1: a point light) is
-// unoccluded; counts the extra ray it may trace in `rays`.
+// Whether the point `dist` along o + t d on light shape `light_shape` (-1: a point or spot
+// light, or a light at infinity with dist = kInfinity) is unoccluded; counts the extra ray it
+// may trace in `rays`.
 bool light_visible(const PathContext& context, const V3f& o, const V3f& d, float dist,
                    int light_shape, std::uint64_t& rays);
 
