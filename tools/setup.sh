@@ -14,7 +14,8 @@ packages=(
   slurm-wlm munge parallel  # darkroom-submit's backends; the cluster tests run a one-node Slurm
 )
 if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(pfstools pfstmo luminance-hdr gnuplot-nox time hyperfine openimageio-tools)
+  packages+=(pfstools pfstmo luminance-hdr gnuplot-nox time hyperfine openimageio-tools
+    blender)  # Cycles 3.4: tools/cycles/ (independent reference renders)
 fi
 if [[ "${1:-}" == "--fuzz" ]]; then
   packages+=(clang libclang-rt-14-dev)
