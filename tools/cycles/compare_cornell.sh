@@ -103,5 +103,21 @@ for r in "${regions[@]}"; do
     for (i = 1; i <= 3; ++i) s = s sprintf(" %+7.2f", a[i] > 0 ? (b[i] / a[i] - 1) * 100 : 0)
     printf "%-15s %-30s %-30s%-25s%s\n", n, o, c, s, e }'
 done
+if [[ "$depth" -eq 2 ]]; then
+  echo "-- direct light against the exact value (Lambert's polygon formula, cornell_direct_exact.py):"
+  printf '%-15s %-30s %-24s %s\n' region "exact R G B" "ours/exact - 1 (%)" "Cycles/exact - 1 (%)"
+  for r in "back back-wall 0.55 0.25 0.75 0.55" "green green-wall 0.82 0.30 0.97 0.70"; do
+    read -r wall name x0 y0 x1 y1 <<<"$r"
+    box=$(rect "$x0" "$y0" "$x1" "$y1")
+    x=$(python3 "$repo/tools/cycles/cornell_direct_exact.py" --res "$res" --wall "$wall" \
+      --rect "$x0" "$y0" "$x1" "$y1")
+    awk -v n="$name" -v x="$x" -v o="$(mean "$ours" "$box")" -v c="$(mean "$cycles" "$box")" 'BEGIN {
+      split(x, e, " "); split(o, a, " "); split(c, b, " "); s = ""; t = ""
+      for (i = 1; i <= 3; ++i) {
+        s = s sprintf(" %+7.3f", (a[i] / e[i] - 1) * 100); t = t sprintf(" %+7.3f", (b[i] / e[i] - 1) * 100)
+      }
+      printf "%-15s %-30s%-25s%s\n", n, x, s, t }'
+  done
+fi
 echo "-- exrcompare (IMAGE = Cycles, REF = ours):"
 "$repo/build/bin/exrcompare" --spp "$spp" "$cycles" "$ours" || true

@@ -53,6 +53,10 @@ def parse_args():
     p.add_argument("--max-bounces", type=int, default=6, help="Mitsuba max_depth - 2")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=0, help="0: all cores")
+    p.add_argument("--light-casts-no-shadow", action="store_true",
+                   help="diagnostic: hide the light quad from shadow rays (it shadows nothing but "
+                        "itself here; shows how much of Cycles' deficit is its shadow rays "
+                        "hitting the light they aim at)")
     return p.parse_args(argv)
 
 
@@ -109,6 +113,8 @@ def build_scene(args):
             obj.data.materials.append(mat)
             for poly in obj.data.polygons:
                 poly.use_smooth = False
+            if name == "light" and args.light_casts_no_shadow:
+                obj.visible_shadow = False
 
     # Camera: Blender's camera looks down its local -Z with +Y up; Mitsuba's looks down +Z with
     # image right = dir x up.
