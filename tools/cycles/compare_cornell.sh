@@ -79,6 +79,7 @@ stderr_rel() {
 
 # Regions, as fractions of the picture (x0 y0 x1 y1). The light's interior shows its emitted
 # radiance alone in both renders: it checks the light's RGB and the emission strength convention.
+# The top of the green wall, near the ceiling, sees the light almost edge-on (grazing emission).
 regions=(
   "whole-image     0.00 0.00 1.00 1.00"
   "light-interior  0.44 0.135 0.56 0.15"
@@ -86,6 +87,7 @@ regions=(
   "floor-front     0.20 0.88 0.45 0.95"
   "red-wall        0.03 0.30 0.18 0.70"
   "green-wall      0.82 0.30 0.97 0.70"
+  "green-wall-top  0.88 0.14 0.97 0.22"
   "ceiling         0.30 0.03 0.70 0.10"
   "tall-front      0.33 0.45 0.50 0.80"
   "short-front     0.50 0.70 0.72 0.90"
@@ -106,7 +108,8 @@ done
 if [[ "$depth" -eq 2 ]]; then
   echo "-- direct light against the exact value (Lambert's polygon formula, cornell_direct_exact.py):"
   printf '%-15s %-30s %-24s %s\n' region "exact R G B" "ours/exact - 1 (%)" "Cycles/exact - 1 (%)"
-  for r in "back back-wall 0.55 0.25 0.75 0.55" "green green-wall 0.82 0.30 0.97 0.70"; do
+  for r in "back back-wall 0.55 0.25 0.75 0.55" "green green-wall 0.82 0.30 0.97 0.70" \
+    "green green-wall-top 0.88 0.14 0.97 0.22"; do
     read -r wall name x0 y0 x1 y1 <<<"$r"
     box=$(rect "$x0" "$y0" "$x1" "$y1")
     x=$(python3 "$repo/tools/cycles/cornell_direct_exact.py" --res "$res" --wall "$wall" \
