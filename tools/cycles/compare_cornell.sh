@@ -7,11 +7,13 @@
 # Usage: tools/cycles/compare_cornell.sh [--res 128] [--spp 1024] [--depth 8] [--out DIR] [--reuse]
 #   --depth is Mitsuba's max_depth (2 = direct light only); Cycles gets max_bounces = depth - 2.
 #   --reuse: keep renders already in DIR (same settings) and only compare them.
+#   --light-casts-no-shadow: diagnostic, passed to cornell_box.py (the light hidden from Cycles'
+#   shadow rays; neutral for this scene, it measures what Cycles' shadow rays cost).
 # Needs blender and oiiotool (tools/setup.sh --bench) and build/bin/{render,exrcompare}.
 set -euo pipefail
 
 repo=$(cd "$(dirname "$0")/../.." && pwd)
-res=128 spp=1024 depth=8 out= reuse=0
+res=128 spp=1024 depth=8 out= reuse=0 cycles_extra=() tag=
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --res) res=$2; shift 2 ;;
@@ -19,6 +21,7 @@ while [[ $# -gt 0 ]]; do
     --depth) depth=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
     --reuse) reuse=1; shift ;;
+    --light-casts-no-shadow) cycles_extra=(--light-casts-no-shadow); tag=_noshadow; shift ;;
     *) echo "compare_cornell.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
@@ -30,7 +33,7 @@ bounces=$((depth - 2))
 out=${out:-$(mktemp -d)}
 mkdir -p "$out"
 ours="$out/ours_${res}_${spp}_d${depth}.exr"
-cycles="$out/cycles_${res}_${spp}_b${bounces}.exr"
+cycles="$out/cycles_${res}_${spp}_b${bounces}${tag}.exr"
 for tool in blender oiiotool; do
   command -v "$tool" >/dev/null || { echo "compare_cornell.sh: needs $tool (tools/setup.sh --bench)" >&2; exit 2; }
 done
@@ -44,7 +47,8 @@ else
     --spp "$spp" -q -o "$ours"
   mid=$(date +%s.%N)
   blender -b --factory-startup --python "$repo/tools/cycles/cornell_box.py" -- \
-    --out "$cycles" --spp "$spp" --res "$res" --max-bounces "$bounces" >"$out/cycles.log" 2>&1 ||
+    --out "$cycles" --spp "$spp" --res "$res" --max-bounces "$bounces" \
+    "${cycles_extra[@]}" >"$out/cycles.log" 2>&1 ||
     { tail -20 "$out/cycles.log" >&2; exit 1; }
   end=$(date +%s.%N)
   awk -v a="$start" -v b="$mid" -v c="$end" \
