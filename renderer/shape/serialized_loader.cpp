@@ -127,7 +127,10 @@ TriangleMesh load_serialized(const std::string& path, std::int64_t shape_index,
     if (table > data.size()) error("the end-of-file table is longer than the file");
     const unsigned char* at = &data[data.size() - table + entry * std::uint64_t(shape_index)];
     offset = version == 4 ? little_endian<std::uint64_t>(at) : little_endian<std::uint32_t>(at);
-    if (offset + 4 > data.size() - table) error("a mesh offset points past the meshes");
+    // Compared without adding to the file's offset: offset + 4 wraps for offsets near 2^64 (found
+    // by fuzz_serialized: an offset of 2^64 - 1 passed the check and indexed data[-1]).
+    if (offset > data.size() - table || data.size() - table - offset < 4)
+      error("a mesh offset points past the meshes");
     if (little_endian<std::uint16_t>(&data[offset]) != kSerializedMagic ||
         little_endian<std::uint16_t>(&data[offset + 2]) != version)
       error(fmt::format("no mesh header at offset {}", offset));

@@ -236,6 +236,12 @@ TEST_F(ShapesTest, HostileSerializedFilesEndInOneLocatedError) {
   std::string bad_offset = good;
   bad_offset[bad_offset.size() - 5] = '\x7f';
   expect_located(error_for(bad_offset, 1), "offset past the end");
+  // An offset of 2^64 - 1 (found by fuzz_serialized: offset + 4 wrapped, and it read data[-1]).
+  std::string wrapping_offset = good;
+  for (int k = 5; k <= 12; ++k) wrapping_offset[wrapping_offset.size() - k] = '\xff';
+  const std::string wrapped = error_for(wrapping_offset, 1);
+  expect_located(wrapped, "offset 2^64 - 1");
+  EXPECT_NE(wrapped.find("points past the meshes"), std::string::npos) << wrapped;
   std::string huge_count = good;
   for (int k = 1; k <= 4; ++k) huge_count[huge_count.size() - k] = '\xff';
   expect_located(error_for(huge_count, 7), "huge mesh count");
