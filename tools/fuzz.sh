@@ -3,6 +3,9 @@
 # for a stated time, from the seeds of tools/fuzz_seeds.sh plus the corpus earlier runs kept.
 # Usage: tools/fuzz.sh [SECONDS per target, default 180] [TARGET...]   (default: every target)
 #        FUZZ_JOBS=2 tools/fuzz.sh ...   runs two targets at a time (default 1: the machine is shared)
+#        FUZZ_CPU_SECONDS=1800 tools/fuzz.sh ...  stops each target after that much CPU time instead
+#          of SECONDS of wall time (a nice'd target on a busy machine gets a fraction of a core)
+#        FUZZ_NICE=19 (default 10): the priority the targets run at
 # Prints per target: wall and CPU seconds, executions, executions/s, corpus size, peak RSS, and the
 # findings. Exits non-zero on any crash, leak, timeout or out-of-memory; the reproducer is kept in
 # build-fuzz/artifacts/<target>/ (replay: build-fuzz/fuzz/<target> FILE).
@@ -32,6 +35,20 @@ max_len() {
   esac
 }
 
+# Sends SIGINT (libFuzzer prints its final statistics and exits) once PID has used SECONDS of CPU.
+stop_after_cpu() {
+  local pid=$1 budget=$2 ticks
+  ticks=$(getconf CLK_TCK)
+  while [[ -r /proc/$pid/stat ]]; do
+    # Fields 14 and 15 of /proc/PID/stat: user and system time in clock ticks (the name, field 2,
+    # has no spaces here).
+    local used
+    used=$(awk -v t="$ticks" '{print int(($14 + $15) / t)}' "/proc/$pid/stat" 2> /dev/null) || break
+    [[ $used -ge $budget ]] && { kill -INT "$pid" 2> /dev/null; break; }
+    sleep 5
+  done
+}
+
 run_one() {
   local t=$1 log=$build/logs/$1.log
   mkdir -p "$build/corpus/$t" "$build/artifacts/$t" "$build/logs"
@@ -49,10 +66,21 @@ run_one() {
   local start status=0
   start=$(date +%s.%N)
   local TIMEFORMAT='%U %S'
-  { time nice -n 10 "$build/fuzz/$t" "$build/corpus/$t" "$build/seeds/$t" "${dict[@]}" \
-      -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=1048576 -timeout=60 -max_len="$(max_len "$t")" -close_fd_mask=1 \
-      -artifact_prefix="$build/artifacts/$t/" -print_final_stats=1 > "$log" 2>&1; } \
-    2> "$log.cpu" || status=$?
+  local niceness=${FUZZ_NICE:-10} wall_limit=$seconds timeout=60
+  # At nice 19 a target gets almost nothing while the machine is busy: wall-clock limits stretch.
+  [[ $niceness -ge 15 ]] && timeout=600
+  [[ -n ${FUZZ_CPU_SECONDS:-} ]] && wall_limit=$((100 * FUZZ_CPU_SECONDS))
+  { time (
+      nice -n "$niceness" "$build/fuzz/$t" "$build/corpus/$t" "$build/seeds/$t" "${dict[@]}" \
+        -max_total_time="$wall_limit" -rss_limit_mb=2048 -malloc_limit_mb=1048576 -timeout="$timeout" -max_len="$(max_len "$t")" -close_fd_mask=1 \
+        -artifact_prefix="$build/artifacts/$t/" -print_final_stats=1 > "$log" 2>&1 &
+      pid=$! code=0
+      [[ -n ${FUZZ_CPU_SECONDS:-} ]] && stop_after_cpu "$pid" "$FUZZ_CPU_SECONDS" &
+      wait "$pid" || code=$?
+      # 72: libFuzzer's exit on SIGINT, which stop_after_cpu sends when the budget is spent.
+      [[ $code -eq 72 && -n ${FUZZ_CPU_SECONDS:-} ]] && code=0
+      exit $code
+    ); } 2> "$log.cpu" || status=$?
   local wall cpu execs rate rss found
   wall=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN {print b - a}')
   cpu=$(awk '{print $1 + $2}' "$log.cpu")
