@@ -52,8 +52,13 @@ struct ReadOptions {
 };
 
 // Reads the top mip level of the chosen part. Attributes carry the file's header metadata.
-// Integer formats (PNG, JPEG, 8/16-bit TIFF) come back scaled to [0, 1], not linearised.
+// Integer formats (PNG, JPEG, 8/16-bit TIFF) come back scaled to [0, 1], not linearised; for
+// them two encoding attributes (never written back) say how to decode: kBitsPerSampleAttribute
+// (int, 8 or 16) and, where the file or OpenImageIO names one, kColourSpaceAttribute
+// (OpenImageIO's name, e.g. "sRGB" or "Linear").
 Image read_image(const std::string& path, const ReadOptions& options = {});
+inline constexpr const char* kBitsPerSampleAttribute = "oiio:BitsPerSample";
+inline constexpr const char* kColourSpaceAttribute = "oiio:ColorSpace";
 
 enum class ExrPixelType { Half, Float };
 

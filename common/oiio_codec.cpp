@@ -142,6 +142,12 @@ Image read_oiio_pixels(const std::string& path, OIIO::ImageInput& in, const Read
                              ? Window{spec.full_x, spec.full_y, spec.full_width, spec.full_height}
                              : image.data_window;
   image.attributes = attributes_from_spec(spec);
+  // How the file stored its samples, for callers that decode them (the renderer's 8-bit textures
+  // are sRGB unless the file says linear). Encoding attributes: never written back.
+  if (spec.format.basetype == OIIO::TypeDesc::UINT8 || spec.format.basetype == OIIO::TypeDesc::UINT16)
+    image.attributes[kBitsPerSampleAttribute] = int(spec.format.size() * 8);
+  if (const std::string space = spec.get_string_attribute("oiio:ColorSpace"); !space.empty())
+    image.attributes[kColourSpaceAttribute] = space;
   return image;
 }
 

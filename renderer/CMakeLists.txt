@@ -59,7 +59,7 @@ add_library(darkroom_renderer
 target_include_directories(darkroom_renderer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(darkroom_renderer
   PUBLIC darkroom_common Imath::Imath TBB::tbb fmt::fmt
-  PRIVATE darkroom_warnings embree pugixml::pugixml tinyobjloader::tinyobjloader PkgConfig::OIIO
+  PRIVATE darkroom_warnings embree pugixml::pugixml tinyobjloader::tinyobjloader
           ZLIB::ZLIB)
 add_dependencies(darkroom_renderer darkroom_oiio)  # loaded at run time by image_io, not linked
 

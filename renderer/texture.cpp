@@ -1,11 +1,9 @@
 #include "renderer/texture.h"
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
-
 #include <cmath>
 
 #include "common/error.h"
+#include "common/image_io.h"
 #include "renderer/color.h"
 
 namespace darkroom {
@@ -109,29 +107,26 @@ Color texture_mean(const Texture& texture) {
 }
 
 BitmapTexture load_bitmap_texture(const std::string& path, bool raw) {
-  OIIO::ImageBuf buffer(path);
-  if (!buffer.read(0, 0, true, OIIO::TypeDesc::FLOAT))
-    fail("{}: cannot read texture: {}", path, buffer.geterror());
-  const OIIO::ImageSpec& spec = buffer.spec();
-  // The file's own sample type: spec() describes the float copy read() made of it.
-  const OIIO::TypeDesc stored = buffer.nativespec().format;
-  bool encoded = !raw && (stored.basetype == OIIO::TypeDesc::UINT8 ||
-                          stored.basetype == OIIO::TypeDesc::UINT16);
-  std::string space = spec.get_string_attribute("oiio:ColorSpace");
-  if (space == "Linear" || space == "linear") encoded = false;
-  int channels = spec.nchannels;
-  std::vector<float> values(std::size_t(spec.width) * spec.height * channels);
-  buffer.get_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, values.data());
-  auto texels = std::make_shared<std::vector<Color>>(std::size_t(spec.width) * spec.height);
+  const Image image = read_image(path);
+  const auto bits = image.attributes.find(kBitsPerSampleAttribute);
+  const auto space = image.attributes.find(kColourSpaceAttribute);
+  const bool linear = space != image.attributes.end() &&
+                      (std::get_if<std::string>(&space->second) != nullptr) &&
+                      (std::get<std::string>(space->second) == "Linear" ||
+                       std::get<std::string>(space->second) == "linear");
+  // 8- and 16-bit files hold sRGB-encoded values unless they say otherwise (Mitsuba's rule);
+  // float files (EXR, .hdr, PFM) are linear.
+  const bool encoded = !raw && bits != image.attributes.end() && !linear;
+  auto texels = std::make_shared<std::vector<Color>>(image.pixel_count());
   for (std::size_t i = 0; i < texels->size(); ++i) {
-    const float* p = values.data() + i * channels;
-    Color c = channels >= 3 ? Color(p[0], p[1], p[2]) : Color(p[0]);
+    const float* p = image.pixels.data() + i * image.channels;
+    Color c(p[0], p[1], p[2]);  // read_image gives RGB or RGBA (grey files expanded)
     (*texels)[i] = encoded ? srgb_to_linear(c) : c;
   }
   BitmapTexture t;
   t.texels = std::move(texels);
-  t.width = spec.width;
-  t.height = spec.height;
+  t.width = image.width;
+  t.height = image.height;
   return t;
 }
 

@@ -1,6 +1,6 @@
 // Textures: a value per surface point, looked up by (u, v) or, for the solid marble, by the point
 // in the shape's object space. Plain structs in a variant (lajolla style): a constant colour, a
-// bitmap read through OpenImageIO, Mitsuba's checkerboard, Darkroom's marble.
+// bitmap read through common's read_image, Mitsuba's checkerboard, Darkroom's marble.
 #pragma once
 
 #include <memory>
