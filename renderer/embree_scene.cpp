@@ -15,6 +15,7 @@ namespace darkroom {
 struct EmbreeScene::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
+  std::vector<RTCScene> group_scenes;  // one per Scene::shape_groups entry
   std::mutex error_mutex;
   std::string first_error;  // Embree's callback cannot throw through C code: remembered here
 };
@@ -89,6 +90,58 @@ void analytic_occluded(const RTCOccludedFunctionNArguments* args) {
     ray->tfar = -std::numeric_limits<float>::infinity();
 }
 
+// The Embree geometry of a mesh, sphere, disk or cylinder (not of an InstancedShape record).
+RTCGeometry new_shape_geometry(RTCDevice device, const Shape& shape) {
+  RTCGeometry geometry = nullptr;
+  if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry)) {
+    geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* vertices = static_cast<float*>(
+        rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                3 * sizeof(float), mesh->positions.size()));
+    auto* indices = static_cast<std::uint32_t*>(
+        rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                3 * sizeof(std::uint32_t), mesh->triangle_count()));
+    if (!vertices || !indices)
+      fail("Embree: cannot allocate a mesh of {} triangles", mesh->triangle_count());
+    for (std::size_t v = 0; v < mesh->positions.size(); ++v)
+      for (int k = 0; k < 3; ++k) vertices[3 * v + k] = mesh->positions[v][k];
+    std::copy(mesh->indices.begin(), mesh->indices.end(), indices);
+  } else if (std::holds_alternative<Disk>(shape.geometry) ||
+             std::holds_alternative<Cylinder>(shape.geometry)) {
+    geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(geometry, 1);
+    rtcSetGeometryUserData(geometry, const_cast<Shape*>(&shape));
+    rtcSetGeometryBoundsFunction(geometry, analytic_bounds, nullptr);
+    rtcSetGeometryIntersectFunction(geometry, analytic_intersect);
+    rtcSetGeometryOccludedFunction(geometry, analytic_occluded);
+  } else {
+    const auto& sphere = std::get<Sphere>(shape.geometry);
+    geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+        geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1));
+    if (!v) fail("Embree: cannot allocate a sphere");
+    v[0] = sphere.center.x;
+    v[1] = sphere.center.y;
+    v[2] = sphere.center.z;
+    v[3] = sphere.radius;
+  }
+  rtcCommitGeometry(geometry);
+  return geometry;
+}
+
+RTCScene new_scene(RTCDevice device) {
+  RTCScene scene = rtcNewScene(device);
+  // Robust traversal: no missed hits on shared triangle edges (the Cornell box's corners).
+  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+  return scene;
+}
+
+void attach(RTCScene scene, RTCGeometry geometry, int id) {
+  rtcAttachGeometryByID(scene, geometry, unsigned(id));
+  rtcReleaseGeometry(geometry);
+}
+
 }  // namespace
 
 EmbreeScene::EmbreeScene(const Scene& scene) : scene_(scene), impl_(std::make_unique<Impl>()) {
@@ -97,48 +150,31 @@ EmbreeScene::EmbreeScene(const Scene& scene) : scene_(scene), impl_(std::make_un
   if (!impl_->device)
     fail("cannot create the Embree device (error {})", int(rtcGetDeviceError(nullptr)));
   rtcSetDeviceErrorFunction(impl_->device, embree_error, impl_.get());
-  impl_->scene = rtcNewScene(impl_->device);
-  // Robust traversal: no missed hits on shared triangle edges (the Cornell box's corners).
-  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
-  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
-  for (std::size_t i = 0; i < scene.shapes.size(); ++i) {
-    const Shape& shape = scene.shapes[i];
-    RTCGeometry geometry = nullptr;
-    if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry)) {
-      geometry = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-      auto* vertices = static_cast<float*>(
-          rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                  3 * sizeof(float), mesh->positions.size()));
-      auto* indices = static_cast<std::uint32_t*>(
-          rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                  3 * sizeof(std::uint32_t), mesh->triangle_count()));
-      if (!vertices || !indices)
-        fail("Embree: cannot allocate a mesh of {} triangles", mesh->triangle_count());
-      for (std::size_t v = 0; v < mesh->positions.size(); ++v)
-        for (int k = 0; k < 3; ++k) vertices[3 * v + k] = mesh->positions[v][k];
-      std::copy(mesh->indices.begin(), mesh->indices.end(), indices);
-    } else if (std::holds_alternative<Disk>(shape.geometry) ||
-               std::holds_alternative<Cylinder>(shape.geometry)) {
-      geometry = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_USER);
-      rtcSetGeometryUserPrimitiveCount(geometry, 1);
-      rtcSetGeometryUserData(geometry, const_cast<Shape*>(&shape));
-      rtcSetGeometryBoundsFunction(geometry, analytic_bounds, nullptr);
-      rtcSetGeometryIntersectFunction(geometry, analytic_intersect);
-      rtcSetGeometryOccludedFunction(geometry, analytic_occluded);
-    } else {
-      const auto& sphere = std::get<Sphere>(shape.geometry);
-      geometry = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
-      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-          geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1));
-      if (!v) fail("Embree: cannot allocate a sphere");
-      v[0] = sphere.center.x;
-      v[1] = sphere.center.y;
-      v[2] = sphere.center.z;
-      v[3] = sphere.radius;
-    }
+  // A shapegroup is one scene of its own, committed once, with its shapes' indices as IDs.
+  for (const ShapeGroup& group : scene.shape_groups) {
+    impl_->group_scenes.push_back(new_scene(impl_->device));
+    for (std::size_t m = 0; m < group.shapes.size(); ++m)
+      attach(impl_->group_scenes.back(), new_shape_geometry(impl_->device, group.shapes[m]),
+             int(m));
+    rtcCommitScene(impl_->group_scenes.back());
+  }
+  // Geometry IDs are shape indices; an instance takes its first record's index, so a hit's
+  // shape is instID + geomID.
+  impl_->scene = new_scene(impl_->device);
+  for (std::size_t i = 0; i < scene.shapes.size(); ++i)
+    if (!std::holds_alternative<InstancedShape>(scene.shapes[i].geometry))
+      attach(impl_->scene, new_shape_geometry(impl_->device, scene.shapes[i]), int(i));
+  for (const Instance& instance : scene.instances) {
+    RTCGeometry geometry = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(geometry, impl_->group_scenes[instance.group]);
+    // Imath's row-vector matrix: rows 0-2 are the images of the axes, row 3 the translation,
+    // which is Embree's column-major 3x4 read column by column.
+    float xfm[12];
+    for (int row = 0; row < 4; ++row)
+      for (int k = 0; k < 3; ++k) xfm[3 * row + k] = instance.to_world[row][k];
+    rtcSetGeometryTransform(geometry, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
     rtcCommitGeometry(geometry);
-    rtcAttachGeometryByID(impl_->scene, geometry, unsigned(i));
-    rtcReleaseGeometry(geometry);
+    attach(impl_->scene, geometry, instance.first_shape);
   }
   rtcCommitScene(impl_->scene);
   if (!impl_->first_error.empty()) fail("{}", impl_->first_error);
@@ -147,6 +183,7 @@ EmbreeScene::EmbreeScene(const Scene& scene) : scene_(scene), impl_(std::make_un
 
 EmbreeScene::~EmbreeScene() {
   if (impl_->scene) rtcReleaseScene(impl_->scene);
+  for (RTCScene group : impl_->group_scenes) rtcReleaseScene(group);
   if (impl_->device) rtcReleaseDevice(impl_->device);
 }
 
@@ -171,6 +208,7 @@ bool EmbreeScene::intersect(const V3f& o, const V3f& d, float t_max, RayHit& hit
   rtcIntersect1(impl_->scene, &context, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
   hit.shape = int(rh.hit.geomID);
+  if (rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID) hit.shape += int(rh.hit.instID[0]);
   hit.primitive = rh.hit.primID;
   hit.u = rh.hit.u;
   hit.v = rh.hit.v;
@@ -199,13 +237,34 @@ bool EmbreeScene::occluded(const V3f& o, const V3f& d, float t_max) const {
 }
 
 SurfacePoint EmbreeScene::surface(const RayHit& hit, const V3f& o, const V3f& d) const {
-  SurfacePoint sp = geometry_surface(hit, o, d);
-  sp.p_object = transform_point(scene_.shapes[hit.shape].world_to_object, sp.p);
+  const Shape& shape = scene_.shapes[hit.shape];
+  SurfacePoint sp;
+  if (const auto* placed = std::get_if<InstancedShape>(&shape.geometry)) {
+    // Found in the group's space along the ray taken there (t is the same parameter: the
+    // direction is not renormalised), then taken to world, normals by the inverse transpose.
+    const Instance& instance = scene_.instances[placed->instance];
+    const Shape& member = scene_.shape_groups[instance.group].shapes[placed->member];
+    sp = geometry_surface(member, hit, transform_point(instance.world_to_group, o),
+                          transform_vector(instance.world_to_group, d));
+    const M44f normal_to_world = instance.world_to_group.transposed();
+    sp.p = transform_point(instance.to_world, sp.p);
+    V3f ng, ns;
+    normal_to_world.multDirMatrix(sp.ng, ng);
+    normal_to_world.multDirMatrix(sp.ns, ns);
+    sp.ng = normalize(ng);
+    sp.ns = normalize(ns);
+    // A non-uniform scale can tilt a grazing shading normal past the surface: keep it on the
+    // side of ng, as mesh_surface does.
+    if (dot(sp.ns, sp.ng) < 0) sp.ns = -sp.ns;
+  } else {
+    sp = geometry_surface(shape, hit, o, d);
+  }
+  sp.p_object = transform_point(shape.world_to_object, sp.p);
   return sp;
 }
 
-SurfacePoint EmbreeScene::geometry_surface(const RayHit& hit, const V3f& o, const V3f& d) const {
-  const Shape& shape = scene_.shapes[hit.shape];
+SurfacePoint EmbreeScene::geometry_surface(const Shape& shape, const RayHit& hit, const V3f& o,
+                                           const V3f& d) const {
   if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry))
     return mesh_surface(*mesh, hit.primitive, hit.u, hit.v, shape.flip_normals);
   if (std::holds_alternative<Disk>(shape.geometry) || std::holds_alternative<Cylinder>(shape.geometry)) {

@@ -1,6 +1,7 @@
 // The scene's geometry in Embree 3: one device (errors reported through its callback), one
 // robust scene, a triangle geometry per mesh and Embree's native spheres (refined analytically
-// by sphere_surface). Geometry IDs are shape indices.
+// by sphere_surface). Geometry IDs are shape indices. A shapegroup is a scene of its own, placed
+// by one Embree instance per <instance> (one level, as Mitsuba allows).
 #pragma once
 
 #include <memory>
@@ -36,8 +37,10 @@ class EmbreeScene {
   struct Impl;  // Embree handles (public only so the C error callback can name it)
 
  private:
-  // The surface from the geometry alone (surface() adds the object-space point).
-  SurfacePoint geometry_surface(const RayHit& hit, const V3f& o, const V3f& d) const;
+  // The surface of a mesh, sphere, disk or cylinder in the space of o and d (surface() adds
+  // instance transforms and the object-space point).
+  SurfacePoint geometry_surface(const Shape& shape, const RayHit& hit, const V3f& o,
+                                const V3f& d) const;
   const Scene& scene_;
   std::unique_ptr<Impl> impl_;
   double build_seconds_ = 0;

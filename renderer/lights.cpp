@@ -1,6 +1,7 @@
 #include "renderer/lights.h"
 
 #include <Imath/ImathBox.h>
+#include <Imath/ImathBoxAlgo.h>
 
 #include <algorithm>
 #include <cmath>
@@ -29,26 +30,43 @@ constexpr float kUniformSpherePdf = 1 / (4 * kPi);
 
 }  // namespace
 
-void scene_bounding_sphere(const Scene& scene, V3f& center, float& radius) {
-  Imath::Box3f box;
-  for (const Shape& shape : scene.shapes) {
-    // Spheres, disks and cylinders by boxes around them (a disk's and a tube's sphere of radius
-    // r about each end covers it): the radius only sets the power estimate of lights at infinity.
-    if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry)) {
-      for (const V3f& p : mesh->positions) box.extendBy(p);
-    } else if (const auto* s = std::get_if<Sphere>(&shape.geometry)) {
-      box.extendBy(s->center - V3f(s->radius));
-      box.extendBy(s->center + V3f(s->radius));
-    } else if (const auto* disk = std::get_if<Disk>(&shape.geometry)) {
-      box.extendBy(disk->center - V3f(disk->radius));
-      box.extendBy(disk->center + V3f(disk->radius));
-    } else if (const auto* c = std::get_if<Cylinder>(&shape.geometry)) {
-      for (const V3f& end : {c->p0, c->p0 + c->axis * c->length}) {
-        box.extendBy(end - V3f(c->radius));
-        box.extendBy(end + V3f(c->radius));
-      }
+namespace {
+
+// Spheres, disks and cylinders by boxes around them (a disk's and a tube's sphere of radius r
+// about each end covers it): the radius only sets the power estimate of lights at infinity.
+// An instanced shape by its mesh vertices, or the corners of its box, taken to world.
+void extend_bounds(Imath::Box3f& box, const Shape& shape, const Scene& scene) {
+  if (const auto* placed = std::get_if<InstancedShape>(&shape.geometry)) {
+    const Instance& instance = scene.instances[placed->instance];
+    const Shape& member = scene.shape_groups[instance.group].shapes[placed->member];
+    if (const auto* mesh = std::get_if<TriangleMesh>(&member.geometry)) {
+      for (const V3f& p : mesh->positions) box.extendBy(transform_point(instance.to_world, p));
+      return;
+    }
+    Imath::Box3f local;
+    extend_bounds(local, member, scene);
+    box.extendBy(Imath::transform(local, instance.to_world));
+  } else if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry)) {
+    for (const V3f& p : mesh->positions) box.extendBy(p);
+  } else if (const auto* s = std::get_if<Sphere>(&shape.geometry)) {
+    box.extendBy(s->center - V3f(s->radius));
+    box.extendBy(s->center + V3f(s->radius));
+  } else if (const auto* disk = std::get_if<Disk>(&shape.geometry)) {
+    box.extendBy(disk->center - V3f(disk->radius));
+    box.extendBy(disk->center + V3f(disk->radius));
+  } else if (const auto* c = std::get_if<Cylinder>(&shape.geometry)) {
+    for (const V3f& end : {c->p0, c->p0 + c->axis * c->length}) {
+      box.extendBy(end - V3f(c->radius));
+      box.extendBy(end + V3f(c->radius));
     }
   }
+}
+
+}  // namespace
+
+void scene_bounding_sphere(const Scene& scene, V3f& center, float& radius) {
+  Imath::Box3f box;
+  for (const Shape& shape : scene.shapes) extend_bounds(box, shape, scene);
   if (box.isEmpty()) {
     center = V3f(0);
     radius = 0;

@@ -48,7 +48,15 @@ struct Cylinder {
   float length = 1, radius = 1;
 };
 
-using ShapeGeometry = std::variant<TriangleMesh, Sphere, Disk, Cylinder>;
+// A shape of a <shapegroup> placed by an <instance>: the geometry is the group's member
+// (Scene::shape_groups[...].shapes[member], in the group's space, traced through an Embree
+// instance), Scene::instances[instance] takes it to world space.
+struct InstancedShape {
+  int instance = -1;
+  int member = -1;
+};
+
+using ShapeGeometry = std::variant<TriangleMesh, Sphere, Disk, Cylinder, InstancedShape>;
 
 struct Shape {
   ShapeGeometry geometry;
@@ -57,6 +65,21 @@ struct Shape {
   Color emission{0};          // area emitter radiance (front side only, as Mitsuba)
   M44f world_to_object;       // its to_world undone: where solid textures (marble) look
   bool emissive() const { return !is_black(emission); }
+};
+
+// Mitsuba's shapegroup: its shapes in the group's own space, stored (and given a BVH) once
+// however many instances place it. Its shapes never emit (the parser refuses it).
+struct ShapeGroup {
+  std::vector<Shape> shapes;
+};
+
+// Mitsuba's instance: a shapegroup under an affine to_world. Scene::shapes holds one
+// InstancedShape record per member, at first_shape + member, so a shape index names an
+// instanced shape as it would name its flattened copy.
+struct Instance {
+  int group = -1;  // into Scene::shape_groups
+  M44f to_world, world_to_group;
+  int first_shape = -1;
 };
 
 struct PointLight {
@@ -89,6 +112,8 @@ struct Scene {
   Camera camera;
   std::vector<Bsdf> bsdfs;
   std::vector<Shape> shapes;
+  std::vector<ShapeGroup> shape_groups;
+  std::vector<Instance> instances;
   std::vector<PointLight> point_lights;
   std::vector<SpotLight> spot_lights;
   std::vector<DirectionalLight> directional_lights;

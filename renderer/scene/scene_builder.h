@@ -19,8 +19,8 @@ struct BuildContext {
   std::map<std::string, BitmapTexture> bitmaps;
   std::string scene_file;                   // for resolve_file: Mitsuba's file resolver
   std::vector<std::string> search_folders;  // <path> folders, in document order
-  // Mesh files of shapegroup members, read once however many instances copy them.
-  std::map<const SceneObject*, TriangleMesh> group_meshes;
+  // Shapegroups already built, as indices into Scene::shape_groups.
+  std::map<const SceneObject*, int> group_index;
 };
 
 // A file name of a property, found as Mitsuba's file resolver finds it (resolve_scene_path: the
@@ -33,14 +33,17 @@ int build_bsdf(BuildContext& ctx, SceneObject& object);
 // A colour parameter that may also be a nested or referenced <texture name="...">.
 Texture build_texture_parameter(BuildContext& ctx, SceneObject& owner, const std::string& name,
                                 const Color& fallback);
-// A shape, or for an instance the shapes of its shapegroup, into ctx.scene; parent_to_world is
-// an enclosing instance's transform (applied after the shape's own).
-void build_shape(BuildContext& ctx, SceneObject& object, const M44f& parent_to_world = M44f());
-// shape_objects.cpp: the geometry of every shape type in world space (empty: a mesh file
-// without triangles), and instances flattened into world-space copies of their group's shapes.
+// A shape, or for an instance the records of its shapegroup's shapes, into ctx.scene.
+void build_shape(BuildContext& ctx, SceneObject& object);
+// A shape that is neither a shapegroup nor an instance, in the space its to_world leads to (the
+// world, or a shapegroup's space); nullopt for a mesh file without triangles.
+std::optional<Shape> build_plain_shape(BuildContext& ctx, SceneObject& object);
+// shape_objects.cpp: the geometry of every shape type under to_world (empty: a mesh file
+// without triangles), and instances: their shapegroup built once into Scene::shape_groups, a
+// Scene::instances entry and one InstancedShape record per member.
 ShapeGeometry build_geometry(BuildContext& ctx, SceneObject& object, const M44f& to_world,
                              bool& empty);
-void build_instance(BuildContext& ctx, SceneObject& instance, const M44f& parent_to_world);
+void build_instance(BuildContext& ctx, SceneObject& instance);
 // A free-standing <emitter> (scene_emitters.cpp).
 void build_emitter(BuildContext& ctx, SceneObject& object);
 

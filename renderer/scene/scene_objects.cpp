@@ -208,15 +208,20 @@ int build_bsdf(BuildContext& ctx, SceneObject& object) {
   return index;
 }
 
-void build_shape(BuildContext& ctx, SceneObject& o, const M44f& parent_to_world) {
+void build_shape(BuildContext& ctx, SceneObject& o) {
   if (o.type == "shapegroup") return;  // built where an instance names it
   if (o.type == "instance") {
-    build_instance(ctx, o, parent_to_world);
+    build_instance(ctx, o);
     return;
   }
+  if (std::optional<Shape> shape = build_plain_shape(ctx, o))
+    ctx.scene.shapes.push_back(std::move(*shape));
+}
+
+std::optional<Shape> build_plain_shape(BuildContext& ctx, SceneObject& o) {
   Shape shape;
   bool empty = false;  // a mesh file with no triangle: nothing to trace or to sample as a light
-  const M44f to_world = o.get_transform("to_world", M44f()) * parent_to_world;
+  const M44f to_world = o.get_transform("to_world", M44f());
   shape.geometry = build_geometry(ctx, o, to_world, empty);
   shape.world_to_object = to_world.inverse();
   shape.flip_normals = o.get_boolean("flip_normals", false);
@@ -245,7 +250,8 @@ void build_shape(BuildContext& ctx, SceneObject& o, const M44f& parent_to_world)
                                                child.object->where.str(), tag));
   }
   o.report_unused(ctx.scene.warnings);
-  if (!empty) ctx.scene.shapes.push_back(std::move(shape));
+  if (empty) return std::nullopt;
+  return shape;
 }
 
 }  // namespace darkroom

@@ -1,7 +1,7 @@
 // The geometry of Mitsuba's shapes from their XML objects: meshes (obj, ply, serialized),
-// rectangle, cube, sphere, disk, cylinder; and instances of shapegroups, flattened into
-// world-space copies (no Embree instancing: each instance costs a full copy of its group; a
-// group's mesh files are read once).
+// rectangle, cube, sphere, disk, cylinder; and instances of shapegroups, which Embree traces as
+// instances (embree_scene.cpp): a group's shapes are built once in the group's space, and each
+// instance adds only its transform and one small record per member to Scene::shapes.
 #include <cmath>
 
 #include "common/error.h"
@@ -125,8 +125,7 @@ TriangleMesh load_mesh_file(BuildContext& ctx, SceneObject& o) {
 ShapeGeometry build_geometry(BuildContext& ctx, SceneObject& o, const M44f& to_world,
                              bool& empty) {
   if (o.type == "obj" || o.type == "ply" || o.type == "serialized") {
-    auto cached = ctx.group_meshes.find(&o);
-    TriangleMesh mesh = cached != ctx.group_meshes.end() ? cached->second : load_mesh_file(ctx, o);
+    TriangleMesh mesh = load_mesh_file(ctx, o);
     transform_mesh(mesh, to_world);
     empty = mesh.triangle_count() == 0;
     return mesh;
@@ -176,18 +175,13 @@ ShapeGeometry build_geometry(BuildContext& ctx, SceneObject& o, const M44f& to_w
                                o.type));
 }
 
-void build_instance(BuildContext& ctx, SceneObject& o, const M44f& parent_to_world) {
-  auto groups = o.children_with("shape");
-  if (groups.size() != 1 || groups[0]->type != "shapegroup")
-    fail_at(o.where, "an instance needs exactly one <ref> to a shapegroup");
-  for (const ObjectChild& child : o.children)
-    if (child.object->tag != "shape")
-      fail_at(child.object->where, fmt::format("<{}> inside an instance is not supported (its "
-                                               "shapegroup's shapes carry their BSDFs)",
-                                               child.object->tag));
-  SceneObject& group = *groups[0];
-  const M44f to_world = o.get_transform("to_world", M44f()) * parent_to_world;
-  o.report_unused(ctx.scene.warnings);
+namespace {
+
+// A shapegroup's shapes in its own space, built the first time an instance names it.
+int build_group(BuildContext& ctx, SceneObject& group) {
+  auto built = ctx.group_index.find(&group);
+  if (built != ctx.group_index.end()) return built->second;
+  ShapeGroup shapes;
   for (const ObjectChild& child : group.children) {
     SceneObject& member = *child.object;
     if (member.tag != "shape")
@@ -196,12 +190,49 @@ void build_instance(BuildContext& ctx, SceneObject& o, const M44f& parent_to_wor
       fail_at(member.where, "shapegroups cannot nest (Mitsuba refuses it too)");
     if (!member.children_with("emitter").empty())
       fail_at(member.where, "a shape in a shapegroup cannot emit (Mitsuba refuses it too)");
-    if ((member.type == "obj" || member.type == "ply" || member.type == "serialized") &&
-        !ctx.group_meshes.count(&member))
-      ctx.group_meshes.emplace(&member, load_mesh_file(ctx, member));
-    build_shape(ctx, member, to_world);
+    if (std::optional<Shape> shape = build_plain_shape(ctx, member))
+      shapes.shapes.push_back(std::move(*shape));
   }
   group.report_unused(ctx.scene.warnings);
+  const int index = int(ctx.scene.shape_groups.size());
+  ctx.scene.shape_groups.push_back(std::move(shapes));
+  ctx.group_index.emplace(&group, index);
+  return index;
+}
+
+}  // namespace
+
+void build_instance(BuildContext& ctx, SceneObject& o) {
+  auto groups = o.children_with("shape");
+  if (groups.size() != 1 || groups[0]->type != "shapegroup")
+    fail_at(o.where, "an instance needs exactly one <ref> to a shapegroup");
+  for (const ObjectChild& child : o.children)
+    if (child.object->tag != "shape")
+      fail_at(child.object->where, fmt::format("<{}> inside an instance is not supported (its "
+                                               "shapegroup's shapes carry their BSDFs)",
+                                               child.object->tag));
+  Instance instance;
+  instance.group = build_group(ctx, *groups[0]);
+  instance.to_world = o.get_transform("to_world", M44f());
+  if (instance.to_world.determinant() == 0)
+    fail_at(o.where, "an instance's to_world must be invertible");
+  instance.world_to_group = instance.to_world.inverse();
+  instance.first_shape = int(ctx.scene.shapes.size());
+  o.report_unused(ctx.scene.warnings);
+  const std::vector<Shape>& members = ctx.scene.shape_groups[instance.group].shapes;
+  if (members.empty()) return;
+  const int index = int(ctx.scene.instances.size());
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    Shape record;
+    record.geometry = InstancedShape{index, int(m)};
+    record.bsdf = members[m].bsdf;
+    record.flip_normals = members[m].flip_normals;
+    // World to the member's object space: out of the instance, then out of the member's own
+    // to_world.
+    record.world_to_object = instance.world_to_group * members[m].world_to_object;
+    ctx.scene.shapes.push_back(std::move(record));
+  }
+  ctx.scene.instances.push_back(instance);
 }
 
 }  // namespace darkroom

@@ -27,7 +27,11 @@ TEST(Mitsuba3SceneTest, EveryElementLoadsWithoutWarnings) {
   // disk, rectangle, sphere, cylinder, cube, obj, ply, serialized, 2 instances x 2 shapes
   ASSERT_EQ(scene.shapes.size(), 12u);
   int disks = 0, cylinders = 0, spheres = 0, meshes = 0, emissive = 0;
-  for (const Shape& shape : scene.shapes) {
+  for (Shape shape : scene.shapes) {
+    if (const auto* placed = std::get_if<InstancedShape>(&shape.geometry)) {
+      const Instance& instance = scene.instances[placed->instance];
+      shape.geometry = scene.shape_groups[instance.group].shapes[placed->member].geometry;
+    }
     disks += std::holds_alternative<Disk>(shape.geometry);
     cylinders += std::holds_alternative<Cylinder>(shape.geometry);
     spheres += std::holds_alternative<Sphere>(shape.geometry);

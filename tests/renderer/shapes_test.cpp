@@ -271,7 +271,7 @@ TEST_F(ShapesTest, HostileSerializedFilesEndInOneLocatedError) {
   expect_located(error_for(corrupt), "corrupt zlib");
 }
 
-TEST_F(ShapesTest, InstancesAreWorldSpaceCopiesOfTheirGroup) {
+TEST_F(ShapesTest, InstancesPlaceOneStoredGroup) {
   write_text(path("t.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   Scene scene = scene_of(R"(
   <shape type="shapegroup" id="group">
@@ -284,15 +284,44 @@ TEST_F(ShapesTest, InstancesAreWorldSpaceCopiesOfTheirGroup) {
     <transform name="to_world"><translate value="10, 0, 0"/></transform></shape>
   <shape type="instance"><ref id="group"/>
     <transform name="to_world"><scale value="2"/><translate value="0, 5, 0"/></transform></shape>)");
+  // The group once, in its own space; a record per instance and member, in flattened order.
+  ASSERT_EQ(scene.shape_groups.size(), 1u);
+  ASSERT_EQ(scene.shape_groups[0].shapes.size(), 2u);
+  EXPECT_EQ(std::get<TriangleMesh>(scene.shape_groups[0].shapes[1].geometry).positions[1],
+            V3f(1, 0, 1));
+  ASSERT_EQ(scene.instances.size(), 2u);
+  EXPECT_EQ(scene.instances[1].first_shape, 2);
   ASSERT_EQ(scene.shapes.size(), 4u);
-  EXPECT_EQ(std::get<Sphere>(scene.shapes[0].geometry).center, V3f(10, 0, 0));
-  EXPECT_EQ(std::get<TriangleMesh>(scene.shapes[1].geometry).positions[1], V3f(11, 0, 1));
-  EXPECT_EQ(std::get<Sphere>(scene.shapes[2].geometry).center, V3f(0, 5, 0));
-  EXPECT_FLOAT_EQ(std::get<Sphere>(scene.shapes[2].geometry).radius, 1);
-  // The shape's own transform first, then the instance's: (0,0,1) scaled by 2, moved up by 5.
-  EXPECT_EQ(std::get<TriangleMesh>(scene.shapes[3].geometry).positions[0], V3f(0, 5, 2));
+  for (int i = 0; i < 4; ++i) {
+    const auto& placed = std::get<InstancedShape>(scene.shapes[i].geometry);
+    EXPECT_EQ(placed.instance, i / 2);
+    EXPECT_EQ(placed.member, i % 2);
+  }
   EXPECT_EQ(scene.shapes[1].bsdf, scene.shapes[3].bsdf);  // one BSDF, shared
   EXPECT_TRUE(scene.warnings.empty() || scene.warnings[0].find("no <sensor>") != std::string::npos);
+  // Traced through the instances: the second one's sphere has centre (0, 5, 0), radius 1.
+  EmbreeScene embree(scene);
+  RayHit hit;
+  const V3f o(0.3f, 5, -10), down(0, 0, 1);
+  ASSERT_TRUE(embree.intersect(o, down, kInfinity, hit));
+  EXPECT_EQ(hit.shape, 2);
+  SurfacePoint sp = embree.surface(hit, o, down);
+  const float z = -std::sqrt(1 - 0.09f);
+  EXPECT_NEAR((sp.p - V3f(0.3f, 5, z)).length(), 0, 1e-5);
+  EXPECT_NEAR((sp.ng - V3f(0.3f, 0, z)).length(), 0, 1e-5);
+  EXPECT_NEAR((sp.p_object - V3f(0.15f, 0, z / 2)).length(), 0, 1e-5);
+  // The first one's triangle: (0,0,1) moved by its own to_world, then by 10 along x; its
+  // object space is the file's.
+  const V3f above(10.25f, 0.25f, 4);
+  ASSERT_TRUE(embree.intersect(above, -down, kInfinity, hit));
+  EXPECT_EQ(hit.shape, 1);
+  EXPECT_NEAR(hit.t, 3, 1e-5);
+  sp = embree.surface(hit, above, -down);
+  EXPECT_NEAR((sp.p - V3f(10.25f, 0.25f, 1)).length(), 0, 1e-5);
+  EXPECT_NEAR((sp.p_object - V3f(0.25f, 0.25f, 0)).length(), 0, 1e-5);
+  EXPECT_TRUE(embree.occluded(above, -down, 3.1f));
+  EXPECT_FALSE(embree.occluded(above, -down, 2.9f));
+  EXPECT_FALSE(embree.intersect(V3f(0.25f, 0.25f, 4), -down, kInfinity, hit));  // no group at 0
   std::string e = error_of(R"(<shape type="shapegroup" id="g">
   <shape type="sphere"><emitter type="area"/></shape></shape>
   <shape type="instance"><ref id="g"/></shape>)");
