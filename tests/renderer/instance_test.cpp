@@ -54,7 +54,8 @@ std::string lat_long_obj(int rings, int segments, double bump) {
   auto vertex = [&](int i, int j) { return i * (segments + 1) + j + 1; };
   for (int i = 0; i < rings; ++i)
     for (int j = 0; j < segments; ++j) {
-      const int a = vertex(i, j), b = vertex(i + 1, j), c = vertex(i + 1, j + 1), d = vertex(i, j + 1);
+      const int a = vertex(i, j), b = vertex(i + 1, j), c = vertex(i + 1, j + 1),
+                d = vertex(i, j + 1);
       if (i > 0) obj += fmt::format("f {0}/{0}/{0} {1}/{1}/{1} {2}/{2}/{2}\n", a, b, d);
       if (i < rings - 1) obj += fmt::format("f {0}/{0}/{0} {1}/{1}/{1} {2}/{2}/{2}\n", b, c, d);
     }
@@ -89,7 +90,8 @@ std::string placed(const std::vector<Member>& members, const std::vector<std::st
   return body;
 }
 
-const std::string kMarble = R"(<bsdf type="diffuse" id="marble"><texture type="marble" name="reflectance">
+const std::string kMarble =
+    R"(<bsdf type="diffuse" id="marble"><texture type="marble" name="reflectance">
     <float name="scale" value="2"/><rgb name="color0" value="0.9, 0.8, 0.7"/>
     <rgb name="color1" value="0.1, 0.2, 0.4"/></texture></bsdf>
   <bsdf type="diffuse" id="grey"><rgb name="reflectance" value="0.6, 0.5, 0.4"/></bsdf>
@@ -143,8 +145,10 @@ TEST_F(InstanceTest, RendersAsTheFlattenedScene) {
   settings.spp = 16;
   settings.seed = 5;
   settings.aov_albedo = settings.aov_normal = true;
-  const Image flat = render("flat.xml", "2,-9,6", 45, rest + placed(members, instances, false), settings);
-  const Image inst = render("inst.xml", "2,-9,6", 45, rest + placed(members, instances, true), settings);
+  const Image flat =
+      render("flat.xml", "2,-9,6", 45, rest + placed(members, instances, false), settings);
+  const Image inst =
+      render("inst.xml", "2,-9,6", 45, rest + placed(members, instances, true), settings);
   const double largest = largest_difference(flat, inst);
   fmt::print("instanced vs flattened: largest relative pixel difference {:.3g}\n", largest);
   EXPECT_LT(largest, 1e-4);  // float rounding of the transforms, through every bounce
@@ -164,12 +168,15 @@ TEST_F(InstanceTest, NonUniformScaleKeepsNormalsRight) {
   const std::string bsdf = R"(<bsdf type="diffuse"><rgb name="reflectance" value="0.6"/></bsdf>)";
   const std::string transform =
       R"(<scale x="0.6" y="1.7" z="1.1"/><rotate x="1" y="2" z="0.5" angle="40"/>)";
-  for (const std::string& shape :
-       {R"(<shape type="obj"><string name="filename" value="ball.obj"/><boolean name="face_normals" value="true"/>)",
-        R"(<shape type="sphere">)"}) {
+  for (
+      const std::string& shape :
+      {R"(<shape type="obj"><string name="filename" value="ball.obj"/><boolean name="face_normals" value="true"/>)",
+       R"(<shape type="sphere">)"}) {
     const std::string body = "<shape type=\"shapegroup\" id=\"g\">" + shape + bsdf +
                              "</shape></shape><shape type=\"instance\"><ref id=\"g\"/>"
-                             "<transform name=\"to_world\">" + transform + "</transform></shape>"
+                             "<transform name=\"to_world\">" +
+                             transform +
+                             "</transform></shape>"
                              "<emitter type=\"constant\"/>";
     for (LightStrategy strategy : {LightStrategy::BsdfOnly, LightStrategy::Mis}) {
       RenderSettings settings;
@@ -178,8 +185,8 @@ TEST_F(InstanceTest, NonUniformScaleKeepsNormalsRight) {
       // Close enough that the object fills the view.
       const Image image = render("furnace.xml", "0,-4,0", 8, body, settings);
       const ChannelStats s = channel_stats(image, 0);
-      fmt::print("instanced furnace {} strategy {}: {:.6f} +- {:.6f} (exact 0.6)\n", shape.substr(0, 25),
-                 int(strategy), s.mean, s.standard_error);
+      fmt::print("instanced furnace {} strategy {}: {:.6f} +- {:.6f} (exact 0.6)\n",
+                 shape.substr(0, 25), int(strategy), s.mean, s.standard_error);
       if (strategy == LightStrategy::BsdfOnly) {
         for (int y = 0; y < image.height; ++y)
           for (int x = 0; x < image.width; ++x)
@@ -206,8 +213,10 @@ TEST_F(InstanceTest, MarbleAndNormalsOfAnInstanceAreTheFlattenedOnes) {
   settings.strategy = LightStrategy::BsdfOnly;
   settings.aov_normal = true;
   const std::string rest = kMarble + "<emitter type=\"constant\"/>";
-  const Image flat = render("flat.xml", "0,-6,0", 25, rest + placed(members, instances, false), settings);
-  const Image inst = render("inst.xml", "0,-6,0", 25, rest + placed(members, instances, true), settings);
+  const Image flat =
+      render("flat.xml", "0,-6,0", 25, rest + placed(members, instances, false), settings);
+  const Image inst =
+      render("inst.xml", "0,-6,0", 25, rest + placed(members, instances, true), settings);
   const double largest = largest_difference(flat, inst);
   fmt::print("marble instanced vs flattened: largest relative pixel difference {:.3g}\n", largest);
   EXPECT_LT(largest, 1e-4);
