@@ -119,8 +119,8 @@ double largest_difference(const Image& a, const Image& b) {
 
 TEST_F(InstanceTest, RendersAsTheFlattenedScene) {
   write_text(path("lumpy.obj"), lat_long_obj(16, 24, 0.2));
-  // A smooth textured mesh, an analytic sphere and disk, under rotations, uniform scales and
-  // translations; a floor and an area light; full paths with MIS.
+  // A smooth textured mesh, an analytic sphere and disk, under rotations, uniform scales,
+  // translations and a mirror; a floor and an area light; full paths with MIS.
   const std::vector<Member> members = {
       {R"(<shape type="obj"><string name="filename" value="lumpy.obj"/>)", R"(<ref id="marble"/>)",
        R"(<rotate z="1" angle="20"/><translate value="0, 0, 0.3"/>)"},
@@ -132,7 +132,8 @@ TEST_F(InstanceTest, RendersAsTheFlattenedScene) {
   const std::vector<std::string> instances = {
       R"(<rotate x="1" y="1" angle="35"/><scale value="1.2"/><translate value="-1, 1, 0"/>)",
       R"(<rotate z="1" angle="-70"/><scale value="0.8"/><translate value="1.5, -1, 0.2"/>)",
-      R"(<rotate y="1" angle="180"/><translate value="0, -3, 1"/>)"};
+      R"(<rotate y="1" angle="180"/><translate value="0, -3, 1"/>)",
+      R"(<scale x="-1"/><translate value="3, 2, 0"/>)"};  // a mirror: front sides must stay
   const std::string rest = kMarble + R"(
   <shape type="rectangle"><transform name="to_world"><scale value="10"/>
     <translate value="0, 0, -1.6"/></transform><ref id="grey"/></shape>

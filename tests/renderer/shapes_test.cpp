@@ -326,6 +326,9 @@ TEST_F(ShapesTest, InstancesPlaceOneStoredGroup) {
   <shape type="sphere"><emitter type="area"/></shape></shape>
   <shape type="instance"><ref id="g"/></shape>)");
   EXPECT_NE(e.find("s.xml:3: a shape in a shapegroup cannot emit"), std::string::npos) << e;
+  e = error_of(R"(<shape type="shapegroup" id="g"><shape type="sphere"/></shape>
+  <shape type="instance"><ref id="g"/><transform name="to_world"><scale z="0"/></transform></shape>)");
+  EXPECT_NE(e.find("s.xml:3: an instance's to_world must be invertible"), std::string::npos) << e;
   e = error_of("<shape type=\"instance\"/>");
   EXPECT_NE(e.find("s.xml:2: an instance needs exactly one <ref> to a shapegroup"), std::string::npos) << e;
 }
