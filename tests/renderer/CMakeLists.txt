@@ -26,6 +26,7 @@ darkroom_add_gtest(renderer_test LABELS unit
     sampler_test.cpp
     compare_test.cpp
     mitsuba3_scene_test.cpp
+    sun_floor_test.cpp
     radiance_experiment_test.cpp
   LIBS darkroom_renderer darkroom_tonemap darkroom_merge ZLIB::ZLIB)
 

@@ -1,6 +1,6 @@
 # Renders scenes/cornell_box.xml with Blender Cycles 3.4 (CPU, headless) as an independent reference
 # for `render`: same geometry (the scene's OBJ files), reflectances, light, camera and film, and the
-# Cycles settings that make the two comparable (issue 11, section 3).
+# Cycles settings that make the two comparable (issue 11, section 3; tools/cycles/cycles_common.py).
 #
 #   blender -b --factory-startup --python tools/cycles/cornell_box.py -- \
 #       --out cycles.exr --spp 1024 --res 128 --max-bounces 6 [--seed 0] [--threads 0]
@@ -9,13 +9,14 @@
 # max_bounces counts only the bounces in between, so max_depth = max_bounces + 2 (max_depth 2, direct
 # light only, is max_bounces 0). Writes a linear float EXR (channels R, G, B, A), to be read with
 # `exrcompare --spp N`: Cycles stores no per-sample variance.
-import argparse
-import math
 import os
 import sys
 
 import bpy
-from mathutils import Matrix, Vector
+from mathutils import Vector
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import cycles_common as cc  # noqa: E402
 
 SCENE_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scenes", "cornell_box")
 
@@ -44,39 +45,17 @@ UP = Vector((0.0, 1.0, 0.0))
 FOV_Y_DEG = 39.3077
 
 
-def parse_args():
-    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
-    p = argparse.ArgumentParser(prog="cornell_box.py")
-    p.add_argument("--out", required=True, help="output EXR")
-    p.add_argument("--spp", type=int, default=1024)
-    p.add_argument("--res", type=int, default=256)
-    p.add_argument("--max-bounces", type=int, default=6, help="Mitsuba max_depth - 2")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--threads", type=int, default=0, help="0: all cores")
+def add_args(p):
     p.add_argument("--light-casts-no-shadow", action="store_true",
                    help="diagnostic: hide the light quad from shadow rays (it shadows nothing but "
                         "itself here; shows how much of Cycles' deficit is its shadow rays "
                         "hitting the light they aim at)")
-    return p.parse_args(argv)
-
-
-def diffuse_material(name, rgb):
-    m = bpy.data.materials.new(name)
-    m.use_nodes = True
-    nodes, links = m.node_tree.nodes, m.node_tree.links
-    nodes.clear()
-    out = nodes.new("ShaderNodeOutputMaterial")
-    bsdf = nodes.new("ShaderNodeBsdfDiffuse")
-    bsdf.inputs["Color"].default_value = (*rgb, 1.0)
-    bsdf.inputs["Roughness"].default_value = 0.0  # Lambert, not Oren-Nayar
-    links.new(bsdf.outputs["BSDF"], out.inputs["Surface"])
-    return m, nodes, links, bsdf, out
 
 
 def light_material(rgb_reflectance):
     # Mitsuba's area light emits from the front side only; Cycles' mesh emission is two-sided, so the
     # strength is multiplied by (1 - Backfacing). The light's diffuse BSDF reflects on both sides.
-    m, nodes, links, bsdf, out = diffuse_material("light", rgb_reflectance)
+    m, nodes, links, bsdf, out = cc.diffuse_material("light", rgb_reflectance)
     emission = nodes.new("ShaderNodeEmission")
     emission.inputs["Color"].default_value = (*LIGHT_RGB, 1.0)
     geometry = nodes.new("ShaderNodeNewGeometry")
@@ -96,9 +75,7 @@ def light_material(rgb_reflectance):
 
 
 def build_scene(args):
-    for obj in list(bpy.data.objects):
-        bpy.data.objects.remove(obj, do_unlink=True)
-    scene = bpy.context.scene
+    cc.clear_scene()
 
     for name, rgb in REFLECTANCE.items():
         before = set(bpy.data.objects)
@@ -107,7 +84,7 @@ def build_scene(args):
         bpy.ops.import_scene.obj(filepath=os.path.join(SCENE_DIR, name + ".obj"),
                                  axis_forward="Y", axis_up="Z")
         imported = [o for o in bpy.data.objects if o not in before]
-        mat = light_material(rgb) if name == "light" else diffuse_material(name, rgb)[0]
+        mat = light_material(rgb) if name == "light" else cc.diffuse_material(name, rgb)[0]
         for obj in imported:
             obj.data.materials.clear()
             obj.data.materials.append(mat)
@@ -116,96 +93,18 @@ def build_scene(args):
             if name == "light" and args.light_casts_no_shadow:
                 obj.visible_shadow = False
 
-    # Camera: Blender's camera looks down its local -Z with +Y up; Mitsuba's looks down +Z with
-    # image right = dir x up.
-    d = (TARGET - ORIGIN).normalized()
-    right = d.cross(UP).normalized()
-    up = right.cross(d)
-    rot = Matrix((right, up, -d)).transposed()
-    cam_data = bpy.data.cameras.new("camera")
-    cam_data.sensor_fit = "VERTICAL"
-    cam_data.lens_unit = "FOV"
-    cam_data.angle_y = math.radians(FOV_Y_DEG)
-    cam_data.clip_start = 1e-2  # Mitsuba's near_clip / far_clip defaults
-    cam_data.clip_end = 1e4
-    cam = bpy.data.objects.new("camera", cam_data)
-    cam.matrix_world = Matrix.Translation(ORIGIN) @ rot.to_4x4()
-    scene.collection.objects.link(cam)
-    scene.camera = cam
-
+    cc.add_camera(ORIGIN, TARGET, UP, FOV_Y_DEG, "y")
     # No environment light: the box is closed except towards the camera, and Mitsuba has none.
-    world = bpy.data.worlds.new("black")
-    world.use_nodes = True
-    world.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.0
-    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0, 0, 0, 1)
-    scene.world = world
-
-
-def configure(args):
-    scene = bpy.context.scene
-    scene.render.engine = "CYCLES"
-    c = scene.cycles
-    c.device = "CPU"
-    c.samples = args.spp
-    c.use_adaptive_sampling = False
-    c.use_denoising = False
-    c.use_preview_denoising = False
-    c.seed = args.seed
-    c.use_animated_seed = False
-    c.light_sampling_threshold = 0.0
-    c.sample_clamp_direct = 0.0
-    c.sample_clamp_indirect = 0.0
-    c.blur_glossy = 0.0
-    c.pixel_filter_type = "BOX"
-    c.filter_width = 1.0
-    c.max_bounces = args.max_bounces
-    c.diffuse_bounces = args.max_bounces
-    c.glossy_bounces = args.max_bounces
-    c.transmission_bounces = args.max_bounces
-    c.volume_bounces = args.max_bounces
-    c.transparent_max_bounces = args.max_bounces
-    c.min_light_bounces = 0
-    c.min_transparent_bounces = 0
-    c.film_exposure = 1.0
-    c.caustics_reflective = True
-    c.caustics_refractive = True
-    scene.render.film_transparent = False
-
-    r = scene.render
-    r.resolution_x = args.res
-    r.resolution_y = args.res
-    r.resolution_percentage = 100
-    r.pixel_aspect_x = r.pixel_aspect_y = 1.0
-    r.use_compositing = False
-    r.use_sequencer = False
-    r.dither_intensity = 0.0
-    if args.threads > 0:
-        r.threads_mode = "FIXED"
-        r.threads = args.threads
-
-    v = scene.view_settings
-    v.view_transform = "Standard"
-    v.look = "None"
-    v.exposure = 0.0
-    v.gamma = 1.0
-    scene.display_settings.display_device = "sRGB"
-
-    im = r.image_settings
-    im.file_format = "OPEN_EXR"
-    im.color_depth = "32"
-    im.exr_codec = "ZIP"
-    im.color_mode = "RGBA"
-    r.use_file_extension = False
-    r.filepath = os.path.abspath(args.out)
+    cc.black_world()
 
 
 def main():
-    args = parse_args()
+    args = cc.parse_args("cornell_box.py", res=(256, 256), max_bounces=6, extra=add_args)
     build_scene(args)
-    configure(args)
+    cc.configure(args)
     print("cornell_box.py: %dx%d, %d spp, max_bounces %d (Mitsuba max_depth %d), light RGB %s"
-          % (args.res, args.res, args.spp, args.max_bounces, args.max_bounces + 2, LIGHT_RGB))
-    bpy.ops.render.render(write_still=True)
+          % (args.width, args.height, args.spp, args.max_bounces, args.max_bounces + 2, LIGHT_RGB))
+    cc.render()
 
 
 main()
