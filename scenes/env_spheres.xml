@@ -7,12 +7,15 @@
      textures/env_spheres_sky.exr (tools/cycles/env_spheres_sky.sh): sky, checkered ground, a small
      bright sun behind the camera, a red pole behind the spheres, a green block towards -x.
      Coordinates: y up; the camera looks along +z (the map's u = 1/2), so +x is on the picture's left.
-     Parameters: -D resx=160 -D resy=96 -D spp=64 -D depth=12. -->
+     Parameters: -D resx=160 -D resy=96 -D spp=64 -D depth=12 -D envmap=FILE (lat-long EXR)
+     -D alpha=0.2 (both rough spheres). -->
 <scene version="3.0.0">
 	<default name="resx" value="160"/>
 	<default name="resy" value="96"/>
 	<default name="spp" value="64"/>
 	<default name="depth" value="12"/>
+	<default name="envmap" value="textures/env_spheres_sky.exr"/>
+	<default name="alpha" value="0.2"/>
 
 	<integrator type="path">
 		<integer name="max_depth" value="$depth"/>
@@ -35,7 +38,7 @@
 	</sensor>
 
 	<emitter type="envmap">
-		<string name="filename" value="textures/env_spheres_sky.exr"/>
+		<string name="filename" value="$envmap"/>
 	</emitter>
 
 	<shape type="sphere">
@@ -51,7 +54,7 @@
 		<float name="radius" value="1"/>
 		<bsdf type="roughdielectric">
 			<string name="distribution" value="ggx"/>
-			<float name="alpha" value="0.2"/>
+			<float name="alpha" value="$alpha"/>
 			<float name="int_ior" value="1.5"/>
 			<float name="ext_ior" value="1.0"/>
 		</bsdf>
@@ -62,7 +65,7 @@
 		<bsdf type="roughconductor">
 			<string name="material" value="none"/>
 			<string name="distribution" value="ggx"/>
-			<float name="alpha" value="0.2"/>
+			<float name="alpha" value="$alpha"/>
 		</bsdf>
 	</shape>
 </scene>

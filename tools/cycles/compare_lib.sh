@@ -89,3 +89,12 @@ cmp_exrcompare() {
   echo "-- exrcompare (IMAGE = Cycles, REF = ours):"
   "$1/build/bin/exrcompare" --spp "$2" "$3" "$4" || true
 }
+
+# exrcompare's verdict on one region: REPO SPP CYCLES OURS DIR NAME BOX (crops written to DIR).
+cmp_exrcompare_region() {
+  local c="$5/crop_$6_cycles.exr" o="$5/crop_$6_ours.exr" verdict
+  oiiotool "$3" --cut "$7" -o "$c"
+  oiiotool "$4" --cut "$7" -o "$o"
+  verdict=$("$1/build/bin/exrcompare" --spp "$2" "$c" "$o" | head -1 || true)
+  printf '%-15s %s\n' "$6" "${verdict%% at alpha*}"
+}

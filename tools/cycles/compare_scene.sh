@@ -9,6 +9,9 @@
 #   SCENE: env_spheres (three spheres under an environment map; --camera-only: the map seen
 #          directly, our max_depth 1 against Cycles with the spheres held out) or sun_floor
 #          (a sun over a diffuse floor; at --depth 2 beside the exact rho/pi E cos(theta)).
+#   --env FILE (env_spheres): another lat-long map for both; --furnace: a constant map of 1 (a
+#          furnace: the spheres' BSDFs alone, no map structure to sample); --alpha A: the GGX
+#          alpha of both rough spheres (default 0.2).
 #   --depth is Mitsuba's max_depth; Cycles gets max_bounces = depth - 2.
 #   --reuse: keep renders already in DIR (same settings) and only compare them.
 # Needs blender and oiiotool (tools/setup.sh --bench) and build/bin/{render,exrcompare}.
@@ -24,7 +27,7 @@ case "$scene" in
   sun_floor) depth=2 ;;
   *) echo "compare_scene.sh: SCENE must be env_spheres or sun_floor (got '$scene')" >&2; exit 2 ;;
 esac
-res=160x96 spp=1024 out= reuse=0 camera_only=0
+res=160x96 spp=1024 out= reuse=0 camera_only=0 env= alpha=
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --res) res=$2; shift 2 ;;
@@ -35,6 +38,15 @@ while [[ $# -gt 0 ]]; do
     --camera-only)
       [[ $scene == env_spheres ]] || { echo "compare_scene.sh: --camera-only is for env_spheres" >&2; exit 2; }
       camera_only=1; depth=1; shift ;;
+    --env)
+      [[ $scene == env_spheres ]] || { echo "compare_scene.sh: --env is for env_spheres" >&2; exit 2; }
+      env=$(cd "$(dirname "$2")" && pwd)/$(basename "$2"); shift 2 ;;
+    --alpha)
+      [[ $scene == env_spheres ]] || { echo "compare_scene.sh: --alpha is for env_spheres" >&2; exit 2; }
+      alpha=$2; shift 2 ;;
+    --furnace)
+      [[ $scene == env_spheres ]] || { echo "compare_scene.sh: --furnace is for env_spheres" >&2; exit 2; }
+      env=furnace; shift ;;
     *) echo "compare_scene.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
@@ -45,11 +57,21 @@ if [[ $camera_only -eq 0 && "$depth" -lt 2 ]]; then
 fi
 cmp_need_tools blender oiiotool
 bounces=$((depth < 2 ? 0 : depth - 2))
-cycles_extra=() tag=
-[[ $camera_only -eq 1 ]] && { cycles_extra=(--camera-only); tag=_camera_only; }
 out=${out:-$(mktemp -d)}
 mkdir -p "$out"
-ours="$out/${scene}_ours_${res}_${spp}_d${depth}.exr"
+if [[ $env == furnace ]]; then
+  env=$out/furnace.exr
+  oiiotool --pattern constant:color=1,1,1 16x8 3 -d float -o "$env"
+fi
+cycles_extra=() ours_extra=() tag=
+[[ $camera_only -eq 1 ]] && { cycles_extra=(--camera-only); tag=_camera_only; }
+if [[ -n $env ]]; then
+  cycles_extra+=(--env "$env"); ours_extra=(-D "envmap=$env"); tag+=_$(basename "$env" .exr)
+fi
+if [[ -n $alpha ]]; then
+  cycles_extra+=(--alpha "$alpha"); ours_extra+=(-D "alpha=$alpha"); tag+=_a$alpha
+fi
+ours="$out/${scene}_ours_${res}_${spp}_d${depth}${tag}.exr"
 cycles="$out/${scene}_cycles_${res}_${spp}_b${bounces}${tag}.exr"
 
 if [[ $camera_only -eq 1 ]]; then
@@ -61,7 +83,7 @@ if [[ $reuse -eq 1 && -f "$ours" && -f "$cycles" ]]; then
   echo "reusing $ours and $cycles"
 else
   cmp_timed "$out/${scene}_ours.log" "$repo/build/bin/render" "$repo/scenes/$scene.xml" \
-    -D "resx=$width" -D "resy=$height" -D "depth=$depth" --spp "$spp" -q -o "$ours"
+    -D "resx=$width" -D "resy=$height" -D "depth=$depth" "${ours_extra[@]}" --spp "$spp" -q -o "$ours"
   t_ours=$CMP_SECONDS
   cmp_timed "$out/${scene}_cycles.log" blender -b --factory-startup --python "$repo/tools/cycles/$scene.py" -- \
     --out "$cycles" --spp "$spp" --res "$res" --max-bounces "$bounces" "${cycles_extra[@]}"
@@ -105,3 +127,12 @@ if [[ $scene == sun_floor && "$depth" -eq 2 ]]; then
   done
 fi
 cmp_exrcompare "$repo" "$spp" "$cycles" "$ours"
+if [[ $scene == env_spheres ]]; then
+  echo "-- exrcompare per sphere (its bounding square, background corners included):"
+  for r in "glass 0.061 0.271 0.338 0.729" "rough-glass 0.363 0.271 0.638 0.729" \
+    "rough-mirror 0.663 0.271 0.940 0.729"; do
+    read -r name x0 y0 x1 y1 <<<"$r"
+    cmp_exrcompare_region "$repo" "$spp" "$cycles" "$ours" "$out" "$name" \
+      "$(cmp_rect "$width" "$height" "$x0" "$y0" "$x1" "$y1")"
+  done
+fi

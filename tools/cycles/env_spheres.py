@@ -4,7 +4,7 @@
 #
 #   blender -b --factory-startup --python tools/cycles/env_spheres.py -- \
 #       --out cycles.exr --spp 1024 --res 160x96 --max-bounces 10 [--seed 0] [--threads 0]
-#       [--camera-only]
+#       [--camera-only] [--env FILE] [--alpha 0.2]
 #
 # Mapping of the models (Blender 3.4):
 # - dielectric (int_ior 1.5, ext_ior 1)  <-> Glass BSDF, Sharp, IOR 1.5.
@@ -28,7 +28,6 @@ import cycles_common as cc  # noqa: E402
 
 SCENES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scenes")
 ENV_MAP = os.path.join(SCENES, "textures", "env_spheres_sky.exr")
-ALPHA = 0.2
 IOR = 1.5
 SPHERES = [  # (centre, kind), radius 1
     ((2.2, 0.0, 0.0), "glass"),
@@ -98,7 +97,7 @@ def world(image_path):
     bpy.context.scene.world = w
 
 
-def sphere_material(kind, camera_only):
+def sphere_material(kind, camera_only, alpha):
     m, nodes, links, out = cc.new_material(kind)
     if camera_only:
         bsdf = nodes.new("ShaderNodeHoldout")
@@ -107,11 +106,11 @@ def sphere_material(kind, camera_only):
     if kind == "rough_mirror":
         bsdf = nodes.new("ShaderNodeBsdfGlossy")
         bsdf.distribution = "GGX"
-        bsdf.inputs["Roughness"].default_value = math.sqrt(ALPHA)
+        bsdf.inputs["Roughness"].default_value = math.sqrt(alpha)
     else:
         bsdf = nodes.new("ShaderNodeBsdfGlass")
         bsdf.distribution = "SHARP" if kind == "glass" else "GGX"
-        bsdf.inputs["Roughness"].default_value = 0.0 if kind == "glass" else math.sqrt(ALPHA)
+        bsdf.inputs["Roughness"].default_value = 0.0 if kind == "glass" else math.sqrt(alpha)
         bsdf.inputs["IOR"].default_value = IOR
     bsdf.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
     links.new(bsdf.outputs["BSDF"], out.inputs["Surface"])
@@ -126,15 +125,21 @@ def build_scene(args):
         obj.name = kind
         bpy.ops.object.shade_smooth()
         obj.data.materials.clear()
-        obj.data.materials.append(sphere_material(kind, args.camera_only))
+        obj.data.materials.append(sphere_material(kind, args.camera_only, args.alpha))
     # <sensor>: lookat origin (0, 0.5, -7), target (0, 0, 0), up (0, 1, 0); fov 55 along x.
     cc.add_camera((0.0, 0.5, -7.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), 55.0, "x")
-    world(ENV_MAP)
+    world(os.path.abspath(args.env) if args.env else ENV_MAP)
 
 
 def main():
-    args = cc.parse_args("env_spheres.py", res=(160, 96), max_bounces=10, extra=lambda p: p.add_argument(
-        "--camera-only", action="store_true", help="spheres as Holdout: the map seen directly"))
+    def extra(p):
+        p.add_argument("--camera-only", action="store_true",
+                       help="spheres as Holdout: the map seen directly")
+        p.add_argument("--alpha", type=float, default=0.2, help="GGX alpha of both rough spheres")
+        p.add_argument("--env", help="another lat-long EXR instead of the scene's map "
+                                     "(e.g. a constant one: a furnace)")
+
+    args = cc.parse_args("env_spheres.py", res=(160, 96), max_bounces=10, extra=extra)
     build_scene(args)
     cc.configure(args)
     print("env_spheres.py: %dx%d, %d spp, max_bounces %d (Mitsuba max_depth %d)%s"
