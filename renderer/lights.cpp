@@ -76,6 +76,10 @@ void scene_bounding_sphere(const Scene& scene, V3f& center, float& radius) {
   radius = (box.max - box.min).length() / 2;
 }
 
+bool LightSet::at_infinity(Kind kind) {
+  return kind == Kind::Directional || kind == Kind::Background || kind == Kind::Envmap;
+}
+
 LightSet::LightSet(const Scene& scene) : scene_(scene), shape_light_(scene.shapes.size(), -1) {
   std::vector<float> power;
   for (std::size_t i = 0; i < scene.shapes.size(); ++i) {
@@ -126,18 +130,32 @@ LightSet::LightSet(const Scene& scene) : scene_(scene), shape_light_(scene.shape
     lights_.push_back(Light{Kind::Envmap, -1, {}, 0});
     power.push_back(disk * float(envmap_luminance_integral(*scene.envmap)));
   }
-  double total = 0;
-  for (float& p : power) {
+  // Two groups, finite lights and lights at infinity, chosen in proportion to the number of
+  // lights at infinity (the finite ones count as one, as in pbrt-v4's BVH light sampler): the
+  // power estimate of a light at infinity assumes the whole bounding disk is lit, which in a
+  // closed or half-open room (torrey's box under its <background>) is mostly wasted on walls,
+  // and by power across all lights the box's lamp got 26% of the light samples. Within each
+  // group, half in proportion to power, half uniform: power alone starves small bright lights
+  // (in Veach's MIS scene the big sphere has 99% of the power and the glossy highlights of the
+  // four small ones turned to fireflies). All-black groups fall back to uniform.
+  std::size_t infinite = 0;
+  for (const Light& light : lights_) infinite += at_infinity(light.kind) ? 1 : 0;
+  const std::size_t finite = lights_.size() - infinite;
+  const float infinite_share =
+      finite == 0 ? 1.0f : float(infinite) / float(infinite + 1);
+  double total[2] = {0, 0};  // [finite, at infinity]
+  for (std::size_t i = 0; i < power.size(); ++i) {
+    float& p = power[i];
     p = std::isfinite(p) ? std::max(p, 0.0f) : 0.0f;
-    total += p;
+    total[at_infinity(lights_[i].kind)] += p;
   }
   double sum = 0;
-  for (float p : power) {
-    // Half in proportion to power, half uniform: power alone starves small bright lights (in
-    // Veach's MIS scene the big sphere has 99% of the power and the glossy highlights of the
-    // four small ones turned to fireflies). All-black lights fall back to uniform.
-    float uniform = 1.0f / float(power.size());
-    float pm = total > 0 ? 0.5f * float(p / total) + 0.5f * uniform : uniform;
+  for (std::size_t i = 0; i < power.size(); ++i) {
+    const bool far = at_infinity(lights_[i].kind);
+    const float uniform = 1.0f / float(far ? infinite : finite);
+    const double group_total = total[far];
+    float pm = group_total > 0 ? 0.5f * float(power[i] / group_total) + 0.5f * uniform : uniform;
+    pm *= far ? infinite_share : 1 - infinite_share;
     pmf_.push_back(pm);
     sum += pm;
     cdf_.push_back(float(sum));

@@ -57,6 +57,7 @@ class LightSet {
     std::vector<float> triangle_cdf;  // meshes: cumulative triangle areas, normalised
     float area = 0;
   };
+  static bool at_infinity(Kind kind);
   LightSample sample_shape(const Light& light, const V3f& ref, const V2f& u) const;
   const Scene& scene_;
   std::vector<Light> lights_;

@@ -161,20 +161,43 @@ TEST_F(DirectLightingTest, SpotLightProjectsItsTexture) {
   }
 }
 
-TEST_F(DirectLightingTest, LightChoiceByPowerWithTheSceneRadiusForLightsAtInfinity) {
+TEST_F(DirectLightingTest, LightChoiceFiniteLightsCountAsOneBesideEachLightAtInfinity) {
   // Plane [-100, 100]^2: bounding radius R = 100 sqrt(2). Powers: point 4 pi I, directional
-  // pi R^2 E, constant background 4 pi^2 R^2 Le; each choice = half by power, half uniform.
+  // pi R^2 E, constant background 4 pi^2 R^2 Le. The finite lights as a group get one share,
+  // each light at infinity one; within a group half by power, half uniform.
   Scene scene = plane_scene(R"(<emitter type="point"><point name="position" x="0" y="0" z="2"/>
     <rgb name="intensity" value="1000"/></emitter>
+    <emitter type="point"><point name="position" x="5" y="0" z="2"/>
+    <rgb name="intensity" value="10"/></emitter>
     <emitter type="directional"><vector name="direction" value="0,0,-1"/><rgb name="irradiance" value="0.1"/></emitter>
     <emitter type="constant"><rgb name="radiance" value="0.001"/></emitter>)");
   LightSet lights(scene);
-  ASSERT_EQ(lights.size(), 3u);
+  ASSERT_EQ(lights.size(), 4u);
   const double r2 = 2e4;
-  const double power[3] = {4 * kPi * 1000, kPi * r2 * 0.1, 4 * kPi * kPi * r2 * 0.001};
-  const double total = power[0] + power[1] + power[2];
-  for (int i = 0; i < 3; ++i)
-    EXPECT_NEAR(lights.choice_probability(i), 0.5 * power[i] / total + 0.5 / 3, 1e-5) << i;
+  const double finite[2] = {4 * kPi * 1000, 4 * kPi * 10};
+  const double at_infinity[2] = {kPi * r2 * 0.1, 4 * kPi * kPi * r2 * 0.001};
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NEAR(lights.choice_probability(i),
+                (0.5 * finite[i] / (finite[0] + finite[1]) + 0.5 / 2) / 3, 1e-5) << i;
+    EXPECT_NEAR(lights.choice_probability(2 + i),
+                (0.5 * at_infinity[i] / (at_infinity[0] + at_infinity[1]) + 0.5 / 2) * 2 / 3, 1e-5)
+        << i;
+  }
+  // Only lights at infinity (an outdoor scene): they share everything, by the same rule.
+  Scene outdoor = plane_scene(R"(<emitter type="directional"><vector name="direction" value="0,0,-1"/>
+    <rgb name="irradiance" value="0.1"/></emitter>
+    <emitter type="constant"><rgb name="radiance" value="0.001"/></emitter>)");
+  LightSet outdoor_lights(outdoor);
+  ASSERT_EQ(outdoor_lights.size(), 2u);
+  EXPECT_NEAR(outdoor_lights.choice_probability(0),
+              0.5 * at_infinity[0] / (at_infinity[0] + at_infinity[1]) + 0.25, 1e-5);
+  // One lamp in a room open to a background (torrey's box): half each, whatever the powers.
+  Scene room = plane_scene(R"(<emitter type="point"><rgb name="intensity" value="1"/></emitter>
+    <emitter type="constant"><rgb name="radiance" value="100"/></emitter>)");
+  LightSet room_lights(room);
+  ASSERT_EQ(room_lights.size(), 2u);
+  EXPECT_NEAR(room_lights.choice_probability(0), 0.5, 1e-6);
+  EXPECT_NEAR(room_lights.choice_probability(1), 0.5, 1e-6);
   // Mitsuba's sampling_weight is not how lights are chosen here: a warning with file and line.
   Scene weighted = plane_scene(R"(<emitter type="point"><float name="samplingWeight" value="3"/></emitter>)");
   ASSERT_EQ(weighted.warnings.size(), 1u);

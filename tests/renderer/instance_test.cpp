@@ -170,7 +170,7 @@ TEST_F(InstanceTest, NonUniformScaleKeepsNormalsRight) {
   const std::string transform =
       R"(<scale x="0.6" y="1.7" z="1.1"/><rotate x="1" y="2" z="0.5" angle="40"/>)";
   for (
-      const std::string& shape :
+      const std::string shape :
       {R"(<shape type="obj"><string name="filename" value="ball.obj"/><boolean name="face_normals" value="true"/>)",
        R"(<shape type="sphere">)"}) {
     const std::string body = "<shape type=\"shapegroup\" id=\"g\">" + shape + bsdf +
