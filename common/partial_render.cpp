@@ -67,6 +67,7 @@ void store_partial_info(const PartialRenderInfo& info, Attributes& attributes) {
   attributes["darkroom:sampler"] = info.sampler;
   attributes["darkroom:sceneHash"] = info.scene_hash;
   attributes["darkroom:maxDepth"] = info.max_depth;
+  attributes["darkroom:strategy"] = info.strategy;
   attributes["darkroom:renderSeconds"] = info.render_seconds;
   attributes["darkroom:version"] = std::string(kVersion);
 }
@@ -90,6 +91,8 @@ bool load_partial_info(const Attributes& attributes, PartialRenderInfo& info) {
   if (auto* hash = find_attribute<std::string>(attributes, "darkroom:sceneHash"))
     info.scene_hash = *hash;
   if (auto* depth = find_attribute<int>(attributes, "darkroom:maxDepth")) info.max_depth = *depth;
+  if (auto* strategy = find_attribute<std::string>(attributes, "darkroom:strategy"))
+    info.strategy = *strategy;
   if (auto* seconds = find_attribute<double>(attributes, "darkroom:renderSeconds"))
     info.render_seconds = *seconds;
   return true;

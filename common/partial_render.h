@@ -30,6 +30,9 @@ struct PartialRenderInfo {
   std::string sampler = "independent";
   std::string scene_hash;            // darkroom:sceneHash (string, hex)
   int max_depth = -1;                // darkroom:maxDepth (int)
+  // darkroom:strategy (string): how direct light was estimated, "mis", "bsdf" or "light"
+  // (render --strategy). Files written before the attribute existed were all MIS, and read so.
+  std::string strategy = "mis";
   double render_seconds = 0;         // darkroom:renderSeconds (double)
 };
 

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "renderer/embree_scene.h"
@@ -20,6 +22,21 @@ enum class LightStrategy {
   BsdfOnly,   // emitters count only when a BSDF-sampled ray hits them (point lights are missed)
   LightOnly,  // emitters count only through light sampling (and when seen directly or via delta)
 };
+
+// The names render --strategy takes and darkroom:strategy stores: "mis", "bsdf", "light".
+inline const char* strategy_name(LightStrategy strategy) {
+  switch (strategy) {
+    case LightStrategy::Mis: return "mis";
+    case LightStrategy::BsdfOnly: return "bsdf";
+    case LightStrategy::LightOnly: return "light";
+  }
+  return "mis";
+}
+inline std::optional<LightStrategy> parse_strategy_name(const std::string& name) {
+  for (LightStrategy s : {LightStrategy::Mis, LightStrategy::BsdfOnly, LightStrategy::LightOnly})
+    if (name == strategy_name(s)) return s;
+  return std::nullopt;
+}
 
 struct PathSettings {
   int max_depth = -1;      // Mitsuba's meaning: path segments; 1 = emitters seen directly

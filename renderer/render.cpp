@@ -31,6 +31,14 @@ void check_max_depth_option(int max_depth, const Scene& scene) {
     fail("--max-depth {}: the scene's integrator is 'direct' (always depth 2)", max_depth);
 }
 
+void check_strategy_option(const std::string& name, const Scene& scene) {
+  if (!parse_strategy_name(name)) fail("--strategy {}: must be mis, bsdf or light", name);
+  if (scene.integrator.type == IntegratorSettings::Type::Direct)
+    fail("--strategy {}: the scene's integrator is 'direct', whose emitter_samples and bsdf_samples "
+         "choose the strategy (bsdf_samples 0 = light only, emitter_samples 0 = BSDF only)",
+         name);
+}
+
 RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
                           const ProgressFn& progress) {
   const Camera& camera = scene.camera;
@@ -167,6 +175,7 @@ RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
     result.info.sampler = sampler_name(sampler);
     result.info.scene_hash = scene.hash;
     result.info.max_depth = path_settings.max_depth;
+    result.info.strategy = strategy_name(path_settings.strategy);
     result.info.render_seconds = seconds_since(start);
     store_partial_info(result.info, image.attributes);
     result.image = std::move(image);

@@ -71,6 +71,9 @@ using ProgressFn =
 // (Mitsuba's `direct` has no depth: always emitters plus one reflection). render and
 // darkroom-submit (which checks it once at submission) share it.
 void check_max_depth_option(int max_depth, const Scene& scene);
+// A --strategy for `scene`, or a UserError: mis, bsdf or light, and not with the direct
+// integrator (Mitsuba's `direct` has emitter_samples and bsdf_samples for that).
+void check_strategy_option(const std::string& name, const Scene& scene);
 
 // The sampler a render uses: settings.sampler (--sampler), else the scene's <sampler>, else
 // kDefaultSampler.

@@ -103,7 +103,7 @@ int run(int argc, char** argv) {
   std::uint32_t seed = 0;
   int max_depth = -2, threads = 0;
   double time_limit = 0, checkpoint = 0;
-  std::string crop, aov, sampler;
+  std::string crop, aov, sampler, strategy;
   bool quiet = false, stats = false, bench = false;
   app.add_option("scene", scene_path,
                  "Scene file (Mitsuba XML: the 0.6 dialect torrey reads, or Mitsuba 3)")
@@ -124,6 +124,12 @@ int run(int argc, char** argv) {
                  "moment2 channels (and exrmerge's stderr.*) overestimate the error of the mean: "
                  "they are the per-sample spread, in practice an upper bound, not the error itself")
       ->check(CLI::IsMember({"sobol", "independent"}));
+  app.add_option("--strategy", strategy,
+                 "How direct light is estimated: mis (light and BSDF sampling combined by the "
+                 "power heuristic, the default), bsdf (BSDF sampling only: point, spot and "
+                 "directional lights are then never found) or light (light sampling only); all three have the "
+                 "same expectation. Stored as darkroom:strategy; exrmerge refuses to mix them. An "
+                 "error with the direct integrator (its emitter_samples/bsdf_samples decide)");
   app.add_option("--max-depth", max_depth,
                  "Path segments (1 = emitters seen directly, 2 = direct light, -1 = unbounded; "
                  "default: the scene's integrator max_depth; an error with the direct "
@@ -174,6 +180,10 @@ int run(int argc, char** argv) {
   settings.sample_offset = offset;
   settings.seed = seed;
   if (!sampler.empty()) settings.sampler = parse_sampler_name(sampler);
+  if (app.count("--strategy")) {
+    check_strategy_option(strategy, scene);
+    settings.strategy = *parse_strategy_name(strategy);
+  }
   if (max_depth != -2) {
     check_max_depth_option(max_depth, scene);
     settings.max_depth = max_depth;
@@ -215,7 +225,8 @@ int run(int argc, char** argv) {
                            settings.crop.value_or(Window{0, 0, scene.camera.width, scene.camera.height}),
                            settings.aov_albedo, settings.aov_normal,
                            settings.max_depth.value_or(scene.max_depth),
-                           sampler_name(resolve_sampler(settings, scene))};
+                           sampler_name(resolve_sampler(settings, scene)),
+                           strategy_name(settings.strategy)};
   RenderState resume;
   if (checkpoint > 0 && std::filesystem::exists(state_path)) {
     resume = read_render_state(state_path, key);

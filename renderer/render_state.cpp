@@ -21,9 +21,10 @@ namespace {
 constexpr const char* kMagic = "darkroom render state 1";
 
 std::string key_line(const RenderStateKey& k, std::int64_t done) {
-  return fmt::format("scene {} seed {} offset {} done {} crop {} {} {} {} albedo {} normal {} depth {} sampler {}",
+  return fmt::format("scene {} seed {} offset {} done {} crop {} {} {} {} albedo {} normal {} depth {} sampler {} "
+                     "strategy {}",
                      k.scene_hash, k.seed, k.sample_offset, done, k.crop.x, k.crop.y, k.crop.width, k.crop.height,
-                     int(k.albedo), int(k.normal), k.max_depth, k.sampler);
+                     int(k.albedo), int(k.normal), k.max_depth, k.sampler, k.strategy);
 }
 
 std::size_t value_count(const RenderStateKey& k) {

@@ -7,7 +7,7 @@
 // build for): sum, sum2, then albedo and normal when the render has those AOVs, 3 per pixel.
 //   darkroom render state 1
 //   scene <hash> seed <s> offset <K> done <n> crop <x> <y> <w> <h> albedo <0|1> normal <0|1> depth <d>
-//     sampler <sobol|independent>
+//     sampler <sobol|independent> strategy <mis|bsdf|light>
 #pragma once
 
 #include <string>
@@ -18,7 +18,7 @@
 namespace darkroom {
 
 // What a state must match to be resumed by a render: the same scene (hash), seed, first sample,
-// crop, AOVs, path depth and sampler.
+// crop, AOVs, path depth, sampler and light strategy.
 struct RenderStateKey {
   std::string scene_hash;
   std::uint32_t seed = 0;
@@ -27,6 +27,7 @@ struct RenderStateKey {
   bool albedo = false, normal = false;
   int max_depth = -1;
   std::string sampler = "independent";  // sampler_name(): its samples differ from the other's
+  std::string strategy = "mis";         // strategy_name(): another estimator, other samples
   bool operator==(const RenderStateKey&) const = default;
 };
 
@@ -34,7 +35,7 @@ struct RenderStateKey {
 // previous state whole. UserError naming the file on failure.
 void write_render_state(const std::string& path, const RenderStateKey& key, const RenderState& state);
 // The state in `path`; a UserError naming the file when it is malformed, truncated, or does not
-// match `key` (another scene, seed, range start, crop, AOVs, depth or sampler).
+// match `key` (another scene, seed, range start, crop, AOVs, depth, sampler or strategy).
 RenderState read_render_state(const std::string& path, const RenderStateKey& key);
 
 }  // namespace darkroom

@@ -123,8 +123,8 @@ int main(int argc, char** argv) {
       ->required();
   app.add_flag(
       "--force", args.merge.force,
-      "Merge parts whose scene hash, max depth, sampler or seed differ (the output's hash is "
-      "then 'mixed:...', its sampler 'mixed' when samplers differ)");
+      "Merge parts whose scene hash, max depth, sampler, strategy or seed differ (the output's "
+      "hash is then 'mixed:...', its sampler or strategy 'mixed' when those differ)");
   app.add_flag("--allow-overlap", args.merge.allow_overlap,
                "Merge parts whose sample ranges overlap (repeated samples fake convergence)");
   app.add_flag("--allow-gaps", args.merge.allow_gaps,

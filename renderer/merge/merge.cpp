@@ -38,7 +38,7 @@ bool is_merge_attribute(const std::string& name) {
       "darkroom:samples",   "darkroom:sampleRanges",   "darkroom:seed",
       "darkroom:sceneHash", "darkroom:maxDepth",       "darkroom:renderSeconds",
       "darkroom:version",   kUnrangedSamplesAttribute, kInputHashesAttribute,
-      "darkroom:sampler"};
+      "darkroom:sampler",   "darkroom:strategy"};
   return std::any_of(std::begin(kNames), std::end(kNames),
                      [&](const char* n) { return name == n; });
 }
@@ -86,7 +86,7 @@ void MergeAccumulator::add(const MergePart& part) {
       if (earlier.plain) continue;
       if (check_same_sampling(earlier, header, options_.force))
         report_.warnings.push_back(
-            fmt::format("{}: another sampler or seed than {} (merged because of --force)",
+            fmt::format("{}: another sampler, strategy or seed than {} (merged because of --force)",
                         header.name, earlier.name));
       break;
     }
@@ -160,7 +160,7 @@ MergeResult MergeAccumulator::finish() {
   std::vector<SampleRange> all_ranges;
   std::vector<std::string> hashes;
   const PartHeader* first_ranged = nullptr;
-  bool seeds_differ = false, samplers_differ = false;
+  bool seeds_differ = false, samplers_differ = false, strategies_differ = false;
   bool scenes_differ = false;
   for (const PartHeader& h : headers_) {
     report.total_samples += h.info.samples;
@@ -175,6 +175,7 @@ MergeResult MergeAccumulator::finish() {
     }
     seeds_differ |= h.info.seed != first_ranged->info.seed;
     samplers_differ |= h.info.sampler != first_ranged->info.sampler;
+    strategies_differ |= h.info.strategy != first_ranged->info.strategy;
     scenes_differ |= h.info.scene_hash != first_ranged->info.scene_hash ||
                      h.info.max_depth != first_ranged->info.max_depth;
   }
@@ -193,6 +194,7 @@ MergeResult MergeAccumulator::finish() {
     info.seed = first_ranged->info.seed;
     // As for scenes: a forced mix is no sampler, so merging it again needs --force again.
     info.sampler = samplers_differ ? "mixed" : first_ranged->info.sampler;
+    info.strategy = strategies_differ ? "mixed" : first_ranged->info.strategy;
     info.max_depth = first_ranged->info.max_depth;
     // A forced mix is not any one scene: a hash no render has keeps --force needed downstream.
     info.scene_hash = scenes_differ ? fmt::format("mixed:{}", fmt::join(hashes, "+"))

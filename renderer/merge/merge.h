@@ -40,7 +40,7 @@ enum class BadPartPolicy {
 };
 
 struct MergeOptions {
-  bool force = false;  // merge parts of different scenes (scene hash, max depth, sampler or seed)
+  bool force = false;  // merge parts of different scenes (scene hash, max depth, sampler, strategy or seed)
   bool allow_overlap = false;  // merge parts whose sample ranges overlap
   bool allow_gaps = false;     // merge parts whose ranges leave holes (not one range [a, b))
 };
@@ -90,9 +90,11 @@ PartHeader read_part_header(const std::string& name, const Image& image);
 void check_layout(const MergePart& reference, const MergePart& part);
 // Same scene hash and max depth, unless force; returns true when they differ (for a warning).
 bool check_same_scene(const PartHeader& reference, const PartHeader& part, bool force);
-// Same sampler and seed, unless force; returns true when they differ (for a warning). Samples of
-// another seed or sampler are other random numbers: Sobol parts of two seeds are two scrambles,
-// whose union is no longer one stratified sequence, nor the render of the whole range.
+// Same sampler, light strategy and seed, unless force; returns true when they differ (for a
+// warning). Samples of another seed or sampler are other random numbers: Sobol parts of two seeds
+// are two scrambles, whose union is no longer one stratified sequence, nor the render of the whole
+// range. Another strategy (render --strategy) is another estimator of the same mean: its samples
+// are not those of the whole range either, and the merged noise is no one strategy's.
 bool check_same_sampling(const PartHeader& reference, const PartHeader& part, bool force);
 // part's ranges against every earlier part's; unless allow_overlap. Returns true on overlap.
 bool check_no_overlap(const std::vector<PartHeader>& earlier, const PartHeader& part,

@@ -127,6 +127,8 @@ bool check_same_sampling(const PartHeader& reference, const PartHeader& part, bo
   std::string what;
   if (a.sampler != b.sampler)
     what = fmt::format("sampler {} differs from {}", b.sampler, a.sampler);
+  else if (a.strategy != b.strategy)
+    what = fmt::format("strategy {} differs from {}", b.strategy, a.strategy);
   else if (a.seed != b.seed)
     what = fmt::format("seed {} differs from {}", b.seed, a.seed);
   else

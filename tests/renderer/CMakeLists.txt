@@ -34,7 +34,7 @@ darkroom_add_gtest(renderer_test LABELS unit
 darkroom_add_gtest(renderer_cli_test LABELS cli
   SOURCES render_cli_test.cpp render_test_util.cpp
   LIBS darkroom_renderer)
-add_dependencies(renderer_cli_test render)
+add_dependencies(renderer_cli_test render exrmerge)
 
 # Long checks: more samples for tighter bounds, full-size shared scenes.
 darkroom_add_gtest(renderer_slow_test LABELS slow

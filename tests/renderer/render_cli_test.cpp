@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -80,6 +83,72 @@ TEST_F(RenderCliTest, SamplerOptionOverridesTheScenesAndIsInTheHeader) {
   EXPECT_EQ(sampler_of("--sampler independent"), "independent");
   EXPECT_NE(render("--spp 2 -o " + path("o.exr") + " --sampler halton", &log), 0);
   EXPECT_NE(log.find("--sampler"), std::string::npos) << log;
+}
+
+// --strategy: three estimators of one image. An area light over a diffuse floor and sphere, so
+// that BSDF sampling finds the light too; independent samples so the moment2 channel's standard
+// error is the error of the mean (issue 11 sect. 4).
+TEST_F(RenderCliTest, StrategiesAgreeInExpectationAndAreInTheHeader) {
+  const std::string body = R"(
+  <shape type="rectangle"><transform name="toWorld"><scale value="3"/><rotate x="1" angle="-90"/><translate y="-1"/></transform>
+    <bsdf type="diffuse"><rgb name="reflectance" value="0.7"/></bsdf></shape>
+  <shape type="sphere"><float name="radius" value="0.6"/><bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf></shape>
+  <shape type="rectangle"><transform name="toWorld"><scale value="0.8"/><rotate x="1" angle="90"/><translate y="1.5"/></transform>
+    <emitter type="area"><rgb name="radiance" value="4"/></emitter></shape>)";
+  write_text(path("area.xml"), scene_xml(16, 12, "0,0.5,-4", "0,0,0", "0,1,0", 50, body, 3));
+  std::map<std::string, ChannelStats> stats;
+  for (const std::string strategy : {"mis", "bsdf", "light"}) {
+    std::string log;
+    const std::string out = path(strategy + ".exr");
+    ASSERT_EQ(run_command(bin_path("render") + " -q " + path("area.xml") + " --sampler independent --spp 256 --strategy " +
+                              strategy + " -o " + out,
+                          &log),
+              0)
+        << log;
+    ReadOptions options;
+    options.all_channels = true;
+    const Image image = read_image(out, options);
+    PartialRenderInfo info;
+    ASSERT_TRUE(load_partial_info(image.attributes, info));
+    EXPECT_EQ(info.strategy, strategy);
+    stats[strategy] = channel_stats(image, 0);
+    std::printf("strategy %s: %.5f +- %.5f\n", strategy.c_str(), stats[strategy].mean,
+                stats[strategy].standard_error);
+  }
+  ASSERT_GT(stats["mis"].mean, 0.01);  // the light reaches the film
+  for (const char* other : {"bsdf", "light"}) {
+    const double both = std::hypot(stats["mis"].standard_error, stats[other].standard_error);
+    EXPECT_NEAR(stats[other].mean, stats["mis"].mean, 4 * both) << other;
+  }
+  // Without --strategy: MIS, recorded as such.
+  std::string log;
+  ASSERT_EQ(render("--spp 1 -q -o " + path("d.exr"), &log), 0) << log;
+  PartialRenderInfo info;
+  ASSERT_TRUE(load_partial_info(read_image(path("d.exr")).attributes, info));
+  EXPECT_EQ(info.strategy, "mis");
+}
+
+TEST_F(RenderCliTest, BadStrategyIsOneLineAndMixedStrategiesDoNotMerge) {
+  std::string log;
+  EXPECT_NE(render("--spp 1 --strategy nee -o " + path("o.exr"), &log), 0);
+  EXPECT_EQ(log, "render: --strategy nee: must be mis, bsdf or light\n");
+  // Mitsuba's direct integrator has its own emitter_samples / bsdf_samples: --strategy is refused.
+  write_text(path("d.xml"), R"(<scene version="3.0.0"><integrator type="direct"/>
+  <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="4"/>
+    <integer name="height" value="4"/></film></sensor><shape type="sphere"/></scene>)");
+  EXPECT_NE(run_command(bin_path("render") + " " + path("d.xml") + " --strategy light -o " + path("d.exr"), &log), 0);
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+  EXPECT_NE(log.find("--strategy light: the scene's integrator is 'direct', whose emitter_samples and bsdf_samples"),
+            std::string::npos)
+      << log;
+  // Two halves of one range under two strategies: exrmerge refuses them, naming both.
+  ASSERT_EQ(render("-q --spp 2 --strategy mis -o " + path("a.exr"), &log), 0) << log;
+  ASSERT_EQ(render("-q --spp 2 --sample-offset 2 --strategy bsdf -o " + path("b.exr"), &log), 0) << log;
+  EXPECT_NE(run_command(bin_path("exrmerge") + " " + path("a.exr") + " " + path("b.exr") + " -o " + path("m.exr"), &log), 0);
+  EXPECT_NE(log.find("strategy bsdf differs from mis"), std::string::npos) << log;
+  ASSERT_EQ(render("-q --spp 2 --sample-offset 2 --strategy mis -o " + path("b.exr"), &log), 0) << log;
+  EXPECT_EQ(run_command(bin_path("exrmerge") + " " + path("a.exr") + " " + path("b.exr") + " -o " + path("m.exr"), &log), 0)
+      << log;
 }
 
 TEST_F(RenderCliTest, CropAndTimeLimit) {

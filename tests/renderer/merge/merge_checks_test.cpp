@@ -161,7 +161,7 @@ TEST(MergeChecks, RefusesOtherSeedsOrSamplersUnlessForced) {
   EXPECT_CONTAINS(error_of([&] { merge_parts({a, sobol}, {}); }),
                   "cannot merge sobol.exr with a.exr: sampler sobol differs from independent");
   MergeResult forced = merge_parts({a, sobol}, {.force = true});
-  EXPECT_CONTAINS(forced.report.warnings.front(), "sobol.exr: another sampler or seed than a.exr");
+  EXPECT_CONTAINS(forced.report.warnings.front(), "sobol.exr: another sampler, strategy or seed than a.exr");
   EXPECT_EQ(read_part_header("m.exr", forced.image).info.sampler, "mixed");
   // Parts that agree keep their sampler in the merged header.
   MergePart sobol_a = make_part(s, {"sa.exr", 0, 8});
@@ -172,6 +172,32 @@ TEST(MergeChecks, RefusesOtherSeedsOrSamplersUnlessForced) {
   Image old = make_part_image(s, {"old.exr", 0, 8});
   old.attributes.erase("darkroom:sampler");
   EXPECT_EQ(read_part_header("old.exr", old).info.sampler, "independent");
+}
+
+TEST(MergeChecks, RefusesOtherLightStrategiesUnlessForced) {
+  // render --strategy bsdf and mis estimate one mean, but their samples are not those of one
+  // render of the whole range: refused like another sampler, "mixed" when forced.
+  Samples s(4, 4, 16, 1);
+  auto part_with = [&](const std::string& name, std::int64_t begin, std::int64_t end,
+                       const std::string& strategy) {
+    Image image = make_part_image(s, {name, begin, end});
+    image.attributes["darkroom:strategy"] = strategy;
+    return as_part(name, image);
+  };
+  MergePart mis = part_with("mis.exr", 0, 8, "mis"), bsdf = part_with("bsdf.exr", 8, 16, "bsdf");
+  EXPECT_EQ(bsdf.header.info.strategy, "bsdf");
+  EXPECT_CONTAINS(error_of([&] { merge_parts({mis, bsdf}, {}); }),
+                  "cannot merge bsdf.exr with mis.exr: strategy bsdf differs from mis (--force merges anyway)");
+  MergeResult forced = merge_parts({mis, bsdf}, {.force = true});
+  EXPECT_CONTAINS(forced.report.warnings.front(), "bsdf.exr: another sampler, strategy or seed than mis.exr");
+  EXPECT_EQ(read_part_header("m.exr", forced.image).info.strategy, "mixed");
+  MergeResult same = merge_parts({part_with("l1.exr", 0, 8, "light"), part_with("l2.exr", 8, 16, "light")}, {});
+  EXPECT_EQ(read_part_header("m.exr", same.image).info.strategy, "light");
+  // A file from before darkroom:strategy existed was an MIS render.
+  Image old = make_part_image(s, {"old.exr", 0, 8});
+  old.attributes.erase("darkroom:strategy");
+  EXPECT_EQ(read_part_header("old.exr", old).info.strategy, "mis");
+  EXPECT_NO_THROW(merge_parts({as_part("old.exr", old), mis}, {.allow_overlap = true}));
 }
 
 TEST(MergeChecks, HeaderInconsistentWithItsRangesIsABadPart) {
