@@ -47,7 +47,7 @@ for entry in "${scenes[@]}"; do
         # shellcheck disable=SC2086
         seconds=$("$bin/render" "$file" $options --max-depth "$depth" --sampler "$sampler" --spp "$spp" \
           --seed 1 -q --stats -o img.exr | awk '$1 == "render_s" { print $2 }')
-        read -r _ rmse _ rel _ reported _ ref_error <<< "$("$bin/bench_rmse" img.exr ref1000.exr ref2000.exr)"
+        read -r _ rmse _ rel _ reported _ ref_error _ <<< "$("$bin/bench_rmse" img.exr ref1000.exr ref2000.exr)"
         printf "%-8s %5s %-11s %5s %9.3f %11.4g %9.4g %11.4g\n" "$name" "$depth" "$sampler" "$spp" \
           "$seconds" "$rmse" "$rel" "$reported" | tee -a "$table"
       done
