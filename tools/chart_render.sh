@@ -3,11 +3,13 @@
 # reference versus wall time, log-log, for ours with --strategy bsdf, light and mis (Sobol sampler)
 # and for Blender Cycles 3.4, on each chart scene, same machine, same run. A benchmark, not a test.
 #
-# Usage: tools/chart_render.sh [--res 128] [--spps "4 16 64 256 1024"] [--ref-spp 4096]
-#                              [--only NAME,...] [--out DIR] [--save]
+# Usage: tools/chart_render.sh [--res 128] [--env-res 160x96] [--spps "4 16 64 256 1024"]
+#                              [--ref-spp 4096] [--only NAME,...] [--out DIR] [--save]
+#   --res N    the Cornell box's film (N x N); --env-res WxH: env_spheres' film
 #   --only A,B only these scenes; the CSV in --out keeps the other scenes' rows of an earlier run
 #   --out DIR  where the CSV, PNGs and logs go (default out/chart_render)
 #   --save     also copy the CSV and PNGs into tools/bench/ (the README's copies)
+#   --replot   render nothing: redraw the charts and ratios from the CSV in --out
 # Environment: BUILD_DIR as for the other benchmarks (tools/bench/bench_lib.sh).
 #
 # What is measured, per scene (a scene is a pair: our XML, a Cycles script with
@@ -40,27 +42,28 @@ repo=$(cd "$(dirname "$0")/.." && pwd)
 script=chart_render.sh
 source "$repo/tools/bench/bench_lib.sh"
 
-# The chart scenes: name|our scene XML|Cycles script|Mitsuba max_depth (Cycles: max_bounces =
-# max_depth - 2). Our XML must take -D res=N; both must render the same scene at res x res.
-scenes=(
-  "cornell_d2|scenes/cornell_box.xml|tools/cycles/cornell_box.py|2"
-  "cornell_d8|scenes/cornell_box.xml|tools/cycles/cornell_box.py|8"
-  "env_spheres_d8|scenes/env_spheres.xml|tools/cycles/env_spheres.py|8"
-)
-
-res=128 spps="4 16 64 256 1024" ref_spp=4096 only="" out="$repo/out/chart_render" save=0
+res=128 env_width=160 env_height=96 spps="4 16 64 256 1024" ref_spp=4096 only="" out="$repo/out/chart_render" save=0 replot=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --res) res=${2:?}; shift 2 ;;
+    --env-res) env_width=${2%x*} env_height=${2#*x}; shift 2 ;;
     --spps) spps=${2:?}; shift 2 ;;
     --ref-spp) ref_spp=${2:?}; shift 2 ;;
     --only) only=${2:?}; shift 2 ;;
     --out) out=${2:?}; shift 2 ;;
     --save) save=1; shift ;;
-    -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --replot) replot=1; shift ;;
+    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "$script: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
+# The chart scenes: name|our scene XML|Cycles script|Mitsuba max_depth (Cycles: max_bounces =
+# max_depth - 2)|our -D options for the film|Cycles' --res. Both must render the same scene.
+scenes=(
+  "cornell_d2|scenes/cornell_box.xml|tools/cycles/cornell_box.py|2|-D res=$res|$res"
+  "cornell_d8|scenes/cornell_box.xml|tools/cycles/cornell_box.py|8|-D res=$res|$res"
+  "env_spheres_d12|scenes/env_spheres.xml|tools/cycles/env_spheres.py|12|-D resx=$env_width -D resy=$env_height|${env_width}x$env_height"
+)
 bench_require_tools blender oiiotool gnuplot
 bench_build render bench_rmse
 mkdir -p "$out"
@@ -70,16 +73,19 @@ top=${spps##* }
 echo "$script: $(nproc) cores; $(uptime)"
 # The CSV keeps the rows of scenes this run does not render (so --only adds a scene to a chart run).
 kept=""
+if [[ $replot -eq 1 ]]; then cp "$csv" "$out/csv.kept"; fi
 [[ -n "$only" && -f "$csv" ]] && kept=$(awk -F, -v only=",$only," 'NR > 1 && index(only, "," $1 ",") == 0' "$csv")
 echo "scene,renderer,strategy,spp,wall_s,cpu_s,rmse,rel_rmse,render_s,process_wall_s,max_rss_mb,paths_per_s,rays_per_s,load,job_s" > "$csv"
 [[ -n "$kept" ]] && echo "$kept" >> "$csv"
+if [[ $replot -eq 1 ]]; then mv "$out/csv.kept" "$csv"; fi
 
 # seconds "MM:SS.cc" or "HH:MM:SS.cc" -> seconds
 to_seconds() { awk -F: '{ s = 0; for (i = 1; i <= NF; ++i) s = s * 60 + $i; printf "%.3f", s }' <<< "$1"; }
 
 # run_ours STRATEGY SPP SEED OUT.exr: sets wall cpu rss_mb render_s paths_s rays_s
 run_ours() {
-  /usr/bin/time -f "%e %U %S %M" -o time.txt "$bin/render" "$repo/$xml" -D "res=$res" --max-depth "$depth" \
+  # shellcheck disable=SC2086  # $defines: several words
+  /usr/bin/time -f "%e %U %S %M" -o time.txt "$bin/render" "$repo/$xml" $defines --max-depth "$depth" \
     --sampler sobol --strategy "$1" --spp "$2" --seed "$3" -q --stats -o "$4" > stats.txt
   read -r wall user sys rss < time.txt
   cpu=$(awk -v u="$user" -v s="$sys" 'BEGIN { printf "%.2f", u + s }')
@@ -93,7 +99,7 @@ run_ours() {
 # run_cycles SPP SEED OUT.exr: the same variables (rays_s n/a); Cycles' own peak memory in cy_peak
 run_cycles() {
   /usr/bin/time -f "%e %U %S %M" -o time.txt blender -b --factory-startup --python "$repo/$cycles_script" -- \
-    --out "$3" --spp "$1" --res "$res" --max-bounces "$((depth - 2))" --seed "$2" > cycles.log 2>&1 ||
+    --out "$3" --spp "$1" --res "$cycles_res" --max-bounces "$((depth - 2))" --seed "$2" > cycles.log 2>&1 ||
     { tail -n 5 cycles.log >&2; echo "$script: Cycles failed on $name" >&2; exit 1; }
   local process_wall user sys rss header
   read -r process_wall user sys rss < time.txt
@@ -103,14 +109,15 @@ run_cycles() {
   header=$(oiiotool --info -v "$3")
   wall=$(to_seconds "$(sed -n 's/.*cycles\.ViewLayer\.total_time: "\(.*\)".*/\1/p' <<< "$header")")
   render_s=$(to_seconds "$(sed -n 's/.*cycles\.ViewLayer\.render_time: "\(.*\)".*/\1/p' <<< "$header")")
-  paths_s=$(awk -v n="$((res * res * $1))" -v t="$render_s" 'BEGIN { printf "%.4g", n / t }')
+  paths_s=$(awk -v n="$((pixels * $1))" -v t="$render_s" 'BEGIN { printf "%.4g", n / t }')
   rays_s=n/a
   job_s=$wall
   cy_peak=$(grep -o 'Peak:[0-9.]*M' cycles.log | tr -dc '0-9.M\n' | sort -n | tail -n 1)
 }
 
 for entry in "${scenes[@]}"; do
-  IFS='|' read -r name xml cycles_script depth <<< "$entry"
+  IFS='|' read -r name xml cycles_script depth defines cycles_res <<< "$entry"
+  pixels=$(awk -v r="$cycles_res" 'BEGIN { n = split(r, f, "x"); print n == 2 ? f[1] * f[2] : r * r }')
   [[ -n "$only" && ",$only," != *",$name,"* ]] && continue
   if [[ ! -f "$repo/$xml" || ! -f "$repo/$cycles_script" ]]; then
     echo "== $name: $xml or $cycles_script is absent: left out"
@@ -119,44 +126,48 @@ for entry in "${scenes[@]}"; do
   work="$out/$name"
   mkdir -p "$work"
   cd "$work"
-  echo "== $name: ${res}x${res}, Mitsuba max_depth $depth = Cycles max_bounces $((depth - 2)); $(uptime)"
-  for seed in 1000 2000; do
-    run_ours mis "$ref_spp" "$seed" "ref$seed.exr"
-    echo "  reference seed $seed: $ref_spp spp MIS Sobol, ${wall} s wall (load $(load))"
-  done
-  for spp in $spps; do
-    for strategy in bsdf light mis cycles; do
-      l=$(load)
-      if [[ $strategy == cycles ]]; then
-        run_cycles "$spp" 1 "cycles_$spp.exr"
-        img="cycles_$spp.exr" renderer=cycles strat=cycles process_wall=$cycles_process_wall
-      else
-        run_ours "$strategy" "$spp" 1 "ours_${strategy}_$spp.exr"
-        img="ours_${strategy}_$spp.exr" renderer=ours strat=$strategy process_wall=$wall
-      fi
-      read -r _ rmse _ rel _ _ _ _ _ mean _ ref_mean <<< "$("$bin/bench_rmse" "$img" ref1000.exr ref2000.exr)"
-      echo "$name,$renderer,$strat,$spp,$wall,$cpu,$rmse,$rel,$render_s,$process_wall,$rss_mb,$paths_s,$rays_s,$l,$job_s" >> "$csv"
-      printf "  %-6s %-6s %5s spp  %8s s wall %8s s cpu  rmse %-10s rel %-10s %5s MB  load %s\n" \
-        "$renderer" "$strat" "$spp" "$wall" "$cpu" "$rmse" "$rel" "$rss_mb" "$l"
-      if [[ $strategy == mis && $spp == "$top" ]]; then ours_stats="$paths_s paths/s, $rays_s rays/s, peak RSS $rss_mb MB"; fi
-      if [[ $strategy == cycles && $spp == "$top" ]]; then cycles_stats="$paths_s paths/s (rays: not reported), peak RSS $rss_mb MB (Blender process; Cycles' own peak $cy_peak)"; fi
+  if [[ $replot -eq 1 ]] && ! grep -q "^$name,ours," "$csv"; then continue; fi
+  echo "== $name: $cycles_res ($pixels pixels), Mitsuba max_depth $depth = Cycles max_bounces $((depth - 2)); $(uptime)"
+  if [[ $replot -eq 0 ]]; then
+    for seed in 1000 2000; do
+      run_ours mis "$ref_spp" "$seed" "ref$seed.exr"
+      echo "  reference seed $seed: $ref_spp spp MIS Sobol, ${wall} s wall (load $(load))"
     done
-  done
-  run_cycles "$top" 2 "cycles_${top}_seed2.exr"
-  read -r _ noise2 _ <<< "$("$bin/bench_rmse" "cycles_${top}_seed2.exr" "cycles_$top.exr")"  # sqrt(MSE(c1, c2))
-  read -r _ rmse_top _ _ _ _ _ _ _ mean_c1 _ ref_mean <<< "$("$bin/bench_rmse" "cycles_$top.exr" ref1000.exr ref2000.exr)"
-  read -r _ _ _ _ _ _ _ _ _ mean_c2 _ _ <<< "$("$bin/bench_rmse" "cycles_${top}_seed2.exr" ref1000.exr ref2000.exr)"
-  read -r _ ref_diff _ <<< "$("$bin/bench_rmse" ref1000.exr ref2000.exr ref2000.exr)"  # sqrt(MSE(r1, r2))
-  bias2=$(awk -v r="$rmse_top" -v n="$noise2" 'BEGIN { b = r * r - n * n / 2; print (b > 0 ? b : 0) }')
-  echo "$name,meta,cycles_bias2,$top,,,$bias2,,,,,,," >> "$csv"
-  awk -v a="$mean_c1" -v b="$mean_c2" -v r="$ref_mean" -v bias2="$bias2" -v n="$noise2" -v rn="$ref_diff" \
-    -v s="$ref_spp" -v top="$top" 'BEGIN {
-      printf "  reference check: image mean, ours (%s spp MIS Sobol, seed 1000) %.6g; Cycles %s spp (two seeds) %.6g: Cycles / ours %.4f\n", s, r, top, (a + b) / 2, (a + b) / 2 / r
-      printf "  reference noise (rms, from its twin): %.3g; Cycles at %s spp: noise %.3g, bias against our reference %.3g (rms)\n", rn / sqrt(2), top, n / sqrt(2), sqrt(bias2) }'
-  echo "  ours (MIS, $top spp): $ours_stats"
-  echo "  Cycles ($top spp): $cycles_stats"
+    for spp in $spps; do
+      for strategy in bsdf light mis cycles; do
+        l=$(load)
+        if [[ $strategy == cycles ]]; then
+          run_cycles "$spp" 1 "cycles_$spp.exr"
+          img="cycles_$spp.exr" renderer=cycles strat=cycles process_wall=$cycles_process_wall
+        else
+          run_ours "$strategy" "$spp" 1 "ours_${strategy}_$spp.exr"
+          img="ours_${strategy}_$spp.exr" renderer=ours strat=$strategy process_wall=$wall
+        fi
+        read -r _ rmse _ rel _ _ _ _ _ mean _ ref_mean <<< "$("$bin/bench_rmse" "$img" ref1000.exr ref2000.exr)"
+        echo "$name,$renderer,$strat,$spp,$wall,$cpu,$rmse,$rel,$render_s,$process_wall,$rss_mb,$paths_s,$rays_s,$l,$job_s" >> "$csv"
+        printf "  %-6s %-6s %5s spp  %8s s wall %8s s cpu  rmse %-10s rel %-10s %5s MB  load %s\n" \
+          "$renderer" "$strat" "$spp" "$wall" "$cpu" "$rmse" "$rel" "$rss_mb" "$l"
+        if [[ $strategy == mis && $spp == "$top" ]]; then ours_stats="$paths_s paths/s, $rays_s rays/s, peak RSS $rss_mb MB"; fi
+        if [[ $strategy == cycles && $spp == "$top" ]]; then cycles_stats="$paths_s paths/s (rays: not reported), peak RSS $rss_mb MB (Blender process; Cycles' own peak $cy_peak)"; fi
+      done
+    done
+    run_cycles "$top" 2 "cycles_${top}_seed2.exr"
+    read -r _ noise2 _ <<< "$("$bin/bench_rmse" "cycles_${top}_seed2.exr" "cycles_$top.exr")"  # sqrt(MSE(c1, c2))
+    read -r _ rmse_top _ _ _ _ _ _ _ mean_c1 _ ref_mean <<< "$("$bin/bench_rmse" "cycles_$top.exr" ref1000.exr ref2000.exr)"
+    read -r _ _ _ _ _ _ _ _ _ mean_c2 _ _ <<< "$("$bin/bench_rmse" "cycles_${top}_seed2.exr" ref1000.exr ref2000.exr)"
+    read -r _ ref_diff _ <<< "$("$bin/bench_rmse" ref1000.exr ref2000.exr ref2000.exr)"  # sqrt(MSE(r1, r2))
+    bias2=$(awk -v r="$rmse_top" -v n="$noise2" 'BEGIN { b = r * r - n * n / 2; print (b > 0 ? b : 0) }')
+    echo "$name,meta,cycles_bias2,$top,,,$bias2,,,,,,," >> "$csv"
+    awk -v a="$mean_c1" -v b="$mean_c2" -v r="$ref_mean" -v bias2="$bias2" -v n="$noise2" -v rn="$ref_diff" \
+      -v s="$ref_spp" -v top="$top" 'BEGIN {
+        printf "  reference check: image mean, ours (%s spp MIS Sobol, seed 1000) %.6g; Cycles %s spp (two seeds) %.6g: Cycles / ours %.4f\n", s, r, top, (a + b) / 2, (a + b) / 2 / r
+        printf "  reference noise (rms, from its twin): %.3g; Cycles at %s spp: noise %.3g, bias against our reference %.3g (rms)\n", rn / sqrt(2), top, n / sqrt(2), sqrt(bias2) }'
+    echo "  ours (MIS, $top spp): $ours_stats"
+    echo "  Cycles ($top spp): $cycles_stats"
+  fi
 
   # ---- the chart ----
+  loads=$(awk -F, -v n="$name" '$1 == n && $14 != "" { if (min == "" || $14 < min) min = $14; if ($14 > max) max = $14 } END { print min "-" max }' "$csv")
   for series in bsdf light mis cycles; do
     awk -F, -v n="$name" -v s="$series" '$1 == n && $3 == s { print $5, $8 }' "$csv" > "$series.dat"
   done
@@ -168,7 +179,7 @@ set grid
 set key top right
 set xlabel "wall time (s): ours the whole render process; Cycles its render job (no Blender start-up)"
 set ylabel "relative RMSE against the reference"
-set title "$name, ${res}x${res}, $spps spp; reference: ours MIS Sobol 2 x $ref_spp spp (RMSE corrected for its noise)\nload $(load) on $(nproc) cores" noenhanced
+set title "$name, $cycles_res, spp $spps; reference: ours MIS Sobol 2 x $ref_spp spp\n(RMSE corrected for its noise); load $loads on $(nproc) cores, same run" noenhanced
 plot "bsdf.dat" using 1:2 with linespoints lw 2 title "ours --strategy bsdf", \
      "light.dat" using 1:2 with linespoints lw 2 title "ours --strategy light", \
      "mis.dat" using 1:2 with linespoints lw 2 title "ours --strategy mis", \
