@@ -118,6 +118,8 @@ run_cycles() {
 for entry in "${scenes[@]}"; do
   IFS='|' read -r name xml cycles_script depth defines cycles_res <<< "$entry"
   pixels=$(awk -v r="$cycles_res" 'BEGIN { n = split(r, f, "x"); print n == 2 ? f[1] * f[2] : r * r }')
+  film=$cycles_res
+  [[ $film == *x* ]] || film=${film}x$film
   [[ -n "$only" && ",$only," != *",$name,"* ]] && continue
   if [[ ! -f "$repo/$xml" || ! -f "$repo/$cycles_script" ]]; then
     echo "== $name: $xml or $cycles_script is absent: left out"
@@ -127,7 +129,7 @@ for entry in "${scenes[@]}"; do
   mkdir -p "$work"
   cd "$work"
   if [[ $replot -eq 1 ]] && ! grep -q "^$name,ours," "$csv"; then continue; fi
-  echo "== $name: $cycles_res ($pixels pixels), Mitsuba max_depth $depth = Cycles max_bounces $((depth - 2)); $(uptime)"
+  echo "== $name: $film, Mitsuba max_depth $depth = Cycles max_bounces $((depth - 2)); $(uptime)"
   if [[ $replot -eq 0 ]]; then
     for seed in 1000 2000; do
       run_ours mis "$ref_spp" "$seed" "ref$seed.exr"
@@ -169,7 +171,7 @@ for entry in "${scenes[@]}"; do
   # ---- the chart ----
   loads=$(awk -F, -v n="$name" '$1 == n && $14 != "" { if (min == "" || $14 < min) min = $14; if ($14 > max) max = $14 } END { print min "-" max }' "$csv")
   for series in bsdf light mis cycles; do
-    awk -F, -v n="$name" -v s="$series" '$1 == n && $3 == s { print $5, $8 }' "$csv" > "$series.dat"
+    awk -F, -v n="$name" -v s="$series" '$1 == n && $3 == s { print $5, $8, $15 }' "$csv" > "$series.dat"
   done
   gnuplot <<EOF
 set terminal pngcairo size 760,520 font ",10"
@@ -179,10 +181,11 @@ set grid
 set key top right
 set xlabel "wall time (s): ours the whole render process; Cycles its render job (no Blender start-up)"
 set ylabel "relative RMSE against the reference"
-set title "$name, $cycles_res, spp $spps; reference: ours MIS Sobol 2 x $ref_spp spp\n(RMSE corrected for its noise); load $loads on $(nproc) cores, same run" noenhanced
+set title "$name, $film, spp $spps; reference: ours MIS Sobol 2 x $ref_spp spp\n(RMSE corrected for its noise); load $loads on $(nproc) cores, same run" noenhanced
 plot "bsdf.dat" using 1:2 with linespoints lw 2 title "ours --strategy bsdf", \
      "light.dat" using 1:2 with linespoints lw 2 title "ours --strategy light", \
      "mis.dat" using 1:2 with linespoints lw 2 title "ours --strategy mis", \
+     "mis.dat" using 3:2 with linespoints dt 3 lw 1 lc rgb "#56b4e9" title "ours mis, load + BVH + tracing only", \
      "cycles.dat" using 1:2 with linespoints lw 2 lc rgb "black" title "Cycles 3.4", \
      "cycles.dat" using (\$1 * 0.5):2 with lines dt 2 lw 2 lc rgb "black" title "target: half Cycles' time"
 EOF
