@@ -194,8 +194,9 @@ done
 
 echo
 echo "== equal-RMSE time ratio ours / Cycles (target <= 0.5 at every Cycles rung). 'wall': ours' whole"
-echo "   process against Cycles' render job; 'job': ours' load + BVH + tracing against the same. 'noise"
-echo "   only': against Cycles' RMSE with its bias against our reference removed (the stricter reading)"
+echo "   process against Cycles' render job; 'job': ours' load + BVH + tracing against the same; 'proc':"
+echo "   both whole processes (Blender's start-up and OBJ import included). 'noise only': against Cycles'"
+echo "   RMSE with its bias against our reference removed (the stricter reading)"
 ratios() {  # ratios COLUMN LABEL
   awk -F, -v col="$1" -v label="$2" '
   NR == 1 { next }
@@ -232,7 +233,7 @@ ratios() {  # ratios COLUMN LABEL
     }
   }' "$csv"
 }
-{ ratios 5 wall; ratios 15 job; } | sort | tee "$out/ratios.txt"
+{ ratios 5 wall; ratios 15 job; ratios 10 proc; } | sort | tee "$out/ratios.txt"
 
 if [[ $save -eq 1 ]]; then
   cp "$csv" "$out/ratios.txt" "$repo/tools/bench/" 2>/dev/null || true
