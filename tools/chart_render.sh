@@ -25,8 +25,8 @@
 #    leaves out Blender's start-up, the Python scene building (OBJ import) and the EXR write; the
 #    whole Blender process wall is in process_wall_s. cpu_s is user + system of the process.
 #    job_s is the like of Cycles' render job for ours: scene load + BVH build + tracing (render
-#    --stats), without the process start (some 1 s here: Debian's OpenImageIO loads ~260 shared
-#    libraries) and the EXR write. The ratios are given on both time bases.
+#    --stats), without the process start (~0.1 s) and the EXR write. The ratios are given on
+#    every time base.
 #  - Cycles' bias against our reference: one more Cycles render at the top rung with seed 2;
 #    MSE(c1, c2) / 2 is Cycles' noise there, and what remains of its RMSE is bias (a floor its
 #    curve flattens onto). The equal-RMSE ratios are given both against Cycles' RMSE as measured
