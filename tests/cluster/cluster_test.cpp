@@ -74,8 +74,9 @@ TEST_F(ClusterTest, SlurmArrayKilledTasksAreResumedAlone) {
   std::string array_job;  // DIR/slurm-jobs: "round array-job merge-job"
   std::istringstream(read_text(dir + "/slurm-jobs")) >> array_job >> array_job;
 
-  // Task 2 ([64, 96)) dies after its first checkpoint, task 9 ([288, 320)) before it wrote one.
-  // scancel's exit status is not checked (it may report "already completing" for a task it just
+  // Task 2 ([64, 96)) dies after its first checkpoint, task 9 ([288, 320)) as soon as it runs:
+  // before its first checkpoint, or (render starts in ~0.1 s and checkpoints every 0.05 s) just
+  // after it; both must resume right, and the test checks whichever happened. scancel's exit status is not checked (it may report "already completing" for a task it just
   // killed); round 2's ranges below prove the kills.
   const std::string part2 = dir + "/part_064-096.exr", part9 = dir + "/part_288-320.exr";
   ASSERT_TRUE(poll_until(
@@ -92,15 +93,17 @@ TEST_F(ClusterTest, SlurmArrayKilledTasksAreResumedAlone) {
   EXPECT_CONTAINS(read_text(dir + "/logs/round-1-merge.log"), "have no valid part yet");
   EXPECT_FALSE(fs::exists(out));
 
+  const bool task9_checkpointed = fs::exists(part9);
   ASSERT_EQ(run_command(fmt::format("{} --status {}", kSubmit, dir), &log), 0) << log;
   EXPECT_CONTAINS(log, "partial  [64, 96)");
-  EXPECT_CONTAINS(log, "missing  [288, 320)");
+  EXPECT_CONTAINS(log, task9_checkpointed ? "partial  [288, 320)" : "missing  [288, 320)");
   EXPECT_CONTAINS(log, "0 ranges running, 2 missing or partial");
 
   std::map<std::string, fs::file_time_type> untouched;
   for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
-    if (name.starts_with("part_") && name.ends_with(".exr") && e.path() != part2)
+    if (name.starts_with("part_") && name.ends_with(".exr") && e.path() != part2 &&
+        e.path() != part9)
       untouched[e.path().string()] = e.last_write_time();
   }
   EXPECT_EQ(untouched.size(), 14u) << "the 14 tasks not killed wrote their parts";
@@ -108,7 +111,8 @@ TEST_F(ClusterTest, SlurmArrayKilledTasksAreResumedAlone) {
   ASSERT_EQ(run_command(fmt::format("{} --resume {} --slurm", kSubmit, dir), &log), 0) << log;
   EXPECT_EQ(read_text(dir + "/round-2.ranges"), "64 96\n288 320\n")
       << "resume renders only the killed ranges";
-  EXPECT_CONTAINS(log, "(1 to continue from a checkpoint)");
+  EXPECT_CONTAINS(log, task9_checkpointed ? "(2 to continue from a checkpoint)"
+                                          : "(1 to continue from a checkpoint)");
   ASSERT_TRUE(slurm.wait_idle(120)) << "the resumed round did not finish";
   EXPECT_CONTAINS(read_text(dir + "/logs/round-2-task-0.log"), "resuming");
   EXPECT_CONTAINS(read_text(dir + "/logs/round-2-merge.log"), "merged 16 parts, samples [0, 512)");

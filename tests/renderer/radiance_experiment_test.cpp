@@ -53,9 +53,11 @@ TEST(RadianceExperiment, WhichOperatorsStayConsistentAcrossTheRadiances) {
                 row.name.c_str(), f.worst_mean_codes, f.worst_ssim, f.mean_noise_gain);
   }
   ASSERT_EQ(rows.size(), 5u);
-  // Measured here (this size, these samples): raw 54.8 codes / SSIM 0.20 at its worst step;
-  // every operator 14-17 codes / SSIM 0.73-0.74; noise gains durand 0.56, drago 0.73, reinhard
-  // 0.89, reinhard-local 0.99. The bounds leave room for small changes, not for another finding.
+  // Measured here (this size, these samples, the light choice of renderer/lights.cpp): raw 53.0
+  // codes / SSIM 0.27 at its worst step; every operator 9.1-13.4 codes / SSIM 0.90-0.91; noise
+  // gains durand 0.50, drago 0.74, reinhard 0.89, reinhard-local 0.99 (with the light choice by
+  // power across all lights, before: raw 54.8 / 0.20, operators 14-17 codes / SSIM 0.73-0.74).
+  // The bounds leave room for small changes, not for another finding.
   // The raw render changes most: the window light x10 moves it by tens of codes.
   EXPECT_GT(rows["raw"].worst_mean_codes, 40);
   EXPECT_LT(rows["raw"].worst_ssim, 0.4);
@@ -69,13 +71,13 @@ TEST(RadianceExperiment, WhichOperatorsStayConsistentAcrossTheRadiances) {
     EXPECT_GT(rows[op].worst_ssim, 0.6) << op;
   }
   // The report found Durand and the logarithmic map the most consistent; here the four are within
-  // 3 codes of one another at their worst step.
+  // 4.3 codes of one another at their worst step (Durand least, reinhard-local most).
   double lowest = 1e9, highest = 0;
   for (const char* op : {"reinhard", "reinhard-local", "durand", "drago"}) {
     lowest = std::min(lowest, rows[op].worst_mean_codes);
     highest = std::max(highest, rows[op].worst_mean_codes);
   }
-  EXPECT_LT(highest - lowest, 4);
+  EXPECT_LT(highest - lowest, 6);
   // Render noise passed on: Drago's map less than either Reinhard operator (also at full size,
   // where Drago passes on the least of all: 0.67-0.70 against Durand's 0.80-0.84; at this size
   // Durand's bilateral base smooths more of the image and passes on less); no operator amplifies
