@@ -110,10 +110,9 @@ BitmapTexture load_bitmap_texture(const std::string& path, bool raw) {
   const Image image = read_image(path);
   const auto bits = image.attributes.find(kBitsPerSampleAttribute);
   const auto space = image.attributes.find(kColourSpaceAttribute);
-  const bool linear = space != image.attributes.end() &&
-                      (std::get_if<std::string>(&space->second) != nullptr) &&
-                      (std::get<std::string>(space->second) == "Linear" ||
-                       std::get<std::string>(space->second) == "linear");
+  const std::string* space_name =
+      space != image.attributes.end() ? std::get_if<std::string>(&space->second) : nullptr;
+  const bool linear = space_name && (*space_name == "Linear" || *space_name == "linear");
   // 8- and 16-bit files hold sRGB-encoded values unless they say otherwise (Mitsuba's rule);
   // float files (EXR, .hdr, PFM) are linear.
   const bool encoded = !raw && bits != image.attributes.end() && !linear;
