@@ -25,7 +25,8 @@ EmbreeBenchResult bench_embree(const Scene& scene, std::int64_t spp, std::uint32
       for (std::int64_t j = 0; j < spp; ++j) {
         Sampler rng(sampler, seed, std::uint64_t(y) * camera.width + x, std::uint64_t(j));
         V3f o, d;
-        camera_ray(camera, x + rng.next_float(), y + rng.next_float(), o, d);
+        const V2f in_pixel = rng.next_2d();
+        camera_ray(camera, x + in_pixel.x, y + in_pixel.y, o, d);
         trace_path(context, o, d, rng);
       }
   std::vector<RecordedRay> primary, shadow;

@@ -91,7 +91,7 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
     // Next-event estimation: a path one segment longer, allowed since depth + 1 <= max_depth.
     if (use_light_sampling && !bsdf_is_delta(bsdf)) {
       float u_select = rng.next_float();
-      V2f u(rng.next_float(), rng.next_float());
+      V2f u = rng.next_2d();
       LightSample ls = ctx.lights.sample(sp.p, u_select, u);
       if (ls.pdf > 0 && !is_black(ls.radiance)) {
         V3f wi = frame.to_local(ls.wi);
@@ -116,7 +116,7 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
 
     // BSDF sampling: the next segment.
     float u_lobe = rng.next_float();
-    V2f u(rng.next_float(), rng.next_float());
+    V2f u = rng.next_2d();
     auto s = bsdf_sample(bsdf, wo, sp.texture_coords(), u, u_lobe);
     if (!s) break;
     throughput *= s->weight;

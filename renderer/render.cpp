@@ -110,10 +110,9 @@ RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
             double* s2 = &acc.sum2[3 * std::size_t(i)];
             for (std::int64_t j = first; j < first + count; ++j) {
               Sampler rng(sampler, settings.seed, pixel_id, std::uint64_t(j));
-              float fx = float(x) + rng.next_float(),
-                    fy = float(y) + rng.next_float();  // box filter
+              const V2f in_pixel = rng.next_2d();  // box filter
               V3f o, d;
-              camera_ray(camera, fx, fy, o, d);
+              camera_ray(camera, float(x) + in_pixel.x, float(y) + in_pixel.y, o, d);
               PathResult r = trace_path(context, o, d, rng);
               local_rays += r.rays;
               for (int c = 0; c < 3; ++c) {

@@ -6,32 +6,37 @@
 //   JCGT 9(4)), the sample index j of a pixel choosing point j of that pixel's sequence.
 //
 // Design of the Sobol sampler, and why:
-// - Point j's value in dimension d is a pure function of (seed, pixel, j, d): a part holding
-//   samples [K, K+N) of a pixel takes points K..K+N-1, so merged parts are the full render, and
-//   threads or pass sizes change nothing (STYLE habit 8).
-// - One Sobol sequence of kSobolDimensions dimensions (Joe and Kuo 2008's direction numbers,
-//   "new-joe-kuo-6.21201", chosen for good two-dimensional projections), not pbrt-v4's padded
-//   2-D pairs: the integrator draws its numbers in threes (light: select + 2-D point; BSDF: lobe
-//   + 2-D direction), so fixed pairs of consecutive calls would split each 2-D point across two
-//   unrelated pairs. Every pair of Sobol dimensions is itself a well-stratified 2-D set, whatever
-//   the grouping; dimensions 0 and 1 (the pixel position) form a (0,2)-sequence.
-// - Each dimension of each pixel is Owen-scrambled by its own hash seed (Burley's section 3:
-//   a Laine-Karras style permutation on reversed bits). Such a scramble flips each bit as a
-//   function of the bits above it only, so it keeps every net property of the points; it makes
-//   each point uniform in the unit cube (so the estimate is unbiased) and decorrelates pixels.
-//   No index shuffle is needed: without padding there are no dimension groups to decorrelate.
-// - Past kSobolDimensions (a path deeper than about five bounces), or for sample indices at
-//   or beyond 2^32 (the matrices' 32 bits), the sampler falls back to the independent stream of
-//   the same (seed, pixel, sample): still unbiased, just not stratified there.
-// - A data-dependent number of calls per bounce (no light sample on a mirror, roulette from
-//   depth 5) shifts later dimensions between samples; each point stays uniform, so the estimate
-//   stays unbiased and only the stratification of those later dimensions is lost.
+// - Point j's value is a pure function of (seed, pixel, j, request): a part holding samples
+//   [K, K+N) of a pixel takes points K..K+N-1, so merged parts are the full render, and threads
+//   or pass sizes change nothing (STYLE habit 8).
+// - Each request of the integrator is its own stratified set, Burley's "padded" construction
+//   (his section 4; pbrt-v4's ZSobol sampler and Cycles' PMJ02 work alike): a 2-D request
+//   (the pixel position, a light point, a BSDF direction) takes Sobol dimensions 0 and 1, a
+//   (0,2)-sequence, so any aligned 2^m block of a pixel's samples is a (0, m, 2)-net in it; a
+//   1-D request (light choice, lobe choice, roulette) takes dimension 0, stratified in every
+//   2^m block. Consecutive dimensions of one high-dimensional sequence were measured worse:
+//   Joe and Kuo's pairs (3,4), (6,7), ... form (2, 4, 2)-nets at 16 samples, so 16 light points
+//   fell in 4 cells, and past 32 dimensions (five bounces) nothing was stratified.
+// - Requests are decorrelated by shuffling the sample index per request (Burley's nested
+//   uniform shuffle: an Owen scramble of the index bits, which maps every aligned block of 2^m
+//   indices onto another such block, so the blocks stay nets) and each dimension is
+//   Owen-scrambled by its own hash seed (Burley's section 3: a Laine-Karras style permutation on
+//   reversed bits). A scramble flips each bit as a function of the bits above it only, so it
+//   keeps every net property; it makes each point uniform in [0,1)^2 (so the estimate is
+//   unbiased) and decorrelates pixels.
+// - No dimension limit: paths of any depth are stratified at every bounce. For sample indices
+//   at or beyond 2^32 (the matrices' 32 bits) the sampler falls back to the independent stream
+//   of the same (seed, pixel, sample): still unbiased, just not stratified.
+// - A data-dependent number of requests per bounce (no light sample on a mirror, roulette from
+//   depth 5) shifts later requests between samples; each point stays uniform, so the estimate
+//   stays unbiased and only the stratification of those later requests is lost.
 #pragma once
 
 #include <cstdint>
 #include <optional>
 #include <string>
 
+#include "renderer/math.h"
 #include "renderer/rng.h"
 
 namespace darkroom {
@@ -42,13 +47,12 @@ enum class SamplerKind {
 };
 
 inline constexpr SamplerKind kDefaultSampler = SamplerKind::Sobol;
-inline constexpr int kSobolDimensions = 32;
 
 const char* sampler_name(SamplerKind kind);  // "sobol", "independent"
 std::optional<SamplerKind> parse_sampler_name(const std::string& name);
 
-// The unscrambled Sobol point `index` in dimension `dimension` (< kSobolDimensions), as a
-// 32-bit fixed-point fraction.
+// The unscrambled Sobol point `index` in dimension `dimension` (0: van der Corput, 1: its
+// companion of the (0,2)-sequence), as a 32-bit fixed-point fraction.
 std::uint32_t sobol_point(int dimension, std::uint32_t index);
 // A nested uniform (Owen) scramble in base 2 of a 32-bit fraction, approximated by a hash:
 // bit k of the result is bit k of x flipped by a function of the seed and the bits above k.
@@ -56,25 +60,41 @@ std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed);
 // owen_scramble(sobol_point(dimension, index), seed), computed on reversed bits (the sampler's
 // fast path; tests hold it against the two-step form).
 std::uint32_t scrambled_sobol(int dimension, std::uint32_t index, std::uint32_t seed);
+// Burley's nested uniform shuffle of a sample index: owen_scramble on the index's reversed bits,
+// a permutation of the 32-bit indices that maps each aligned block of 2^m onto another.
+std::uint32_t shuffle_index(std::uint32_t index, std::uint32_t seed);
 
 class Sampler {
  public:
   // The numbers of sample `sample` of pixel `pixel` under `seed`.
   Sampler(SamplerKind kind, std::uint32_t seed, std::uint64_t pixel, std::uint64_t sample);
-  // Uniform in [0, 1), 24 bits: the next dimension.
+  // Uniform in [0, 1), 24 bits: a 1-D request.
   float next_float() {
-    if (dimension_ >= sobol_dimensions_) return fallback_.next_float();
-    return float(next_sobol() >> 8) * (1.0f / 16777216.0f);
+    if (!sobol_) return fallback_.next_float();
+    return to_float(next_sobol_1d());
   }
-  int dimensions_used() const { return dimension_; }
+  // Uniform in [0, 1)^2: a 2-D request (the independent sampler: two consecutive numbers).
+  V2f next_2d() {
+    if (!sobol_) {
+      float x = fallback_.next_float();
+      return V2f(x, fallback_.next_float());
+    }
+    std::uint32_t x, y;
+    next_sobol_2d(x, y);
+    return V2f(to_float(x), to_float(y));
+  }
+  int requests_made() const { return request_; }
 
  private:
-  std::uint32_t next_sobol();
+  static float to_float(std::uint32_t x) { return float(x >> 8) * (1.0f / 16777216.0f); }
+  std::uint64_t request_key();
+  std::uint32_t next_sobol_1d();
+  void next_sobol_2d(std::uint32_t& x, std::uint32_t& y);
   Rng fallback_;
   std::uint64_t pixel_key_ = 0;
   std::uint32_t index_ = 0;
-  int dimension_ = 0;
-  int sobol_dimensions_ = 0;  // 0 for the independent sampler
+  int request_ = 0;
+  bool sobol_ = false;
 };
 
 }  // namespace darkroom

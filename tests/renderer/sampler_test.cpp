@@ -62,40 +62,8 @@ bool is_02_net(const std::vector<std::uint32_t>& x, const std::vector<std::uint3
   return true;
 }
 
-// The t of the (t, m, 2)-net that the first 2^m points of dimensions (a, b) form: the least t
-// such that every elementary interval of area 2^(t-m) holds exactly 2^t points.
-int net_quality(int a, int b, int m) {
-  for (int t = 0; t <= m; ++t) {
-    const int k = m - t;
-    bool ok = true;
-    for (int i = 0; i <= k && ok; ++i) {
-      std::vector<int> count(std::size_t(1) << k, 0);
-      for (std::uint32_t n = 0; n < (1u << m); ++n) {
-        const std::uint32_t cx = i ? sobol_point(a, n) >> (32 - i) : 0;
-        const std::uint32_t cy = k - i ? sobol_point(b, n) >> (32 - (k - i)) : 0;
-        ++count[(std::size_t(cx) << (k - i)) | cy];
-      }
-      for (int c : count) ok &= c == (1 << t);
-    }
-    if (ok) return t;
-  }
-  return m;
-}
-
-TEST(Sobol, ConsecutiveDimensionsAreGoodTwoDimensionalNets) {
-  // The integrator's 2-D draws land on consecutive dimensions (light point 3-4, BSDF 6-7 at the
-  // first bounce, ...). Joe and Kuo chose their numbers for small t in 2-D projections; measured
-  // here: t <= 5 for every consecutive pair up to 4096 points, t = 0 for the pixel position.
-  // This pins the quality, not the digits: a valid but different m_k can keep t small.
-  for (int m = 2; m <= 12; m += 2) {
-    EXPECT_EQ(net_quality(0, 1, m), 0) << m;
-    for (int d = 1; d + 1 < kSobolDimensions; ++d)
-      EXPECT_LE(net_quality(d, d + 1, m), 5) << "dimensions " << d << "," << d + 1 << ", 2^" << m;
-  }
-}
-
-TEST(Sobol, EveryDimensionIsStratifiedAndScramblingKeepsIt) {
-  for (int d = 0; d < kSobolDimensions; ++d)
+TEST(Sobol, BothDimensionsAreStratifiedAndScramblingKeepsIt) {
+  for (int d = 0; d < 2; ++d)
     for (int m : {1, 4, 8}) {
       const std::uint32_t n = 1u << m;
       for (std::uint32_t block : {0u, 3u}) {  // any aligned block of 2^m indices
@@ -110,10 +78,32 @@ TEST(Sobol, EveryDimensionIsStratifiedAndScramblingKeepsIt) {
     }
 }
 
+TEST(Sobol, ShuffleMapsEveryAlignedBlockOntoAnAlignedBlock) {
+  // What keeps a shuffled sequence's blocks nets: the 2^m indices of an aligned block go, one
+  // to one, to the 2^m indices of one aligned block (which differs with the seed).
+  Rng rng(3, 0, 0);
+  for (int t = 0; t < 200; ++t) {
+    const std::uint32_t seed = rng.next_u32();
+    const int m = int(rng.next_u32() % 11);
+    const std::uint32_t block = rng.next_u32() >> (m + 1);
+    std::set<std::uint32_t> images, blocks;
+    for (std::uint32_t i = 0; i < (1u << m); ++i) {
+      const std::uint32_t shuffled = shuffle_index((block << m) | i, seed);
+      images.insert(shuffled);
+      blocks.insert(m == 0 ? shuffled : shuffled >> m);
+    }
+    ASSERT_EQ(images.size(), std::size_t(1) << m) << "seed " << seed << ", 2^" << m;
+    ASSERT_EQ(blocks.size(), 1u) << "seed " << seed << ", 2^" << m;
+  }
+  std::set<std::uint32_t> first_blocks;
+  for (std::uint32_t seed = 0; seed < 64; ++seed) first_blocks.insert(shuffle_index(0, seed * 977u) >> 4);
+  EXPECT_GT(first_blocks.size(), 50u);
+}
+
 TEST(Sobol, FastPathEqualsScrambleOfThePoint) {
   Rng rng(11, 0, 0);
   for (int t = 0; t < 100000; ++t) {
-    const int d = int(rng.next_u32() % kSobolDimensions);
+    const int d = int(rng.next_u32() % 2);
     const std::uint32_t index = rng.next_u32() >> (rng.next_u32() % 32), seed = rng.next_u32();
     ASSERT_EQ(scrambled_sobol(d, index, seed), owen_scramble(sobol_point(d, index), seed))
         << d << " " << index << " " << seed;
@@ -134,32 +124,92 @@ TEST(Sobol, OwenScrambleIsNested) {
   }
 }
 
-TEST(SobolSampler, PixelPositionIsA02SequencePerPixel) {
-  // The first two dimensions (the camera's position in the pixel) of every power-of-two prefix,
-  // and of any aligned block of samples, form a (0, m, 2)-net: stratified in every elementary
-  // interval, pixel by pixel.
-  for (std::uint64_t pixel : {0ull, 1ull, 977ull, 123456789ull}) {
+// The requests of one sample, in the integrator's pattern: the pixel position (2-D), then per
+// bounce a light choice (1-D), a light point (2-D), a lobe choice (1-D), a BSDF direction (2-D).
+struct Requests {
+  std::vector<std::uint32_t> x, y;  // per request; y is 0 for 1-D ones
+};
+Requests requests_of(SamplerKind kind, std::uint64_t pixel, std::uint64_t sample, int bounces) {
+  Sampler s(kind, 42, pixel, sample);
+  Requests r;
+  auto two = [&] {
+    const V2f u = s.next_2d();
+    r.x.push_back(std::uint32_t(double(u.x) * 4294967296.0));
+    r.y.push_back(std::uint32_t(double(u.y) * 4294967296.0));
+  };
+  auto one = [&] {
+    r.x.push_back(std::uint32_t(double(s.next_float()) * 4294967296.0));
+    r.y.push_back(0);
+  };
+  two();
+  for (int b = 0; b < bounces; ++b) one(), two(), one(), two();
+  return r;
+}
+
+TEST(SobolSampler, EveryRequestIsStratifiedPerPixelAtAnyDepth) {
+  // Every 2-D request (the pixel position, and the light point and BSDF direction of bounce 1,
+  // 2, ... 12) of every power-of-two prefix and of any aligned block of a pixel's samples is a
+  // (0, m, 2)-net; every 1-D request puts one point in each interval of length 2^-m. At 24-bit
+  // floats the nets are checked to m = 10 (the 2^-14 cells still hold whole float steps).
+  const int bounces = 12;
+  const std::size_t count = 1 + 4 * bounces;
+  for (std::uint64_t pixel : {0ull, 977ull, 123456789ull}) {
     for (int m : {0, 1, 2, 5, 8, 10}) {
       for (std::uint64_t block : {0ull, 1ull, 6ull}) {
         const std::uint64_t n = 1ull << m;
-        std::vector<std::uint32_t> x, y;
+        std::vector<std::vector<std::uint32_t>> x(count), y(count);
         for (std::uint64_t j = block * n; j < (block + 1) * n; ++j) {
-          Sampler s(SamplerKind::Sobol, 42, pixel, j);
-          x.push_back(std::uint32_t(s.next_float() * 4294967296.0));
-          y.push_back(std::uint32_t(s.next_float() * 4294967296.0));
+          Requests r = requests_of(SamplerKind::Sobol, pixel, j, bounces);
+          for (std::size_t q = 0; q < count; ++q) x[q].push_back(r.x[q]), y[q].push_back(r.y[q]);
         }
-        EXPECT_TRUE(is_02_net(x, y)) << "pixel " << pixel << ", 2^" << m << " block " << block;
+        for (std::size_t q = 0; q < count; ++q) {
+          const bool two_d = q == 0 || q % 2 == 0;
+          if (two_d) {
+            EXPECT_TRUE(is_02_net(x[q], y[q]))
+                << "pixel " << pixel << ", request " << q << ", 2^" << m << " block " << block;
+          } else {
+            std::set<std::uint32_t> cells;
+            for (std::uint32_t v : x[q]) cells.insert(m == 0 ? 0 : v >> (32 - m));
+            EXPECT_EQ(cells.size(), n) << "pixel " << pixel << ", request " << q << ", 2^" << m;
+          }
+        }
       }
     }
   }
   // The independent sampler is not stratified (the test above can fail).
   std::vector<std::uint32_t> x, y;
   for (std::uint64_t j = 0; j < 256; ++j) {
-    Sampler s(SamplerKind::Independent, 42, 0, j);
-    x.push_back(std::uint32_t(s.next_float() * 4294967296.0));
-    y.push_back(std::uint32_t(s.next_float() * 4294967296.0));
+    Requests r = requests_of(SamplerKind::Independent, 0, j, 1);
+    x.push_back(r.x[0]), y.push_back(r.y[0]);
   }
   EXPECT_FALSE(is_02_net(x, y));
+}
+
+TEST(SobolSampler, RequestsAreDecorrelated) {
+  // Over 4096 samples of a pixel, no two requests' numbers are correlated (each pair of
+  // coordinates, 1-D and 2-D alike): the index shuffle and the per-request scramble seeds.
+  // Without them (one seed for all) every correlation would be 1.
+  const int bounces = 3;
+  const std::size_t count = 1 + 4 * bounces;
+  const int n = 4096;
+  std::vector<std::vector<double>> values(2 * count);
+  for (int j = 0; j < n; ++j) {
+    Requests r = requests_of(SamplerKind::Sobol, 5, std::uint64_t(j), bounces);
+    for (std::size_t q = 0; q < count; ++q) {
+      values[2 * q].push_back(r.x[q] / 4294967296.0);
+      values[2 * q + 1].push_back(r.y[q] / 4294967296.0);
+    }
+  }
+  // values[2q] and values[2q + 1]: request q's x and y; odd requests are 1-D (no y).
+  auto used = [](std::size_t v) { return v % 2 == 0 || (v / 2) % 2 == 0; };
+  for (std::size_t a = 0; a < values.size(); ++a)
+    for (std::size_t b = a + 1; b < values.size(); ++b) {
+      if (!used(a) || !used(b)) continue;
+      double sab = 0;
+      for (int j = 0; j < n; ++j) sab += (values[a][j] - 0.5) * (values[b][j] - 0.5);
+      // The correlation of two independent uniforms over n samples has a spread of 1/sqrt(n).
+      EXPECT_LT(std::fabs(sab / n * 12), 5 / std::sqrt(double(n))) << a << " " << b;
+    }
 }
 
 TEST(SobolSampler, ScramblesDifferPerPixelAndSeedAndStayUniform) {
@@ -185,22 +235,26 @@ TEST(SobolSampler, ScramblesDifferPerPixelAndSeedAndStayUniform) {
 }
 
 TEST(SobolSampler, FallsBackToTheIndependentStream) {
-  // The independent sampler is renderer/rng.h's stream, number for number (renders made before
-  // the Sobol sampler existed stay bit for bit); the Sobol one continues with that stream past
-  // its dimensions, and for sample indices beyond 32 bits.
+  // The independent sampler is renderer/rng.h's stream, number for number, a 2-D request taking
+  // two consecutive numbers (x first); the Sobol one takes that stream for sample indices
+  // beyond 32 bits.
   Sampler independent(SamplerKind::Independent, 9, 31, 5);
   Rng rng(9, 31, 5);
   for (int i = 0; i < 100; ++i) ASSERT_EQ(independent.next_float(), rng.next_float());
-
-  Sampler sobol(SamplerKind::Sobol, 9, 31, 5);
-  for (int d = 0; d < kSobolDimensions; ++d) sobol.next_float();
-  EXPECT_EQ(sobol.dimensions_used(), kSobolDimensions);
-  Rng same(9, 31, 5);
-  for (int i = 0; i < 20; ++i) ASSERT_EQ(sobol.next_float(), same.next_float());
+  for (int i = 0; i < 10; ++i) {
+    const V2f u = independent.next_2d();
+    ASSERT_EQ(u.x, rng.next_float());
+    ASSERT_EQ(u.y, rng.next_float());
+  }
 
   Sampler far(SamplerKind::Sobol, 9, 31, 1ull << 32);
   Rng far_rng(9, 31, 1ull << 32);
   for (int i = 0; i < 10; ++i) ASSERT_EQ(far.next_float(), far_rng.next_float());
+  EXPECT_EQ(far.requests_made(), 0);
+  Sampler near(SamplerKind::Sobol, 9, 31, (1ull << 32) - 1);
+  near.next_2d();
+  near.next_float();
+  EXPECT_EQ(near.requests_made(), 2);
 }
 
 TEST(SobolSampler, NamesRoundTrip) {
@@ -316,7 +370,7 @@ TEST_F(SobolConvergenceTest, ReportedStandardErrorIsTrueForIndependentAndAnUpper
   // 200 seeds within +-25% of it: the sampling error of 200 squared errors is ~10%). Sobol
   // points: the per-sample spread is the same, but the mean's error falls faster than
   // 1/sqrt(n), so the reported value overestimates it, by a factor growing with n (measured:
-  // 1.4x at 16 spp, 4.4x at 64, 7.4x at 256). Not a theorem: Owen's bound only says a scrambled
+  // 2.4x at 16 spp, 5.7x at 64, 11.2x at 256). Not a theorem: Owen's bound only says a scrambled
   // net's variance is at most a constant times the independent one's.
   for (int spp : {16, 64, 256}) {
     Errors independent = errors(SamplerKind::Independent, spp, 200);
