@@ -60,7 +60,7 @@ TEST_F(ClusterTest, SlurmArrayKilledTasksAreResumedAlone) {
   if (slurm.not_installed()) GTEST_SKIP() << "Slurm is not installed here: " << why;
   ASSERT_EQ(why, "") << "the local Slurm cluster did not come up";
 
-  const int res = 64, total = 512, parts = 16;  // 32 samples per task
+  const int res = 96, total = 512, parts = 16;  // 32 samples per task, ~0.4 s each
   const std::string dir = path("parts"), out = path("out.exr");
   std::string log;
   ASSERT_EQ(
@@ -76,8 +76,10 @@ TEST_F(ClusterTest, SlurmArrayKilledTasksAreResumedAlone) {
 
   // Task 2 ([64, 96)) dies after its first checkpoint, task 9 ([288, 320)) as soon as it runs:
   // before its first checkpoint, or (render starts in ~0.1 s and checkpoints every 0.05 s) just
-  // after it; both must resume right, and the test checks whichever happened. scancel's exit status is not checked (it may report "already completing" for a task it just
-  // killed); round 2's ranges below prove the kills.
+  // after it; both must resume right, and the test checks whichever happened. A task must
+  // outlive the kill's latency under load: at 64² a task took ~0.2 s and task 2 once finished
+  // first. scancel's exit status is not checked (it may report "already completing" for a task
+  // it just killed); round 2's ranges below prove the kills.
   const std::string part2 = dir + "/part_064-096.exr", part9 = dir + "/part_288-320.exr";
   ASSERT_TRUE(poll_until(
       120, [&] { return fs::exists(part2); }, std::chrono::milliseconds(5)))
