@@ -16,6 +16,8 @@ struct EmbreeScene::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::vector<RTCScene> group_scenes;  // one per Scene::shape_groups entry
+  // Per shape: whether its object space is world space (p_object = p, no transform per hit).
+  std::vector<bool> object_is_world;
   std::mutex error_mutex;
   std::string first_error;  // Embree's callback cannot throw through C code: remembered here
 };
@@ -161,6 +163,8 @@ EmbreeScene::EmbreeScene(const Scene& scene) : scene_(scene), impl_(std::make_un
   // Geometry IDs are shape indices; an instance takes its first record's index, so a hit's
   // shape is instID + geomID.
   impl_->scene = new_scene(impl_->device);
+  for (const Shape& shape : scene.shapes)
+    impl_->object_is_world.push_back(shape.world_to_object == M44f());
   for (std::size_t i = 0; i < scene.shapes.size(); ++i)
     if (!std::holds_alternative<InstancedShape>(scene.shapes[i].geometry))
       attach(impl_->scene, new_shape_geometry(impl_->device, scene.shapes[i]), int(i));
@@ -259,7 +263,9 @@ SurfacePoint EmbreeScene::surface(const RayHit& hit, const V3f& o, const V3f& d)
   } else {
     sp = geometry_surface(shape, hit, o, d);
   }
-  sp.p_object = transform_point(shape.world_to_object, sp.p);
+  sp.p_object = impl_->object_is_world[std::size_t(hit.shape)]
+                   ? sp.p
+                   : transform_point(shape.world_to_object, sp.p);
   return sp;
 }
 

@@ -95,6 +95,9 @@ LightSet::LightSet(const Scene& scene) : scene_(scene), shape_light_(scene.shape
         light.triangle_cdf.push_back(float(sum));
       }
       for (float& c : light.triangle_cdf) c = sum > 0 ? float(c / sum) : 1;
+      // mesh_surface's normal, once per triangle rather than once per light sample.
+      for (std::uint32_t t = 0; t < mesh->triangle_count(); ++t)
+        light.triangle_normals.push_back(mesh_surface(*mesh, t, 0, 0, shape.flip_normals).ng);
     }
     if (light.area <= 0) continue;
     shape_light_[i] = int(lights_.size());
@@ -233,17 +236,19 @@ LightSample LightSet::sample(const V3f& ref, float u_select, const V2f& u) const
 LightSample LightSet::sample_shape(const Light& light, const V3f& ref, const V2f& u) const {
   LightSample ls;
   const Shape& shape = scene_.shapes[light.index];
-  SurfacePoint sp;
-  float pdf_sa = 0;
+  V3f p, ng;
+  float pdf_sa = -1;  // the solid-angle density, when not from the area density 1 / area
   if (const auto* sphere = std::get_if<Sphere>(&shape.geometry)) {
     V3f to_center = sphere->center - ref;
     float dc2 = dot(to_center, to_center);
     float r2 = sphere->radius * sphere->radius;
+    SurfacePoint sp;
     if (dc2 > r2 * 1.0001f && !shape.flip_normals) {
       // Outside: uniform in the cone the sphere subtends (pbrt-v3 section 14.2.2), which only
       // produces visible points, far less variance than area sampling for small lights.
       float dc = std::sqrt(dc2);
       float cos_max = std::sqrt(std::max(0.0f, 1 - r2 / dc2));
+      if (1 - cos_max <= 0) return ls;
       Frame frame(to_center / dc);
       V3f dir = normalize(frame.to_world(sample_uniform_cone(u, cos_max)));
       // Nearest intersection with the sphere in double precision; the tangent case clamps.
@@ -252,18 +257,20 @@ LightSample LightSet::sample_shape(const Light& light, const V3f& ref, const V2f
       double t = b - std::sqrt(disc);
       sp = sphere_surface(*sphere, ref + dir * float(t), false);
       pdf_sa = 1 / (2 * kPi * (1 - cos_max));
-      if (1 - cos_max <= 0) return ls;
     } else {
-      V3f n = sample_uniform_sphere(u);
-      sp = sphere_surface(*sphere, sphere->center + n * sphere->radius, shape.flip_normals);
-      pdf_sa = area_to_solid_angle(1 / light.area, ref, sp.p, sp.ng);
+      sp = sphere_surface(*sphere, sphere->center + sample_uniform_sphere(u) * sphere->radius,
+                          shape.flip_normals);
     }
+    p = sp.p;
+    ng = sp.ng;
   } else if (const auto* disk = std::get_if<Disk>(&shape.geometry)) {
-    sp = sample_disk(*disk, u, shape.flip_normals);
-    pdf_sa = area_to_solid_angle(1 / light.area, ref, sp.p, sp.ng);
+    SurfacePoint sp = sample_disk(*disk, u, shape.flip_normals);
+    p = sp.p;
+    ng = sp.ng;
   } else if (const auto* cylinder = std::get_if<Cylinder>(&shape.geometry)) {
-    sp = sample_cylinder(*cylinder, u, shape.flip_normals);
-    pdf_sa = area_to_solid_angle(1 / light.area, ref, sp.p, sp.ng);
+    SurfacePoint sp = sample_cylinder(*cylinder, u, shape.flip_normals);
+    p = sp.p;
+    ng = sp.ng;
   } else {
     const auto& mesh = std::get<TriangleMesh>(shape.geometry);
     // Reuse u.x: pick the triangle, then rescale the remainder into [0, 1) for the point.
@@ -271,18 +278,30 @@ LightSample LightSet::sample_shape(const Light& light, const V3f& ref, const V2f
     float lo = t == 0 ? 0 : light.triangle_cdf[t - 1], hi = light.triangle_cdf[t];
     float ux = hi > lo ? std::clamp((u.x - lo) / (hi - lo), 0.0f, 0.99999994f) : 0.5f;
     V2f b = sample_uniform_triangle(V2f(ux, u.y));
-    sp = mesh_surface(mesh, std::uint32_t(t), b.x, b.y, shape.flip_normals);
-    pdf_sa = area_to_solid_angle(1 / light.area, ref, sp.p, sp.ng);
+    // mesh_surface's point (barycentric interpolation), without the shading data emission
+    // does not need.
+    const std::uint32_t* idx = &mesh.indices[3 * t];
+    p = mesh.positions[idx[0]] * (1 - b.x - b.y) + mesh.positions[idx[1]] * b.x +
+        mesh.positions[idx[2]] * b.y;
+    ng = light.triangle_normals[t];
   }
-  V3f d = sp.p - ref;
-  float dist = d.length();
-  if (dist <= 0 || pdf_sa <= 0) return ls;
+  V3f d = p - ref;
+  float dist2 = dot(d, d);
+  if (!(dist2 > 0)) return ls;
+  float dist = std::sqrt(dist2);
   ls.wi = d / dist;
+  if (pdf_sa < 0) {
+    // Area density 1/A in solid angle: d^2 / (A |cos theta_light|) (Veach thesis eq. 8.10).
+    float cos_l = std::fabs(dot(ng, ls.wi));
+    if (!(cos_l > 0)) return LightSample{};
+    pdf_sa = dist2 / (light.area * cos_l);
+  }
+  if (!(pdf_sa > 0) || !std::isfinite(pdf_sa)) return LightSample{};
   ls.distance = dist;
-  ls.point = sp.p;
-  ls.normal = sp.ng;
+  ls.point = p;
+  ls.normal = ng;
   // One-sided emitters: light leaves the front side only.
-  ls.radiance = dot(sp.ng, ls.wi) < 0 ? shape.emission : Color(0);
+  ls.radiance = dot(ng, ls.wi) < 0 ? shape.emission : Color(0);
   ls.pdf = pdf_sa;
   ls.shape = light.index;
   return ls;

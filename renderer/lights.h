@@ -56,6 +56,7 @@ class LightSet {
     int index = -1;                   // into scene.shapes / point_lights / spot_ / directional_
     std::vector<float> triangle_cdf;  // meshes: cumulative triangle areas, normalised
     float area = 0;
+    std::vector<V3f> triangle_normals;  // meshes: unit geometric normals (flip applied)
   };
   static bool at_infinity(Kind kind);
   LightSample sample_shape(const Light& light, const V3f& ref, const V2f& u) const;

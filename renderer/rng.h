@@ -19,6 +19,7 @@ inline std::uint64_t mix64(std::uint64_t z) {
 // Algorithms for Random Number Generation"), XSH-RR output on a 64-bit LCG.
 class Rng {
  public:
+  Rng() = default;  // a stream to be assigned before use (renderer/sampler.h's unused fallback)
   // The stream of sample `sample` of pixel `pixel` under `seed`.
   Rng(std::uint32_t seed, std::uint64_t pixel, std::uint64_t sample) {
     std::uint64_t key = mix64(mix64(mix64(seed) ^ pixel) ^ sample);

@@ -98,9 +98,11 @@ std::uint32_t shuffle_index(std::uint32_t index, std::uint32_t seed) {
   return owen_scramble(index, seed);
 }
 
-Sampler::Sampler(SamplerKind kind, std::uint32_t seed, std::uint64_t pixel, std::uint64_t sample)
-    : fallback_(seed, pixel, sample) {
-  if (kind != SamplerKind::Sobol || sample > 0xffffffffull) return;  // independent throughout
+Sampler::Sampler(SamplerKind kind, std::uint32_t seed, std::uint64_t pixel, std::uint64_t sample) {
+  if (kind != SamplerKind::Sobol || sample > 0xffffffffull) {  // independent throughout
+    fallback_ = Rng(seed, pixel, sample);
+    return;
+  }
   // A key of its own (not the fallback stream's): shuffles and scrambles depend on (seed, pixel)
   // only, never on the sample, so that the points of one pixel form one scrambled sequence.
   pixel_key_ = mix64(mix64(std::uint64_t(seed) ^ 0x5d0b1e5a3c6f2d17ull) ^ pixel);

@@ -90,7 +90,7 @@ class Sampler {
   std::uint64_t request_key();
   std::uint32_t next_sobol_1d();
   void next_sobol_2d(std::uint32_t& x, std::uint32_t& y);
-  Rng fallback_;
+  Rng fallback_;  // the independent stream; seeded only for the independent sampler
   std::uint64_t pixel_key_ = 0;
   std::uint32_t index_ = 0;
   int request_ = 0;

@@ -61,7 +61,7 @@ Color checkerboard_lookup(const CheckerboardTexture& t, const V2f& uv_in) {
 
 }  // namespace
 
-Color eval_texture(const Texture& texture, const TextureCoords& at) {
+Color eval_texture_lookup(const Texture& texture, const TextureCoords& at) {
   return std::visit(
       [&](const auto& t) -> Color {
         using T = std::decay_t<decltype(t)>;

@@ -62,7 +62,12 @@ struct MarbleTexture {
 
 using Texture = std::variant<ConstantTexture, BitmapTexture, CheckerboardTexture, MarbleTexture>;
 
-Color eval_texture(const Texture& texture, const TextureCoords& at);
+Color eval_texture_lookup(const Texture& texture, const TextureCoords& at);
+// Inline for the constant colour, which most materials have: no call per BSDF evaluation.
+inline Color eval_texture(const Texture& texture, const TextureCoords& at) {
+  if (const auto* constant = std::get_if<ConstantTexture>(&texture)) return constant->value;
+  return eval_texture_lookup(texture, at);
+}
 // The texture's mean value (for light power estimates and the albedo of the whole texture).
 Color texture_mean(const Texture& texture);
 
