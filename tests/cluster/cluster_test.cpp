@@ -315,9 +315,35 @@ TEST_F(ClusterTest, AnyPartitionMergesToTheSameImage) {
   }
 }
 
+// --sampler and --strategy reach every task: the merge carries them and equals one process
+// rendering with them.
+TEST_F(ClusterTest, SamplerAndStrategyReachEveryTask) {
+  const std::string dir = path("parts"), out = path("out.exr"), single = path("single.exr");
+  std::string log;
+  ASSERT_EQ(run_command(fmt::format("{} {} -D res=16 --spp 8 --parts 2 --threads 1 --sampler "
+                                    "independent --strategy light --outdir {} -o {} --parallel",
+                                    kSubmit, kCornellBox, dir, out),
+                        &log),
+            0)
+      << log;
+  ASSERT_EQ(run_command(fmt::format("{} {} -D res=16 --spp 8 --seed 0 --sampler independent "
+                                    "--strategy light -q -o {}",
+                                    bin_path("render"), kCornellBox, single),
+                        &log),
+            0)
+      << log;
+  const Image merged = read_image(out);
+  EXPECT_EQ(std::get<std::string>(merged.attributes.at("darkroom:strategy")), "light");
+  EXPECT_EQ(std::get<std::string>(merged.attributes.at("darkroom:sampler")), "independent");
+  EXPECT_LE(max_relative_rgb_difference(merged, read_image(single)), 1e-5);
+  // Both defaults differ (mis, and the scene's sampler): the options did change the tasks.
+  EXPECT_GT(max_relative_rgb_difference(merged, reference(16, 8)), 1e-3);
+}
+
 // What render would refuse in every task is refused once, at submission, before any plan exists:
-// --max-depth out of range, or with the direct integrator (which has no depth).
-TEST_F(ClusterTest, SubmissionRefusesAMaxDepthEveryTaskWouldRefuse) {
+// --max-depth out of range, or with the direct integrator (which has no depth); --strategy
+// likewise; an unknown --sampler.
+TEST_F(ClusterTest, SubmissionRefusesWhatEveryTaskWouldRefuse) {
   const std::string scene = path("direct.xml");
   std::ofstream(scene) << R"(<scene version="3.0.0"><integrator type="direct"/>
   <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="4"/>
@@ -334,6 +360,24 @@ TEST_F(ClusterTest, SubmissionRefusesAMaxDepthEveryTaskWouldRefuse) {
                         &log),
             0);
   EXPECT_CONTAINS(log, "--max-depth 0: must be -1 or positive");
+  EXPECT_NE(run_command(fmt::format("{} {} --spp 8 --parts 2 --strategy light --outdir {} -o {} "
+                                    "--dry-run",
+                                    kSubmit, scene, dir, path("out.exr")),
+                        &log),
+            0);
+  EXPECT_CONTAINS(log, "--strategy light: the scene's integrator is 'direct'");
+  EXPECT_NE(run_command(fmt::format("{} {} --spp 8 --parts 2 --strategy fast --outdir {} -o {} "
+                                    "--dry-run",
+                                    kSubmit, kCornellBox, dir, path("out.exr")),
+                        &log),
+            0);
+  EXPECT_CONTAINS(log, "--strategy fast: must be mis, bsdf or light");
+  EXPECT_NE(run_command(fmt::format("{} {} --spp 8 --parts 2 --sampler halton --outdir {} -o {} "
+                                    "--dry-run",
+                                    kSubmit, kCornellBox, dir, path("out.exr")),
+                        &log),
+            0);
+  EXPECT_CONTAINS(log, "--sampler halton: must be sobol or independent");
   EXPECT_FALSE(fs::exists(dir));
 }
 

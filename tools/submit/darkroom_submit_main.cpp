@@ -30,6 +30,7 @@ struct Args {
   std::string render_program;
   double checkpoint = 0, time_limit = 0;
   int threads = 0, max_depth = -2;
+  std::string sampler, strategy;  // render --sampler / --strategy; empty: render's default
   bool dry_run = false;
   Backend backend = Backend::Parallel;
   std::vector<std::string> backend_args;  // everything after --slurm / --parallel
@@ -136,10 +137,18 @@ int plan_and_launch(const Args& args) {
   if (args.max_depth != -2)
     plan.render_args.insert(plan.render_args.end(),
                             {"--max-depth", std::to_string(args.max_depth)});
-  // Loading the scene here finds its errors (and a --max-depth render would refuse) once, not in
-  // every task, and gives the hash.
+  if (!args.sampler.empty()) {
+    if (!parse_sampler_name(args.sampler))
+      fail("--sampler {}: must be sobol or independent", args.sampler);
+    plan.render_args.insert(plan.render_args.end(), {"--sampler", args.sampler});
+  }
+  if (!args.strategy.empty())
+    plan.render_args.insert(plan.render_args.end(), {"--strategy", args.strategy});
+  // Loading the scene here finds its errors (and an option every task would refuse) once, not
+  // in every task, and gives the hash.
   const Scene scene = load_plan_scene(plan);
   if (args.max_depth != -2) check_max_depth_option(args.max_depth, scene);
+  if (!args.strategy.empty()) check_strategy_option(args.strategy, scene);
   plan.scene_hash = scene.hash;
 
   std::string dir = args.outdir;
@@ -289,6 +298,8 @@ int run(int argc, char** argv) {
   app.add_option("--time-limit", args.time_limit, "render --time-limit SECONDS for every task");
   app.add_option("--threads", args.threads, "render --threads for every task");
   app.add_option("--max-depth", args.max_depth, "render --max-depth for every task");
+  app.add_option("--sampler", args.sampler, "render --sampler (sobol|independent) for every task");
+  app.add_option("--strategy", args.strategy, "render --strategy (mis|bsdf|light) for every task");
   app.add_option("--render", args.render_program,
                  "The render program (default: the one beside darkroom-submit)");
   app.add_option("--resume", args.resume_dir,
