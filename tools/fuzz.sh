@@ -5,7 +5,12 @@
 #        FUZZ_JOBS=2 tools/fuzz.sh ...   runs two targets at a time (default 1: the machine is shared)
 #        FUZZ_CPU_SECONDS=1800 tools/fuzz.sh ...  stops each target after that much CPU time instead
 #          of SECONDS of wall time (a nice'd target on a busy machine gets a fraction of a core)
-#        FUZZ_NICE=19 (default 10): the priority the targets run at
+#        FUZZ_NICE=19 (default 10): the priority the targets run at. A nice value ranks processes
+#          only within one scheduling group, and with the kernel's autogroup (Debian's default)
+#          every session is a group with an equal share: nice'd targets started from a shell took
+#          half the machine from any other session. Started as its own session (`setsid
+#          tools/fuzz.sh ...`), the script gives its group the same niceness, so the targets
+#          really take only idle CPU.
 # Prints per target: wall and CPU seconds, executions, executions/s, corpus size, peak RSS, and the
 # findings. Exits non-zero on any crash, leak, timeout or out-of-memory; the reproducer is kept in
 # build-fuzz/artifacts/<target>/ (replay: build-fuzz/fuzz/<target> FILE).
@@ -105,6 +110,13 @@ trap 'rm -rf "$TMPDIR"' EXIT
 # Leaks inside Debian's libraries that are not ours to fix (each explained in the file).
 export LSAN_OPTIONS=suppressions=$root/tools/lsan.supp:print_suppressions=0
 export ASAN_OPTIONS=allocator_may_return_null=1
+
+if [[ -w /proc/self/autogroup && $(ps -o sid= -p $$ | tr -d ' ') == "$$" ]]; then
+  echo "${FUZZ_NICE:-10}" > /proc/self/autogroup  # this session only: the script and its targets
+elif [[ -r /proc/self/autogroup ]]; then
+  echo "fuzz: not a session of its own: the targets compete with this shell's session as equals" \
+    "(start with setsid for FUZZ_NICE to hold across sessions)" >&2
+fi
 
 jobs=${FUZZ_JOBS:-1}
 failed=0
