@@ -53,9 +53,8 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
 
   if (light_sampling) {
     for (int i = 0; i < settings.emitter_samples; ++i) {
-      const float u_select = rng.next_float();
-      const V2f u = rng.next_2d();
-      const LightSample ls = ctx.lights.sample(sp.p, u_select, u);
+      const Sampler::ChoiceAndPoint u = rng.next_choice_and_point();
+      const LightSample ls = ctx.lights.sample(sp.p, u.choice, u.point);
       if (!(ls.pdf > 0) || is_black(ls.radiance)) continue;
       const V3f wi = frame.to_local(ls.wi);
       const Color f = bsdf_eval(bsdf, wo, wi, sp.texture_coords()) * std::fabs(wi.z);
@@ -78,9 +77,8 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
   }
 
   for (int i = 0; i < settings.bsdf_samples; ++i) {
-    const float u_lobe = rng.next_float();
-    const V2f u = rng.next_2d();
-    const auto s = bsdf_sample(bsdf, wo, sp.texture_coords(), u, u_lobe);
+    const Sampler::ChoiceAndPoint u = rng.next_choice_and_point();
+    const auto s = bsdf_sample(bsdf, wo, sp.texture_coords(), u.point, u.choice);
     if (!s || is_black(s->weight)) continue;
     const V3f dir = normalize(frame.to_world(s->wi));
     const V3f origin = offset_ray_origin(sp.p, dot(dir, sp.ng) > 0 ? sp.ng : -sp.ng);

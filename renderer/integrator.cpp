@@ -90,9 +90,8 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
 
     // Next-event estimation: a path one segment longer, allowed since depth + 1 <= max_depth.
     if (use_light_sampling && !bsdf_is_delta(bsdf)) {
-      float u_select = rng.next_float();
-      V2f u = rng.next_2d();
-      LightSample ls = ctx.lights.sample(sp.p, u_select, u);
+      const Sampler::ChoiceAndPoint u = rng.next_choice_and_point();
+      LightSample ls = ctx.lights.sample(sp.p, u.choice, u.point);
       if (ls.pdf > 0 && !is_black(ls.radiance)) {
         V3f wi = frame.to_local(ls.wi);
         Color f = bsdf_eval(bsdf, wo, wi, sp.texture_coords()) * std::fabs(wi.z);
@@ -115,9 +114,8 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
     }
 
     // BSDF sampling: the next segment.
-    float u_lobe = rng.next_float();
-    V2f u = rng.next_2d();
-    auto s = bsdf_sample(bsdf, wo, sp.texture_coords(), u, u_lobe);
+    const Sampler::ChoiceAndPoint u = rng.next_choice_and_point();
+    auto s = bsdf_sample(bsdf, wo, sp.texture_coords(), u.point, u.choice);
     if (!s) break;
     throughput *= s->weight;
     if (is_black(throughput)) break;

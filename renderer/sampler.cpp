@@ -9,14 +9,19 @@ namespace {
 
 using Matrix = std::array<std::uint32_t, 32>;  // column k: the direction number v_{k+1}
 
-// The generator matrices of Sobol dimensions 0 and 1: the identity (van der Corput), and for
-// the primitive polynomial x + 1 with m_1 = 1 (Joe and Kuo 2008, their first entry) the
-// recurrence v_k = v_{k-1} ^ (v_{k-1} / 2) (Bratley and Fox 1988): Pascal's triangle mod 2.
-constexpr std::array<Matrix, 2> make_matrices() {
-  std::array<Matrix, 2> matrices{};
+// The generator matrices of Sobol dimensions 0 to 2: the identity (van der Corput); then Joe
+// and Kuo 2008's first two entries, the primitive polynomials x + 1 (m_1 = 1) and x^2 + x + 1
+// (m_1 = 1, m_2 = 3), through Bratley and Fox 1988's recurrence v_k = a_1 v_{k-1} ^ ... ^
+// v_{k-s} ^ (v_{k-s} / 2^s). Dimension 1 is Pascal's triangle mod 2.
+constexpr std::array<Matrix, kSobolDimensions> make_matrices() {
+  std::array<Matrix, kSobolDimensions> matrices{};
   for (int k = 0; k < 32; ++k) matrices[0][k] = 1u << (31 - k);
   matrices[1][0] = 1u << 31;
   for (int k = 1; k < 32; ++k) matrices[1][k] = matrices[1][k - 1] ^ (matrices[1][k - 1] >> 1);
+  matrices[2][0] = 1u << 31;  // m_1 / 2
+  matrices[2][1] = 3u << 30;  // m_2 / 4
+  for (int k = 2; k < 32; ++k)
+    matrices[2][k] = matrices[2][k - 1] ^ matrices[2][k - 2] ^ (matrices[2][k - 2] >> 2);
   return matrices;
 }
 
@@ -28,27 +33,29 @@ constexpr std::uint32_t reverse_bits(std::uint32_t x) {
   return (x >> 16) | (x << 16);
 }
 
-constexpr std::array<Matrix, 2> kMatrices = make_matrices();
+constexpr std::array<Matrix, kSobolDimensions> kMatrices = make_matrices();
 
-// Dimension 1's columns bit-reversed, as byte tables: the scramble works on reversed bits, so
+// A dimension's columns bit-reversed, as byte tables: the scramble works on reversed bits, so
 // the fast path builds the reversed point directly (four lookups for a 32-bit index, which the
 // shuffle makes dense) and reverses once, at the end. Dimension 0 reversed is the index itself.
-constexpr std::array<std::array<std::uint32_t, 256>, 4> reversed_byte_tables() {
-  std::array<std::array<std::uint32_t, 256>, 4> tables{};
+using ByteTables = std::array<std::array<std::uint32_t, 256>, 4>;
+constexpr ByteTables reversed_byte_tables(const Matrix& columns) {
+  ByteTables tables{};
   for (int byte = 0; byte < 4; ++byte)
     for (std::uint32_t value = 0; value < 256; ++value) {
       std::uint32_t x = 0;
       for (int bit = 0; bit < 8; ++bit)
-        if ((value >> bit) & 1u) x ^= reverse_bits(kMatrices[1][std::size_t(8 * byte + bit)]);
+        if ((value >> bit) & 1u) x ^= reverse_bits(columns[std::size_t(8 * byte + bit)]);
       tables[std::size_t(byte)][value] = x;
     }
   return tables;
 }
-constexpr auto kReversedDimension1 = reversed_byte_tables();
+constexpr ByteTables kReversedDimension1 = reversed_byte_tables(kMatrices[1]);
+constexpr ByteTables kReversedDimension2 = reversed_byte_tables(kMatrices[2]);
 
-std::uint32_t reversed_sobol_dimension1(std::uint32_t index) {
-  return kReversedDimension1[0][index & 0xffu] ^ kReversedDimension1[1][(index >> 8) & 0xffu] ^
-         kReversedDimension1[2][(index >> 16) & 0xffu] ^ kReversedDimension1[3][index >> 24];
+std::uint32_t reversed_sobol(const ByteTables& t, std::uint32_t index) {
+  return t[0][index & 0xffu] ^ t[1][(index >> 8) & 0xffu] ^ t[2][(index >> 16) & 0xffu] ^
+         t[3][index >> 24];
 }
 
 // Vegdahl 2021, "Building a Better LK Hash" (improving Burley 2020's eq. (4)), on reversed bits.
@@ -76,7 +83,7 @@ std::optional<SamplerKind> parse_sampler_name(const std::string& name) {
 }
 
 std::uint32_t sobol_point(int dimension, std::uint32_t index) {
-  assert(dimension == 0 || dimension == 1);
+  assert(dimension >= 0 && dimension < kSobolDimensions);
   const Matrix& v = kMatrices[std::size_t(dimension)];
   std::uint32_t x = 0;
   for (int k = 0; index != 0; index >>= 1, ++k)
@@ -89,8 +96,11 @@ std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed) {
 }
 
 std::uint32_t scrambled_sobol(int dimension, std::uint32_t index, std::uint32_t seed) {
-  assert(dimension == 0 || dimension == 1);
-  const std::uint32_t reversed_point = dimension == 0 ? index : reversed_sobol_dimension1(index);
+  assert(dimension >= 0 && dimension < kSobolDimensions);
+  const std::uint32_t reversed_point =
+      dimension == 0   ? index
+      : dimension == 1 ? reversed_sobol(kReversedDimension1, index)
+                       : reversed_sobol(kReversedDimension2, index);
   return reverse_bits(laine_karras_permutation(reversed_point, seed));
 }
 
@@ -125,6 +135,14 @@ void Sampler::next_sobol_2d(std::uint32_t& x, std::uint32_t& y) {
   const std::uint32_t shuffled = shuffle_index(index_, std::uint32_t(key));
   x = scrambled_sobol(0, shuffled, std::uint32_t(key >> 32));
   y = scrambled_sobol(1, shuffled, std::uint32_t(mix64(key) >> 32));
+}
+
+void Sampler::next_sobol_3d(std::uint32_t& x, std::uint32_t& y, std::uint32_t& z) {
+  const std::uint64_t key = request_key(), more = mix64(key);
+  const std::uint32_t shuffled = shuffle_index(index_, std::uint32_t(key));
+  x = scrambled_sobol(0, shuffled, std::uint32_t(key >> 32));
+  y = scrambled_sobol(1, shuffled, std::uint32_t(more >> 32));
+  z = scrambled_sobol(2, shuffled, std::uint32_t(more));
 }
 
 }  // namespace darkroom

@@ -11,10 +11,15 @@
 //   or pass sizes change nothing (STYLE habit 8).
 // - Each request of the integrator is its own stratified set, Burley's "padded" construction
 //   (his section 4; pbrt-v4's ZSobol sampler and Cycles' PMJ02 work alike): a 2-D request
-//   (the pixel position, a light point, a BSDF direction) takes Sobol dimensions 0 and 1, a
-//   (0,2)-sequence, so any aligned 2^m block of a pixel's samples is a (0, m, 2)-net in it; a
-//   1-D request (light choice, lobe choice, roulette) takes dimension 0, stratified in every
-//   2^m block. Consecutive dimensions of one high-dimensional sequence were measured worse:
+//   (the pixel position) takes Sobol dimensions 0 and 1, a (0,2)-sequence, so any aligned 2^m
+//   block of a pixel's samples is a (0, m, 2)-net in it; a choice with its point (which light
+//   and where on it, which lobe and which direction) adds dimension 2 for the choice, so the
+//   samples that chose alike still have stratified points (Sobol's first three dimensions form
+//   a (1, 3)-sequence: half of a (1, m, 3)-net is a (1, m - 1, 2)-net in dimensions 0-1;
+//   separate requests gave each of two lights a random half of the points, and torrey's box
+//   under its background 3.3x the RMSE at 1024 spp); a 1-D request (roulette) takes dimension 0,
+//   stratified in every 2^m block. Consecutive dimensions of one high-dimensional sequence were
+//   measured worse:
 //   Joe and Kuo's pairs (3,4), (6,7), ... form (2, 4, 2)-nets at 16 samples (16 light points
 //   stratified over 4 cells only), past 32 dimensions (five bounces) nothing was stratified, and
 //   on the spheres under a map the RMSE was 14% higher at 16 spp, 9% at 64.
@@ -48,12 +53,14 @@ enum class SamplerKind {
 };
 
 inline constexpr SamplerKind kDefaultSampler = SamplerKind::Sobol;
+inline constexpr int kSobolDimensions = 3;  // of one request: a choice and a 2-D point at most
 
 const char* sampler_name(SamplerKind kind);  // "sobol", "independent"
 std::optional<SamplerKind> parse_sampler_name(const std::string& name);
 
 // The unscrambled Sobol point `index` in dimension `dimension` (0: van der Corput, 1: its
-// companion of the (0,2)-sequence), as a 32-bit fixed-point fraction.
+// companion of the (0,2)-sequence, 2: the third, for a choice made with a 2-D point), as a
+// 32-bit fixed-point fraction.
 std::uint32_t sobol_point(int dimension, std::uint32_t index);
 // A nested uniform (Owen) scramble in base 2 of a 32-bit fraction, approximated by a hash:
 // bit k of the result is bit k of x flipped by a function of the seed and the bits above k.
@@ -84,6 +91,27 @@ class Sampler {
     next_sobol_2d(x, y);
     return V2f(to_float(x), to_float(y));
   }
+  // A choice among discrete options (which light, which lobe) and the 2-D point that then
+  // places the sample, as one request: the point is dimensions 0-1, the choice dimension 2 of
+  // the same Sobol point, so the points of the samples that made one choice stay stratified
+  // (two independent requests gave each light of two a random half of the points).
+  struct ChoiceAndPoint {
+    float choice;
+    V2f point;
+  };
+  ChoiceAndPoint next_choice_and_point() {
+    if (!sobol_) {
+      // The order the integrator drew them in before this request existed (the point's y
+      // first, as GCC evaluated V2f(next_float(), next_float())), so that independent renders
+      // stay bit for bit what they were.
+      const float choice = fallback_.next_float();
+      const float y = fallback_.next_float();
+      return {choice, V2f(fallback_.next_float(), y)};
+    }
+    std::uint32_t x, y, z;
+    next_sobol_3d(x, y, z);
+    return {to_float(z), V2f(to_float(x), to_float(y))};
+  }
   int requests_made() const { return request_; }
 
  private:
@@ -91,6 +119,7 @@ class Sampler {
   std::uint64_t request_key();
   std::uint32_t next_sobol_1d();
   void next_sobol_2d(std::uint32_t& x, std::uint32_t& y);
+  void next_sobol_3d(std::uint32_t& x, std::uint32_t& y, std::uint32_t& z);
   Rng fallback_;  // the independent stream; seeded only for the independent sampler
   std::uint64_t pixel_key_ = 0;
   std::uint32_t index_ = 0;

@@ -189,7 +189,7 @@ plot "bsdf.dat" using 1:2 with linespoints lw 2 title "ours --strategy bsdf", \
      "cycles.dat" using 1:2 with linespoints lw 2 lc rgb "black" title "Cycles 3.4", \
      "cycles.dat" using (\$1 * 0.5):2 with lines dt 2 lw 2 lc rgb "black" title "target: half Cycles' time"
 EOF
-  echo "  chart: $out/chart_render_$name.png; $(uptime)"
+  echo "  chart: ${out#"$repo"/}/chart_render_$name.png; $(uptime)"
 done
 
 echo

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <set>
 #include <vector>
 
@@ -38,9 +39,12 @@ TEST(Sobol, FirstDimensionsAreTheKnownSequences) {
   // direction numbers are 1/2, 3/4, 5/8, 15/16, ...
   const double first[8] = {0, 0.5, 0.25, 0.75, 0.125, 0.625, 0.375, 0.875};
   const double second[8] = {0, 0.5, 0.75, 0.25, 0.625, 0.125, 0.375, 0.875};
+  // Dimension 2: polynomial x^2 + x + 1, m = (1, 3).
+  const double third[8] = {0, 0.5, 0.75, 0.25, 0.375, 0.875, 0.625, 0.125};
   for (std::uint32_t i = 0; i < 8; ++i) {
     EXPECT_EQ(sobol_point(0, i) / 4294967296.0, first[i]) << i;
     EXPECT_EQ(sobol_point(1, i) / 4294967296.0, second[i]) << i;
+    EXPECT_EQ(sobol_point(2, i) / 4294967296.0, third[i]) << i;
   }
 }
 
@@ -62,8 +66,8 @@ bool is_02_net(const std::vector<std::uint32_t>& x, const std::vector<std::uint3
   return true;
 }
 
-TEST(Sobol, BothDimensionsAreStratifiedAndScramblingKeepsIt) {
-  for (int d = 0; d < 2; ++d)
+TEST(Sobol, EveryDimensionIsStratifiedAndScramblingKeepsIt) {
+  for (int d = 0; d < kSobolDimensions; ++d)
     for (int m : {1, 4, 8}) {
       const std::uint32_t n = 1u << m;
       for (std::uint32_t block : {0u, 3u}) {  // any aligned block of 2^m indices
@@ -103,7 +107,7 @@ TEST(Sobol, ShuffleMapsEveryAlignedBlockOntoAnAlignedBlock) {
 TEST(Sobol, FastPathEqualsScrambleOfThePoint) {
   Rng rng(11, 0, 0);
   for (int t = 0; t < 100000; ++t) {
-    const int d = int(rng.next_u32() % 2);
+    const int d = int(rng.next_u32() % kSobolDimensions);
     const std::uint32_t index = rng.next_u32() >> (rng.next_u32() % 32), seed = rng.next_u32();
     ASSERT_EQ(scrambled_sobol(d, index, seed), owen_scramble(sobol_point(d, index), seed))
         << d << " " << index << " " << seed;
@@ -125,52 +129,77 @@ TEST(Sobol, OwenScrambleIsNested) {
 }
 
 // The requests of one sample, in the integrator's pattern: the pixel position (2-D), then per
-// bounce a light choice (1-D), a light point (2-D), a lobe choice (1-D), a BSDF direction (2-D).
+// bounce a light choice with its point, a lobe choice with its direction, and a roulette number.
+// Per request: x, y (0 for 1-D ones) and the choice (0 where none).
 struct Requests {
-  std::vector<std::uint32_t> x, y;  // per request; y is 0 for 1-D ones
+  std::vector<std::uint32_t> x, y, choice;
+  std::vector<int> kind;  // 2: a 2-D point, 3: a choice with its point, 1: a 1-D number
 };
+std::uint32_t fixed_point(float u) { return std::uint32_t(double(u) * 4294967296.0); }
 Requests requests_of(SamplerKind kind, std::uint64_t pixel, std::uint64_t sample, int bounces) {
   Sampler s(kind, 42, pixel, sample);
   Requests r;
-  auto two = [&] {
-    const V2f u = s.next_2d();
-    r.x.push_back(std::uint32_t(double(u.x) * 4294967296.0));
-    r.y.push_back(std::uint32_t(double(u.y) * 4294967296.0));
+  auto add = [&](int k, float x, float y, float choice) {
+    r.kind.push_back(k);
+    r.x.push_back(fixed_point(x));
+    r.y.push_back(fixed_point(y));
+    r.choice.push_back(fixed_point(choice));
   };
-  auto one = [&] {
-    r.x.push_back(std::uint32_t(double(s.next_float()) * 4294967296.0));
-    r.y.push_back(0);
-  };
-  two();
-  for (int b = 0; b < bounces; ++b) one(), two(), one(), two();
+  const V2f pixel_position = s.next_2d();
+  add(2, pixel_position.x, pixel_position.y, 0);
+  for (int b = 0; b < bounces; ++b) {
+    for (int twice = 0; twice < 2; ++twice) {
+      const Sampler::ChoiceAndPoint u = s.next_choice_and_point();
+      add(3, u.point.x, u.point.y, u.choice);
+    }
+    add(1, s.next_float(), 0, 0);
+  }
   return r;
 }
 
 TEST(SobolSampler, EveryRequestIsStratifiedPerPixelAtAnyDepth) {
-  // Every 2-D request (the pixel position, and the light point and BSDF direction of bounce 1,
+  // Every 2-D point (the pixel position, and the light point and BSDF direction of bounce 1,
   // 2, ... 12) of every power-of-two prefix and of any aligned block of a pixel's samples is a
-  // (0, m, 2)-net; every 1-D request puts one point in each interval of length 2^-m. At 24-bit
-  // floats the nets are checked to m = 10 (the 2^-14 cells still hold whole float steps).
+  // (0, m, 2)-net; every choice and 1-D number puts one point in each interval of length 2^-m;
+  // and the samples whose choice fell below 1/2 (one of two lights) have points forming a
+  // (1, m - 1, 2)-net. At 24-bit floats the nets are checked to m = 10.
   const int bounces = 12;
-  const std::size_t count = 1 + 4 * bounces;
   for (std::uint64_t pixel : {0ull, 977ull, 123456789ull}) {
     for (int m : {0, 1, 2, 5, 8, 10}) {
       for (std::uint64_t block : {0ull, 1ull, 6ull}) {
         const std::uint64_t n = 1ull << m;
-        std::vector<std::vector<std::uint32_t>> x(count), y(count);
-        for (std::uint64_t j = block * n; j < (block + 1) * n; ++j) {
-          Requests r = requests_of(SamplerKind::Sobol, pixel, j, bounces);
-          for (std::size_t q = 0; q < count; ++q) x[q].push_back(r.x[q]), y[q].push_back(r.y[q]);
-        }
-        for (std::size_t q = 0; q < count; ++q) {
-          const bool two_d = q == 0 || q % 2 == 0;
-          if (two_d) {
-            EXPECT_TRUE(is_02_net(x[q], y[q]))
-                << "pixel " << pixel << ", request " << q << ", 2^" << m << " block " << block;
-          } else {
-            std::set<std::uint32_t> cells;
-            for (std::uint32_t v : x[q]) cells.insert(m == 0 ? 0 : v >> (32 - m));
-            EXPECT_EQ(cells.size(), n) << "pixel " << pixel << ", request " << q << ", 2^" << m;
+        std::vector<Requests> all;
+        for (std::uint64_t j = block * n; j < (block + 1) * n; ++j)
+          all.push_back(requests_of(SamplerKind::Sobol, pixel, j, bounces));
+        for (std::size_t q = 0; q < all[0].kind.size(); ++q) {
+          const std::string where = fmt::format("pixel {}, request {}, 2^{} block {}", pixel, q, m,
+                                                block);
+          std::vector<std::uint32_t> x, y, chose_x, chose_y;
+          std::set<std::uint32_t> cells, choice_cells;
+          for (const Requests& r : all) {
+            x.push_back(r.x[q]), y.push_back(r.y[q]);
+            cells.insert(m == 0 ? 0 : r.x[q] >> (32 - m));
+            choice_cells.insert(m == 0 ? 0 : r.choice[q] >> (32 - m));
+            if (r.choice[q] < 0x80000000u) chose_x.push_back(r.x[q]), chose_y.push_back(r.y[q]);
+          }
+          if (all[0].kind[q] == 1) {
+            EXPECT_EQ(cells.size(), n) << where;
+            continue;
+          }
+          EXPECT_TRUE(is_02_net(x, y)) << where;
+          if (all[0].kind[q] != 3) continue;
+          EXPECT_EQ(choice_cells.size(), n) << where;
+          if (m == 0) continue;
+          ASSERT_EQ(chose_x.size(), n / 2) << where;
+          // A (1, m - 1, 2)-net: pairs of points in the elementary intervals of area 2^(2-m).
+          for (int a = 0; a <= m - 2; ++a) {
+            std::map<std::uint64_t, int> count;
+            for (std::size_t i = 0; i < chose_x.size(); ++i) {
+              const std::uint64_t cx = a == 0 ? 0 : chose_x[i] >> (32 - a);
+              const std::uint64_t cy = a == m - 2 ? 0 : chose_y[i] >> (32 - (m - 2 - a));
+              ++count[(cx << 32) | cy];
+            }
+            for (const auto& [cell, c] : count) EXPECT_EQ(c, 2) << where << ", a " << a;
           }
         }
       }
@@ -180,31 +209,30 @@ TEST(SobolSampler, EveryRequestIsStratifiedPerPixelAtAnyDepth) {
   std::vector<std::uint32_t> x, y;
   for (std::uint64_t j = 0; j < 256; ++j) {
     Requests r = requests_of(SamplerKind::Independent, 0, j, 1);
-    x.push_back(r.x[0]), y.push_back(r.y[0]);
+    x.push_back(r.x[1]), y.push_back(r.y[1]);
   }
   EXPECT_FALSE(is_02_net(x, y));
 }
 
 TEST(SobolSampler, RequestsAreDecorrelated) {
-  // Over 4096 samples of a pixel, no two requests' numbers are correlated (each pair of
-  // coordinates, 1-D and 2-D alike): the index shuffle and the per-request scramble seeds.
+  // Over 4096 samples of a pixel, no two numbers of a sample are correlated (every coordinate of
+  // every request, choices included): the index shuffle and the per-request scramble seeds.
   // Without them (one seed for all) every correlation would be 1.
-  const int bounces = 3;
-  const std::size_t count = 1 + 4 * bounces;
   const int n = 4096;
-  std::vector<std::vector<double>> values(2 * count);
+  std::vector<std::vector<double>> values;
   for (int j = 0; j < n; ++j) {
-    Requests r = requests_of(SamplerKind::Sobol, 5, std::uint64_t(j), bounces);
-    for (std::size_t q = 0; q < count; ++q) {
-      values[2 * q].push_back(r.x[q] / 4294967296.0);
-      values[2 * q + 1].push_back(r.y[q] / 4294967296.0);
+    Requests r = requests_of(SamplerKind::Sobol, 5, std::uint64_t(j), 3);
+    std::vector<double> numbers;
+    for (std::size_t q = 0; q < r.kind.size(); ++q) {
+      numbers.push_back(r.x[q] / 4294967296.0);
+      if (r.kind[q] >= 2) numbers.push_back(r.y[q] / 4294967296.0);
+      if (r.kind[q] == 3) numbers.push_back(r.choice[q] / 4294967296.0);
     }
+    values.resize(numbers.size());
+    for (std::size_t v = 0; v < numbers.size(); ++v) values[v].push_back(numbers[v]);
   }
-  // values[2q] and values[2q + 1]: request q's x and y; odd requests are 1-D (no y).
-  auto used = [](std::size_t v) { return v % 2 == 0 || (v / 2) % 2 == 0; };
   for (std::size_t a = 0; a < values.size(); ++a)
     for (std::size_t b = a + 1; b < values.size(); ++b) {
-      if (!used(a) || !used(b)) continue;
       double sab = 0;
       for (int j = 0; j < n; ++j) sab += (values[a][j] - 0.5) * (values[b][j] - 0.5);
       // The correlation of two independent uniforms over n samples has a spread of 1/sqrt(n).
@@ -370,7 +398,7 @@ TEST_F(SobolConvergenceTest, ReportedStandardErrorIsTrueForIndependentAndAnUpper
   // 200 seeds within +-25% of it: the sampling error of 200 squared errors is ~10%). Sobol
   // points: the per-sample spread is the same, but the mean's error falls faster than
   // 1/sqrt(n), so the reported value overestimates it, by a factor growing with n (measured:
-  // 2.4x at 16 spp, 5.7x at 64, 11.2x at 256). Not a theorem: Owen's bound only says a scrambled
+  // 2.4x at 16 spp, 6.0x at 64, 10.4x at 256). Not a theorem: Owen's bound only says a scrambled
   // net's variance is at most a constant times the independent one's.
   for (int spp : {16, 64, 256}) {
     Errors independent = errors(SamplerKind::Independent, spp, 200);
