@@ -349,35 +349,25 @@ TEST_F(ClusterTest, SubmissionRefusesWhatEveryTaskWouldRefuse) {
   <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="4"/>
     <integer name="height" value="4"/></film></sensor><shape type="sphere"/></scene>)";
   const std::string dir = path("parts");
-  std::string log;
-  EXPECT_NE(run_command(fmt::format("{} {} --spp 8 --parts 2 --max-depth 3 --outdir {} -o {} --dry-run",
-                                    kSubmit, scene, dir, path("out.exr")),
-                        &log),
-            0);
-  EXPECT_CONTAINS(log, "--max-depth 3: the scene's integrator is 'direct'");
-  EXPECT_NE(run_command(fmt::format("{} {} --spp 8 --parts 2 --max-depth 0 --outdir {} -o {} --dry-run",
-                                    kSubmit, kCornellBox, dir, path("out.exr")),
-                        &log),
-            0);
-  EXPECT_CONTAINS(log, "--max-depth 0: must be -1 or positive");
-  EXPECT_NE(run_command(fmt::format("{} {} --spp 8 --parts 2 --strategy light --outdir {} -o {} "
-                                    "--dry-run",
-                                    kSubmit, scene, dir, path("out.exr")),
-                        &log),
-            0);
-  EXPECT_CONTAINS(log, "--strategy light: the scene's integrator is 'direct'");
-  EXPECT_NE(run_command(fmt::format("{} {} --spp 8 --parts 2 --strategy fast --outdir {} -o {} "
-                                    "--dry-run",
-                                    kSubmit, kCornellBox, dir, path("out.exr")),
-                        &log),
-            0);
-  EXPECT_CONTAINS(log, "--strategy fast: must be mis, bsdf or light");
-  EXPECT_NE(run_command(fmt::format("{} {} --spp 8 --parts 2 --sampler halton --outdir {} -o {} "
-                                    "--dry-run",
-                                    kSubmit, kCornellBox, dir, path("out.exr")),
-                        &log),
-            0);
-  EXPECT_CONTAINS(log, "--sampler halton: must be sobol or independent");
+  struct Refusal {
+    std::string scene, option, message;
+  };
+  const Refusal refusals[] = {
+      {scene, "--max-depth 3", "--max-depth 3: the scene's integrator is 'direct'"},
+      {kCornellBox, "--max-depth 0", "--max-depth 0: must be -1 or positive"},
+      {scene, "--strategy light", "--strategy light: the scene's integrator is 'direct'"},
+      {kCornellBox, "--strategy fast", "--strategy fast: must be mis, bsdf or light"},
+      {kCornellBox, "--sampler halton", "--sampler halton: must be sobol or independent"},
+  };
+  for (const Refusal& r : refusals) {
+    std::string log;
+    EXPECT_NE(run_command(fmt::format("{} {} --spp 8 --parts 2 {} --outdir {} -o {} --dry-run",
+                                      kSubmit, r.scene, r.option, dir, path("out.exr")),
+                          &log),
+              0)
+        << r.option;
+    EXPECT_CONTAINS(log, r.message);
+  }
   EXPECT_FALSE(fs::exists(dir));
 }
 
