@@ -105,12 +105,12 @@ LightSet::LightSet(const Scene& scene) : scene_(scene), shape_light_(scene.shape
     power.push_back(luminance(shape.emission) * lights_.back().area * kPi);
   }
   for (std::size_t i = 0; i < scene.point_lights.size(); ++i) {
-    lights_.push_back(Light{Kind::Point, int(i), {}, 0});
+    lights_.push_back(Light{Kind::Point, int(i), {}, 0, {}});
     power.push_back(luminance(scene.point_lights[i].intensity) * 4 * kPi);
   }
   for (std::size_t i = 0; i < scene.spot_lights.size(); ++i) {
     const SpotLight& spot = scene.spot_lights[i];
-    lights_.push_back(Light{Kind::Spot, int(i), {}, 0});
+    lights_.push_back(Light{Kind::Spot, int(i), {}, 0, {}});
     power.push_back(luminance(spot.intensity) * spot_falloff_solid_angle(spot) *
                     (spot.texture ? luminance(texture_mean(*spot.texture)) : 1.0f));
   }
@@ -120,17 +120,17 @@ LightSet::LightSet(const Scene& scene) : scene_(scene), shape_light_(scene.shape
   scene_bounding_sphere(scene, center, radius);
   const float disk = kPi * radius * radius;
   for (std::size_t i = 0; i < scene.directional_lights.size(); ++i) {
-    lights_.push_back(Light{Kind::Directional, int(i), {}, 0});
+    lights_.push_back(Light{Kind::Directional, int(i), {}, 0, {}});
     power.push_back(disk * luminance(scene.directional_lights[i].irradiance));
   }
   if (!is_black(scene.background)) {
     background_light_ = int(lights_.size());
-    lights_.push_back(Light{Kind::Background, -1, {}, 0});
+    lights_.push_back(Light{Kind::Background, -1, {}, 0, {}});
     power.push_back(disk * 4 * kPi * luminance(scene.background));
   }
   if (scene.envmap && scene.envmap->distribution.integral() > 0 && scene.envmap->scale > 0) {
     envmap_light_ = int(lights_.size());
-    lights_.push_back(Light{Kind::Envmap, -1, {}, 0});
+    lights_.push_back(Light{Kind::Envmap, -1, {}, 0, {}});
     power.push_back(disk * float(envmap_luminance_integral(*scene.envmap)));
   }
   // Two groups, finite lights and lights at infinity, chosen in proportion to the number of

@@ -125,24 +125,15 @@ std::uint64_t Sampler::request_key() {
   return mix64(pixel_key_ ^ (std::uint64_t(++request_) * 0x9e3779b97f4a7c15ull));
 }
 
-std::uint32_t Sampler::next_sobol_1d() {
-  const std::uint64_t key = request_key();
-  return scrambled_sobol(0, shuffle_index(index_, std::uint32_t(key)), std::uint32_t(key >> 32));
-}
-
-void Sampler::next_sobol_2d(std::uint32_t& x, std::uint32_t& y) {
-  const std::uint64_t key = request_key();
+// The next request's point in Sobol dimensions 0 .. dimensions - 1 of one shuffled index, each
+// dimension with its own scramble seed.
+void Sampler::next_sobol(std::uint32_t* point, int dimensions) {
+  assert(dimensions >= 1 && dimensions <= kSobolDimensions);
+  const std::uint64_t key = request_key(), more = dimensions > 1 ? mix64(key) : 0;
+  const std::uint32_t seeds[kSobolDimensions] = {std::uint32_t(key >> 32), std::uint32_t(more >> 32),
+                                                  std::uint32_t(more)};
   const std::uint32_t shuffled = shuffle_index(index_, std::uint32_t(key));
-  x = scrambled_sobol(0, shuffled, std::uint32_t(key >> 32));
-  y = scrambled_sobol(1, shuffled, std::uint32_t(mix64(key) >> 32));
-}
-
-void Sampler::next_sobol_3d(std::uint32_t& x, std::uint32_t& y, std::uint32_t& z) {
-  const std::uint64_t key = request_key(), more = mix64(key);
-  const std::uint32_t shuffled = shuffle_index(index_, std::uint32_t(key));
-  x = scrambled_sobol(0, shuffled, std::uint32_t(key >> 32));
-  y = scrambled_sobol(1, shuffled, std::uint32_t(more >> 32));
-  z = scrambled_sobol(2, shuffled, std::uint32_t(more));
+  for (int d = 0; d < dimensions; ++d) point[d] = scrambled_sobol(d, shuffled, seeds[d]);
 }
 
 }  // namespace darkroom

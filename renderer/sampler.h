@@ -21,8 +21,9 @@
 //   stratified in every 2^m block. Consecutive dimensions of one high-dimensional sequence were
 //   measured worse:
 //   Joe and Kuo's pairs (3,4), (6,7), ... form (2, 4, 2)-nets at 16 samples (16 light points
-//   stratified over 4 cells only), past 32 dimensions (five bounces) nothing was stratified, and
-//   on the spheres under a map the RMSE was 14% higher at 16 spp, 9% at 64.
+//   stratified over 4 cells only) and past 32 dimensions (five bounces) nothing was stratified;
+//   against that design, measured over 4-8 seeds: the spheres under a map -3% RMSE at 16 and 64
+//   spp, the Cornell box at depth 8 -6% at 16 spp, +2% at 64 (noise), -4% at 256.
 // - Requests are decorrelated by shuffling the sample index per request (Burley's nested
 //   uniform shuffle: an Owen scramble of the index bits, which maps every aligned block of 2^m
 //   indices onto another such block, so the blocks stay nets) and each dimension is
@@ -68,7 +69,7 @@ std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed);
 // owen_scramble(sobol_point(dimension, index), seed), computed on reversed bits (the sampler's
 // fast path; tests hold it against the two-step form).
 std::uint32_t scrambled_sobol(int dimension, std::uint32_t index, std::uint32_t seed);
-// Burley's nested uniform shuffle of a sample index: owen_scramble on the index's reversed bits,
+// Burley's nested uniform shuffle of a sample index: the index owen_scrambled as a fraction,
 // a permutation of the 32-bit indices that maps each aligned block of 2^m onto another.
 std::uint32_t shuffle_index(std::uint32_t index, std::uint32_t seed);
 
@@ -79,7 +80,9 @@ class Sampler {
   // Uniform in [0, 1), 24 bits: a 1-D request.
   float next_float() {
     if (!sobol_) return fallback_.next_float();
-    return to_float(next_sobol_1d());
+    std::uint32_t x;
+    next_sobol(&x, 1);
+    return to_float(x);
   }
   // Uniform in [0, 1)^2: a 2-D request (the independent sampler: two consecutive numbers).
   V2f next_2d() {
@@ -87,9 +90,9 @@ class Sampler {
       float x = fallback_.next_float();
       return V2f(x, fallback_.next_float());
     }
-    std::uint32_t x, y;
-    next_sobol_2d(x, y);
-    return V2f(to_float(x), to_float(y));
+    std::uint32_t p[2];
+    next_sobol(p, 2);
+    return V2f(to_float(p[0]), to_float(p[1]));
   }
   // A choice among discrete options (which light, which lobe) and the 2-D point that then
   // places the sample, as one request: the point is dimensions 0-1, the choice dimension 2 of
@@ -108,18 +111,16 @@ class Sampler {
       const float y = fallback_.next_float();
       return {choice, V2f(fallback_.next_float(), y)};
     }
-    std::uint32_t x, y, z;
-    next_sobol_3d(x, y, z);
-    return {to_float(z), V2f(to_float(x), to_float(y))};
+    std::uint32_t p[3];
+    next_sobol(p, 3);
+    return {to_float(p[2]), V2f(to_float(p[0]), to_float(p[1]))};
   }
   int requests_made() const { return request_; }
 
  private:
   static float to_float(std::uint32_t x) { return float(x >> 8) * (1.0f / 16777216.0f); }
   std::uint64_t request_key();
-  std::uint32_t next_sobol_1d();
-  void next_sobol_2d(std::uint32_t& x, std::uint32_t& y);
-  void next_sobol_3d(std::uint32_t& x, std::uint32_t& y, std::uint32_t& z);
+  void next_sobol(std::uint32_t* point, int dimensions);
   Rng fallback_;  // the independent stream; seeded only for the independent sampler
   std::uint64_t pixel_key_ = 0;
   std::uint32_t index_ = 0;
