@@ -35,17 +35,18 @@ constexpr std::uint32_t reverse_bits(std::uint32_t x) {
 
 constexpr std::array<Matrix, kSobolDimensions> kMatrices = make_matrices();
 
-// A dimension's columns bit-reversed, as byte tables: the scramble works on reversed bits, so
-// the fast path builds the reversed point directly (four lookups for a 32-bit index, which the
-// shuffle makes dense) and reverses once, at the end. Dimension 0 reversed is the index itself.
+// A dimension's columns bit-reversed, as byte tables indexed by the bytes of the bit-reversed
+// index: the scramble works on reversed bits, and the sampler's index shuffle yields the
+// reversed shuffled index, so the fast path looks up its bytes as they are (four lookups for a
+// 32-bit index, which the shuffle makes dense) and reverses once, at the end.
 using ByteTables = std::array<std::array<std::uint32_t, 256>, 4>;
 constexpr ByteTables reversed_byte_tables(const Matrix& columns) {
   ByteTables tables{};
   for (int byte = 0; byte < 4; ++byte)
     for (std::uint32_t value = 0; value < 256; ++value) {
       std::uint32_t x = 0;
-      for (int bit = 0; bit < 8; ++bit)
-        if ((value >> bit) & 1u) x ^= reverse_bits(columns[std::size_t(8 * byte + bit)]);
+      for (int bit = 0; bit < 8; ++bit)  // bit `bit` of this byte is index bit 31 - 8 byte - bit
+        if ((value >> bit) & 1u) x ^= reverse_bits(columns[std::size_t(31 - 8 * byte - bit)]);
       tables[std::size_t(byte)][value] = x;
     }
   return tables;
@@ -53,9 +54,13 @@ constexpr ByteTables reversed_byte_tables(const Matrix& columns) {
 constexpr ByteTables kReversedDimension1 = reversed_byte_tables(kMatrices[1]);
 constexpr ByteTables kReversedDimension2 = reversed_byte_tables(kMatrices[2]);
 
-std::uint32_t reversed_sobol(const ByteTables& t, std::uint32_t index) {
-  return t[0][index & 0xffu] ^ t[1][(index >> 8) & 0xffu] ^ t[2][(index >> 16) & 0xffu] ^
-         t[3][index >> 24];
+// Dimension `dimension`'s point, bit-reversed, of the index whose bit reversal is given.
+// Dimension 0 (van der Corput) reversed is the index itself.
+std::uint32_t reversed_point(int dimension, std::uint32_t reversed_index) {
+  if (dimension == 0) return reverse_bits(reversed_index);
+  const ByteTables& t = dimension == 1 ? kReversedDimension1 : kReversedDimension2;
+  return t[0][reversed_index & 0xffu] ^ t[1][(reversed_index >> 8) & 0xffu] ^
+         t[2][(reversed_index >> 16) & 0xffu] ^ t[3][reversed_index >> 24];
 }
 
 // Vegdahl 2021, "Building a Better LK Hash" (improving Burley 2020's eq. (4)), on reversed bits.
@@ -97,11 +102,7 @@ std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed) {
 
 std::uint32_t scrambled_sobol(int dimension, std::uint32_t index, std::uint32_t seed) {
   assert(dimension >= 0 && dimension < kSobolDimensions);
-  const std::uint32_t reversed_point =
-      dimension == 0   ? index
-      : dimension == 1 ? reversed_sobol(kReversedDimension1, index)
-                       : reversed_sobol(kReversedDimension2, index);
-  return reverse_bits(laine_karras_permutation(reversed_point, seed));
+  return reverse_bits(laine_karras_permutation(reversed_point(dimension, reverse_bits(index)), seed));
 }
 
 std::uint32_t shuffle_index(std::uint32_t index, std::uint32_t seed) {
@@ -116,7 +117,7 @@ Sampler::Sampler(SamplerKind kind, std::uint32_t seed, std::uint64_t pixel, std:
   // A key of its own (not the fallback stream's): shuffles and scrambles depend on (seed, pixel)
   // only, never on the sample, so that the points of one pixel form one scrambled sequence.
   pixel_key_ = mix64(mix64(std::uint64_t(seed) ^ 0x5d0b1e5a3c6f2d17ull) ^ pixel);
-  index_ = std::uint32_t(sample);
+  reversed_index_ = reverse_bits(std::uint32_t(sample));
   sobol_ = true;
 }
 
@@ -132,8 +133,11 @@ void Sampler::next_sobol(std::uint32_t* point, int dimensions) {
   const std::uint64_t key = request_key(), more = dimensions > 1 ? mix64(key) : 0;
   const std::uint32_t seeds[kSobolDimensions] = {std::uint32_t(key >> 32), std::uint32_t(more >> 32),
                                                   std::uint32_t(more)};
-  const std::uint32_t shuffled = shuffle_index(index_, std::uint32_t(key));
-  for (int d = 0; d < dimensions; ++d) point[d] = scrambled_sobol(d, shuffled, seeds[d]);
+  // reverse_bits(shuffle_index(index, key)): the shuffled index as the tables take it.
+  const std::uint32_t reversed_shuffled =
+      laine_karras_permutation(reversed_index_, std::uint32_t(key));
+  for (int d = 0; d < dimensions; ++d)  // scrambled_sobol(d, shuffled index, seeds[d])
+    point[d] = reverse_bits(laine_karras_permutation(reversed_point(d, reversed_shuffled), seeds[d]));
 }
 
 }  // namespace darkroom

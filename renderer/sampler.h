@@ -123,7 +123,7 @@ class Sampler {
   void next_sobol(std::uint32_t* point, int dimensions);
   Rng fallback_;  // the independent stream; seeded only for the independent sampler
   std::uint64_t pixel_key_ = 0;
-  std::uint32_t index_ = 0;
+  std::uint32_t reversed_index_ = 0;  // the sample index bit-reversed, as the shuffle takes it
   int request_ = 0;
   bool sobol_ = false;
 };
