@@ -194,11 +194,13 @@
 	</shape>
 
 	<!-- The net: 12.8 m between the posts, 0.914 m high (no sag), a dark cord mesh as a mask whose
-	     opacity is a checkerboard of 5 cm checks (mostly holes), under a white band -->
+	     opacity is a checkerboard of 5 cm checks (mostly holes), from 3 cm above the court up to
+	     a white band of 5 cm (the two meet: overlapping coplanar faces would leave which one a
+	     ray sees to the order Embree happens to test them in) -->
 	<shape type="rectangle">
 		<transform name="to_world">
-			<scale x="6.399" y="0.432"/>
-			<translate y="0.462"/>
+			<scale x="6.399" y="0.417"/>
+			<translate y="0.447"/>
 		</transform>
 		<bsdf type="mask">
 			<texture type="checkerboard" name="opacity">
