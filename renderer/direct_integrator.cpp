@@ -21,7 +21,8 @@ float mis_weight(float n_a, float pdf_a, float n_b, float pdf_b) {
 
 }  // namespace
 
-PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
+PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng,
+                        const PacketHit* camera_hit) {
   const Scene& scene = ctx.scene;
   const IntegratorSettings& settings = scene.integrator;
   const bool show_emitters = !settings.hide_emitters;
@@ -30,7 +31,9 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
   ++result.rays;
   const float t_max = camera_ray_length(scene.camera, d);  // to the far clip plane
   if (ctx.ray_log) ctx.ray_log->push_back({o, d, t_max, false});
-  if (!ctx.embree.intersect(o, d, t_max, hit)) {
+  const bool found =
+      camera_hit ? (hit = camera_hit->hit, camera_hit->found) : ctx.embree.intersect(o, d, t_max, hit);
+  if (!found) {
     if (show_emitters)
       for (const EscapedLight& e : ctx.lights.escaped(d)) result.radiance += e.radiance;
     return result;

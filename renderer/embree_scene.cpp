@@ -64,32 +64,43 @@ void analytic_bounds(const RTCBoundsFunctionArguments* args) {
   args->bounds_o->upper_z = hi.z + pad.z;
 }
 
+// Both callbacks take N rays (1 from rtcIntersect1 / rtcOccluded1, 16 from the camera rays'
+// packets), each lane on its own as in the single-ray case.
 void analytic_intersect(const RTCIntersectFunctionNArguments* args) {
-  assert(args->N == 1);  // only rtcIntersect1 is used
-  if (!args->valid[0]) return;
   const auto& shape = *static_cast<const Shape*>(args->geometryUserPtr);
-  auto* rh = reinterpret_cast<RTCRayHit*>(args->rayhit);
-  const V3f o(rh->ray.org_x, rh->ray.org_y, rh->ray.org_z), d(rh->ray.dir_x, rh->ray.dir_y, rh->ray.dir_z);
-  float t = 0;
-  if (!intersect_analytic(shape, o, d, rh->ray.tfar, t) || t <= rh->ray.tnear) return;
-  rh->ray.tfar = t;
-  rh->hit.u = 0;
-  rh->hit.v = 0;
-  rh->hit.Ng_x = rh->hit.Ng_y = rh->hit.Ng_z = 0;  // surface() computes the normal
-  rh->hit.primID = args->primID;
-  rh->hit.geomID = args->geomID;
-  rh->hit.instID[0] = args->context->instID[0];
+  const unsigned n = args->N;
+  RTCRayN* rays = RTCRayHitN_RayN(args->rayhit, n);
+  RTCHitN* hits = RTCRayHitN_HitN(args->rayhit, n);
+  for (unsigned k = 0; k < n; ++k) {
+    if (!args->valid[k]) continue;
+    const V3f o(RTCRayN_org_x(rays, n, k), RTCRayN_org_y(rays, n, k), RTCRayN_org_z(rays, n, k));
+    const V3f d(RTCRayN_dir_x(rays, n, k), RTCRayN_dir_y(rays, n, k), RTCRayN_dir_z(rays, n, k));
+    float t = 0;
+    float& t_far = RTCRayN_tfar(rays, n, k);
+    if (!intersect_analytic(shape, o, d, t_far, t) || t <= RTCRayN_tnear(rays, n, k)) continue;
+    t_far = t;
+    RTCHitN_u(hits, n, k) = RTCHitN_v(hits, n, k) = 0;
+    // surface() computes the normal.
+    RTCHitN_Ng_x(hits, n, k) = RTCHitN_Ng_y(hits, n, k) = RTCHitN_Ng_z(hits, n, k) = 0;
+    RTCHitN_primID(hits, n, k) = args->primID;
+    RTCHitN_geomID(hits, n, k) = args->geomID;
+    RTCHitN_instID(hits, n, k, 0) = args->context->instID[0];
+  }
 }
 
 void analytic_occluded(const RTCOccludedFunctionNArguments* args) {
-  assert(args->N == 1);
-  if (!args->valid[0]) return;
   const auto& shape = *static_cast<const Shape*>(args->geometryUserPtr);
-  auto* ray = reinterpret_cast<RTCRay*>(args->ray);
-  const V3f o(ray->org_x, ray->org_y, ray->org_z), d(ray->dir_x, ray->dir_y, ray->dir_z);
-  float t = 0;
-  if (intersect_analytic(shape, o, d, ray->tfar, t) && t > ray->tnear)
-    ray->tfar = -std::numeric_limits<float>::infinity();
+  const unsigned n = args->N;
+  RTCRayN* rays = args->ray;
+  for (unsigned k = 0; k < n; ++k) {
+    if (!args->valid[k]) continue;
+    const V3f o(RTCRayN_org_x(rays, n, k), RTCRayN_org_y(rays, n, k), RTCRayN_org_z(rays, n, k));
+    const V3f d(RTCRayN_dir_x(rays, n, k), RTCRayN_dir_y(rays, n, k), RTCRayN_dir_z(rays, n, k));
+    float t = 0;
+    float& t_far = RTCRayN_tfar(rays, n, k);
+    if (intersect_analytic(shape, o, d, t_far, t) && t > RTCRayN_tnear(rays, n, k))
+      t_far = -std::numeric_limits<float>::infinity();
+  }
 }
 
 // The Embree geometry of a mesh, sphere, disk or cylinder (not of an InstancedShape record).
@@ -218,6 +229,46 @@ bool EmbreeScene::intersect(const V3f& o, const V3f& d, float t_max, RayHit& hit
   hit.v = rh.hit.v;
   hit.t = rh.ray.tfar;
   return true;
+}
+
+void EmbreeScene::intersect_packet(int count, const V3f* o, const V3f* d, const float* t_max,
+                                   PacketHit* hits) const {
+  assert(count >= 1 && count <= kPacketSize);
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) RTCRayHit16 rh;
+  alignas(64) int valid[kPacketSize];
+  for (int k = 0; k < kPacketSize; ++k) {
+    const int from = k < count ? k : 0;  // idle lanes hold a copy of lane 0, masked off
+    valid[k] = k < count ? -1 : 0;
+    rh.ray.org_x[k] = o[from].x;
+    rh.ray.org_y[k] = o[from].y;
+    rh.ray.org_z[k] = o[from].z;
+    rh.ray.dir_x[k] = d[from].x;
+    rh.ray.dir_y[k] = d[from].y;
+    rh.ray.dir_z[k] = d[from].z;
+    rh.ray.tnear[k] = 0;
+    rh.ray.tfar[k] = t_max[from];
+    rh.ray.time[k] = 0;
+    rh.ray.mask[k] = 0xffffffffu;
+    rh.ray.id[k] = unsigned(k);
+    rh.ray.flags[k] = 0;
+    rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+  }
+  rtcIntersect16(valid, impl_->scene, &context, &rh);
+  for (int k = 0; k < count; ++k) {
+    PacketHit& out = hits[k];
+    out.found = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+    if (!out.found) continue;
+    out.hit.shape = int(rh.hit.geomID[k]);
+    if (rh.hit.instID[0][k] != RTC_INVALID_GEOMETRY_ID) out.hit.shape += int(rh.hit.instID[0][k]);
+    out.hit.primitive = rh.hit.primID[k];
+    out.hit.u = rh.hit.u[k];
+    out.hit.v = rh.hit.v[k];
+    out.hit.t = rh.ray.tfar[k];
+  }
 }
 
 bool EmbreeScene::occluded(const V3f& o, const V3f& d, float t_max) const {

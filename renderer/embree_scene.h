@@ -17,6 +17,12 @@ struct RayHit {
   float u = 0, v = 0, t = 0;
 };
 
+// A packet ray's result: whether it hit, and where.
+struct PacketHit {
+  bool found = false;
+  RayHit hit;
+};
+
 class EmbreeScene {
  public:
   explicit EmbreeScene(const Scene& scene);  // UserError when Embree reports an error
@@ -26,6 +32,14 @@ class EmbreeScene {
 
   // Nearest hit along o + t d, t in (0, t_max); false on a miss.
   bool intersect(const V3f& o, const V3f& d, float t_max, RayHit& hit) const;
+  // intersect() for up to kPacketSize rays at once, through Embree's 16-wide packet kernel:
+  // for coherent rays (camera rays of neighbouring pixels) ~4x the single-ray throughput.
+  // Each lane's hit is the single-ray one except where two surfaces tie exactly in t
+  // (overlapping coplanar faces), which the traversal order, and so the packet's other
+  // lanes, may decide; render_scene therefore forms packets by a fixed rule.
+  static constexpr int kPacketSize = 16;
+  void intersect_packet(int count, const V3f* o, const V3f* d, const float* t_max,
+                        PacketHit* hits) const;
   // True when anything lies along o + t d, t in (0, t_max).
   bool occluded(const V3f& o, const V3f& d, float t_max) const;
 

@@ -37,9 +37,10 @@ float bsdf_hit_weight(const PathSettings& settings, bool previous_delta, float p
 
 }  // namespace
 
-PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
+PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng, const PacketHit* camera_hit) {
   const Scene& scene = ctx.scene;
-  if (scene.integrator.type == IntegratorSettings::Type::Direct) return trace_direct(ctx, o, d, rng);
+  if (scene.integrator.type == IntegratorSettings::Type::Direct)
+    return trace_direct(ctx, o, d, rng, camera_hit);
   const bool hide_emitters = scene.integrator.hide_emitters;  // from camera rays only
   const PathSettings& settings = ctx.settings;
   const int max_depth = settings.max_depth;
@@ -58,7 +59,9 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng) {
     // The camera ray ends at the far clip plane.
     const float t_max = depth == 1 ? camera_ray_length(scene.camera, d) : kInfinity;
     if (ctx.ray_log) ctx.ray_log->push_back({o, d, t_max, false});
-    if (!ctx.embree.intersect(o, d, t_max, hit)) {
+    const bool found = depth == 1 && camera_hit ? (hit = camera_hit->hit, camera_hit->found)
+                                                : ctx.embree.intersect(o, d, t_max, hit);
+    if (!found) {
       // The background and the env map, light-sampled too: each weighted against its light pdf.
       if ((max_depth < 0 || depth <= max_depth) && !(hide_emitters && depth == 1))
         for (const EscapedLight& e : ctx.lights.escaped(d))

@@ -66,11 +66,14 @@ struct PathResult {
   std::uint64_t rays = 0;
 };
 
-// Radiance arriving along the ray o + t d (d unit) from the scene, by the scene's integrator:
-// path tracing here, Mitsuba's `direct` in trace_direct.
-PathResult trace_path(const PathContext& context, V3f o, V3f d, Sampler& rng);
+// Radiance arriving along the camera ray o + t d (d unit) from the scene, by the scene's
+// integrator: path tracing here, Mitsuba's `direct` in trace_direct. camera_hit: the camera
+// ray's intersection when the caller traced it already (render_scene, in packets), else null.
+PathResult trace_path(const PathContext& context, V3f o, V3f d, Sampler& rng,
+                      const PacketHit* camera_hit = nullptr);
 // Emitters seen along the ray plus light reflected once at its first hit (direct_integrator.cpp).
-PathResult trace_direct(const PathContext& context, V3f o, V3f d, Sampler& rng);
+PathResult trace_direct(const PathContext& context, V3f o, V3f d, Sampler& rng,
+                        const PacketHit* camera_hit);
 
 // Whether the point `dist` along o + t d on light shape `light_shape` (-1: a point or spot
 // light, or a light at infinity with dist = kInfinity) is unoccluded; counts the extra ray it

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <optional>
 
 #include "common/error.h"
 #include "common/parallel.h"
@@ -89,50 +90,77 @@ RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
   const auto start = Clock::now();
   const double total_paths = double(spp - acc.done) * pixels;  // this run's paths (after a resume)
 
+  // Camera rays go to Embree in packets (~4x the single-ray throughput on them; the Cornell box
+  // at 128^2 takes 13% less time for direct light, 7% at depth 8): one sample index of up to 16 neighbouring pixels of a film row, the
+  // packet being a fixed 16-pixel span of the film (x / 16) cut by the crop, so that threads,
+  // pass sizes and sample offsets never change which rays share a packet (a packet may decide
+  // an exact tie between overlapping coplanar faces otherwise than a single ray). Not under the
+  // independent sampler, whose renders stay bit for bit those of earlier builds (and torrey's
+  // scenes have such faces: 0.4% of cbox_point_light's pixels would change).
+  constexpr int kSpan = EmbreeScene::kPacketSize;
+  const bool packets = sampler != SamplerKind::Independent;
+  const int first_span = crop.x / kSpan, last_span = (crop.x + crop.width - 1) / kSpan;
+  const int spans_per_row = last_span - first_span + 1;
+  const int spans = spans_per_row * crop.height;
+
   // Samples [first, first + count) of every pixel of the crop.
   auto run_pass = [&](std::int64_t first, std::int64_t count) {
     // Many small tasks for tiny images with many samples; a row or so otherwise.
-    int grain =
-        std::clamp(int(4096 / std::max<std::int64_t>(count, 1)), 1, std::max(1, crop.width));
+    const int grain = std::clamp(int(256 / std::max<std::int64_t>(count, 1)), 1, spans_per_row);
     parallel_for_rows(
-        pixels,
+        spans,
         [&](int begin, int end) {
           // Denormals flushed in every thread that renders (TBB workers start without it).
           _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
           _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
           std::uint64_t local_rays = 0;
-          std::int64_t local_bad = 0;
-          for (int i = begin; i < end; ++i) {
-            int x = crop.x + i % crop.width, y = crop.y + i / crop.width;
-            std::uint64_t pixel_id =
-                std::uint64_t(y) * std::uint64_t(camera.width) + std::uint64_t(x);
-            double* s = &acc.sum[3 * std::size_t(i)];
-            double* s2 = &acc.sum2[3 * std::size_t(i)];
+          std::int64_t local_bad = 0, local_paths = 0;
+          for (int span = begin; span < end; ++span) {
+            const int y = crop.y + span / spans_per_row;
+            const int span_x = (first_span + span % spans_per_row) * kSpan;
+            const int x0 = std::max(crop.x, span_x);
+            const int n = std::min(crop.x + crop.width, span_x + kSpan) - x0;
+            const std::size_t first_pixel = std::size_t(y - crop.y) * crop.width + (x0 - crop.x);
             for (std::int64_t j = first; j < first + count; ++j) {
-              Sampler rng(sampler, settings.seed, pixel_id, std::uint64_t(j));
-              const V2f in_pixel = rng.next_2d();  // box filter
-              V3f o, d;
-              camera_ray(camera, float(x) + in_pixel.x, float(y) + in_pixel.y, o, d);
-              PathResult r = trace_path(context, o, d, rng);
-              local_rays += r.rays;
-              for (int c = 0; c < 3; ++c) {
-                double v = r.radiance[c];
-                if (!std::isfinite(v)) {
-                  v = 0;
-                  ++local_bad;
-                }
-                s[c] += v;
-                s2[c] += v * v;
+              std::optional<Sampler> rngs[kSpan];
+              V3f origins[kSpan], directions[kSpan];
+              float t_max[kSpan];
+              PacketHit hits[kSpan];
+              for (int k = 0; k < n; ++k) {
+                const int x = x0 + k;
+                const std::uint64_t pixel_id =
+                    std::uint64_t(y) * std::uint64_t(camera.width) + std::uint64_t(x);
+                Sampler& rng = rngs[k].emplace(sampler, settings.seed, pixel_id, std::uint64_t(j));
+                const V2f in_pixel = rng.next_2d();  // box filter
+                camera_ray(camera, float(x) + in_pixel.x, float(y) + in_pixel.y, origins[k], directions[k]);
+                t_max[k] = camera_ray_length(camera, directions[k]);
               }
-              if (!acc.albedo.empty())
-                for (int c = 0; c < 3; ++c) acc.albedo[3 * std::size_t(i) + c] += r.albedo[c];
-              if (!acc.normal.empty())
-                for (int c = 0; c < 3; ++c) acc.normal[3 * std::size_t(i) + c] += r.normal[c];
+              if (packets) embree.intersect_packet(n, origins, directions, t_max, hits);
+              for (int k = 0; k < n; ++k) {
+                const std::size_t i = first_pixel + std::size_t(k);
+                PathResult r = trace_path(context, origins[k], directions[k], *rngs[k],
+                                          packets ? &hits[k] : nullptr);
+                local_rays += r.rays;
+                for (int c = 0; c < 3; ++c) {
+                  double v = r.radiance[c];
+                  if (!std::isfinite(v)) {
+                    v = 0;
+                    ++local_bad;
+                  }
+                  acc.sum[3 * i + c] += v;
+                  acc.sum2[3 * i + c] += v * v;
+                }
+                if (!acc.albedo.empty())
+                  for (int c = 0; c < 3; ++c) acc.albedo[3 * i + c] += r.albedo[c];
+                if (!acc.normal.empty())
+                  for (int c = 0; c < 3; ++c) acc.normal[3 * i + c] += r.normal[c];
+              }
             }
+            local_paths += std::int64_t(n) * count;
           }
           rays += local_rays;
           non_finite += local_bad;
-          std::int64_t done = paths_done += std::int64_t(end - begin) * count;
+          std::int64_t done = paths_done += local_paths;
           if (progress && progress_mutex.try_lock()) {
             std::lock_guard<std::mutex> lock(progress_mutex, std::adopt_lock);
             if (seconds_since(last_report) > 0.25) {

@@ -7,9 +7,11 @@
 
 #include <cmath>
 #include <cstring>
+#include <set>
 
 #include "common/error.h"
 #include "renderer/embree_scene.h"
+#include "renderer/rng.h"
 #include "renderer/shape/mesh_io.h"
 #include "tests/renderer/render_test_util.h"
 #include "tests/support/test_support.h"
@@ -360,6 +362,72 @@ TEST_F(ShapesTest, FaceNormalsComputedNormalsAndFlippedTexCoords) {
   EXPECT_NEAR(flat.uvs[0].y, 0.25f, 1e-6);
   write_text(path("old.xml"), "<scene version=\"0.6.0\">" + fmt::format(fmt::runtime(obj), "") + "</scene>");
   EXPECT_TRUE(std::get<TriangleMesh>(load_scene(path("old.xml")).shapes[0].geometry).normals.empty());
+}
+
+// Camera rays go to Embree in packets of 16 (render_scene): every lane of a full or partial
+// packet must find what the single ray finds, for each kind of geometry, the user-geometry
+// callbacks (disk, cylinder) taking N rays included, through an instance too, t_max honoured.
+TEST_F(ShapesTest, PacketLanesFindWhatSingleRaysFind) {
+  const Scene scene = scene_of(R"(
+    <shape type="rectangle"><transform name="to_world"><scale value="3"/></transform></shape>
+    <shape type="sphere"><point name="center" value="0.5, 0.2, 1"/><float name="radius" value="0.6"/></shape>
+    <shape type="disk"><transform name="to_world"><translate value="-1.2, 0.8, 0.5"/></transform></shape>
+    <shape type="cylinder"><float name="radius" value="0.3"/>
+      <transform name="to_world"><translate value="1.1, -1, 0"/></transform></shape>
+    <shape type="cube"><transform name="to_world"><scale value="0.4"/><translate value="-1, -1, 0.6"/></transform></shape>
+    <shape type="shapegroup" id="g"><shape type="disk"/><shape type="sphere"><float name="radius" value="0.2"/></shape></shape>
+    <shape type="instance"><ref id="g"/><transform name="to_world"><translate value="1.5, 1.5, 1"/></transform></shape>)");
+  const EmbreeScene embree(scene);
+  Rng rng(7, 0, 0);
+  int hits = 0, rays = 0;
+  for (int packet = 0; packet < 400; ++packet) {
+    const int count = packet % 4 == 3 ? 1 + packet % 16 : EmbreeScene::kPacketSize;  // some partial
+    V3f o[EmbreeScene::kPacketSize], d[EmbreeScene::kPacketSize];
+    float t_max[EmbreeScene::kPacketSize];
+    const V3f eye(4 * rng.next_float() - 2, 4 * rng.next_float() - 2, 4 + rng.next_float());
+    for (int k = 0; k < count; ++k) {
+      o[k] = eye;
+      const V3f target(4 * rng.next_float() - 2, 4 * rng.next_float() - 2, rng.next_float());
+      d[k] = normalize(target - eye);
+      t_max[k] = k % 5 == 4 ? 3.5f : kInfinity;
+    }
+    PacketHit packed[EmbreeScene::kPacketSize];
+    embree.intersect_packet(count, o, d, t_max, packed);
+    for (int k = 0; k < count; ++k) {
+      RayHit single;
+      const bool found = embree.intersect(o[k], d[k], t_max[k], single);
+      ++rays;
+      ASSERT_EQ(packed[k].found, found) << "packet " << packet << " lane " << k;
+      if (!found) continue;
+      ++hits;
+      ASSERT_EQ(packed[k].hit.shape, single.shape);
+      EXPECT_EQ(packed[k].hit.primitive, single.primitive);
+      // The surface found, bit for bit. Embree's packet kernel for spheres rounds their t
+      // otherwise than its single-ray one (measured: a few ulps), but surface() re-solves a
+      // sphere's hit in double from the ray alone, so the point is the same.
+      const SurfacePoint a = embree.surface(packed[k].hit, o[k], d[k]);
+      const SurfacePoint b = embree.surface(single, o[k], d[k]);
+      EXPECT_EQ(a.p, b.p) << "shape " << single.shape;
+      EXPECT_EQ(a.ng, b.ng);
+      EXPECT_EQ(a.ns, b.ns);
+      EXPECT_EQ(a.uv, b.uv);
+      if (!std::holds_alternative<Sphere>(scene.shapes[std::size_t(single.shape)].geometry) &&
+          !std::holds_alternative<InstancedShape>(scene.shapes[std::size_t(single.shape)].geometry)) {
+        EXPECT_EQ(packed[k].hit.t, single.t) << "shape " << single.shape;
+        EXPECT_EQ(packed[k].hit.u, single.u);
+        EXPECT_EQ(packed[k].hit.v, single.v);
+      }
+    }
+  }
+  // Every kind was hit: the test is not vacuous.
+  EXPECT_GT(hits, rays / 2);
+  std::set<int> shapes_hit;
+  for (int k = 0; k < 4000; ++k) {
+    RayHit hit;
+    const V3f eye(0, 0, 5), target(4 * rng.next_float() - 2, 4 * rng.next_float() - 2, 0.5f);
+    if (embree.intersect(eye, normalize(target - eye), kInfinity, hit)) shapes_hit.insert(hit.shape);
+  }
+  EXPECT_EQ(shapes_hit.size(), scene.shapes.size());
 }
 
 }  // namespace
