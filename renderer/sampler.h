@@ -35,8 +35,8 @@
 //   at or beyond 2^32 (the matrices' 32 bits) the sampler falls back to the independent stream
 //   of the same (seed, pixel, sample): still unbiased, just not stratified.
 // - A data-dependent number of requests per bounce (no light sample on a mirror, roulette from
-//   depth 5) shifts later requests between samples; each point stays uniform, so the estimate
-//   stays unbiased and only the stratification of those later requests is lost.
+//   the scene's rr_depth on) shifts later requests between samples; each point stays uniform, so
+//   the estimate stays unbiased and only the stratification of those later requests is lost.
 #pragma once
 
 #include <cstdint>
