@@ -3,17 +3,16 @@
      Graphics, "Cornell Box Data": geometry in mm, camera at (278, 273, -800), focal length 35 mm
      on a 25 mm film, i.e. a 39.3077 degree field of view). Reflectances are the usual RGB fits of
      the measured spectra; the light's emission is a spectrum (converted through CIE 1931).
-     Russian roulette from the third vertex on (rrDepth 3, Mitsuba's default is 5; Cycles, as our
-     Cycles scripts set it, roulettes from the first bounce): on this diffuse box at depth 8 the
-     same RMSE then takes 16-17% less time at 8-32 spp and 5-10% less at 128-256 (tools/
-     chart_render.sh's references; on the glass spheres of env_spheres.xml early roulette costs
-     more than it saves, so that scene keeps Mitsuba's default). It changes noise, not the mean.
-     Parameters: -D res=512 -D spp=1024 -D depth=-1 -D rr=5. -->
+     Russian roulette from vertex $rr on (rrDepth; 5 = Mitsuba's default). -D rr=3, which
+     tools/chart_render.sh passes (Cycles, as our Cycles scripts set it, roulettes from the first
+     bounce): at depth 8 the same RMSE takes 16-17% less time at 8-32 spp, 5-10% less at 128-256;
+     it changes noise, not the mean (on env_spheres.xml's glass, early roulette costs more than it
+     saves). Parameters: -D res=512 -D spp=1024 -D depth=-1 -D rr=3. -->
 <scene version="0.6.0">
 	<default name="res" value="256"/>
 	<default name="spp" value="64"/>
 	<default name="depth" value="-1"/>
-	<default name="rr" value="3"/>
+	<default name="rr" value="5"/>
 
 	<integrator type="path">
 		<integer name="maxDepth" value="$depth"/>

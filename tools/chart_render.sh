@@ -59,9 +59,11 @@ while [[ $# -gt 0 ]]; do
 done
 # The chart scenes: name|our scene XML|Cycles script|Mitsuba max_depth (Cycles: max_bounces =
 # max_depth - 2)|our -D options for the film|Cycles' --res. Both must render the same scene.
+# The Cornell box with Russian roulette from vertex 3 (-D rr=3; Mitsuba's default is 5): Cycles
+# roulettes from the first bounce (min_light_bounces 0); see scenes/cornell_box.xml for the gain.
 scenes=(
-  "cornell_d2|scenes/cornell_box.xml|tools/cycles/cornell_box.py|2|-D res=$res|$res"
-  "cornell_d8|scenes/cornell_box.xml|tools/cycles/cornell_box.py|8|-D res=$res|$res"
+  "cornell_d2|scenes/cornell_box.xml|tools/cycles/cornell_box.py|2|-D res=$res -D rr=3|$res"
+  "cornell_d8|scenes/cornell_box.xml|tools/cycles/cornell_box.py|8|-D res=$res -D rr=3|$res"
   "env_spheres_d12|scenes/env_spheres.xml|tools/cycles/env_spheres.py|12|-D resx=$env_width -D resy=$env_height|${env_width}x$env_height"
 )
 bench_require_tools blender oiiotool gnuplot
