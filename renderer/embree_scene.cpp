@@ -66,6 +66,13 @@ void analytic_bounds(const RTCBoundsFunctionArguments* args) {
 
 // Both callbacks take N rays (1 from rtcIntersect1 / rtcOccluded1, 16 from the camera rays'
 // packets), each lane on its own as in the single-ray case.
+V3f lane_origin(RTCRayN* rays, unsigned n, unsigned k) {
+  return V3f(RTCRayN_org_x(rays, n, k), RTCRayN_org_y(rays, n, k), RTCRayN_org_z(rays, n, k));
+}
+V3f lane_direction(RTCRayN* rays, unsigned n, unsigned k) {
+  return V3f(RTCRayN_dir_x(rays, n, k), RTCRayN_dir_y(rays, n, k), RTCRayN_dir_z(rays, n, k));
+}
+
 void analytic_intersect(const RTCIntersectFunctionNArguments* args) {
   const auto& shape = *static_cast<const Shape*>(args->geometryUserPtr);
   const unsigned n = args->N;
@@ -73,11 +80,11 @@ void analytic_intersect(const RTCIntersectFunctionNArguments* args) {
   RTCHitN* hits = RTCRayHitN_HitN(args->rayhit, n);
   for (unsigned k = 0; k < n; ++k) {
     if (!args->valid[k]) continue;
-    const V3f o(RTCRayN_org_x(rays, n, k), RTCRayN_org_y(rays, n, k), RTCRayN_org_z(rays, n, k));
-    const V3f d(RTCRayN_dir_x(rays, n, k), RTCRayN_dir_y(rays, n, k), RTCRayN_dir_z(rays, n, k));
     float t = 0;
     float& t_far = RTCRayN_tfar(rays, n, k);
-    if (!intersect_analytic(shape, o, d, t_far, t) || t <= RTCRayN_tnear(rays, n, k)) continue;
+    if (!intersect_analytic(shape, lane_origin(rays, n, k), lane_direction(rays, n, k), t_far, t) ||
+        t <= RTCRayN_tnear(rays, n, k))
+      continue;
     t_far = t;
     RTCHitN_u(hits, n, k) = RTCHitN_v(hits, n, k) = 0;
     // surface() computes the normal.
@@ -94,11 +101,10 @@ void analytic_occluded(const RTCOccludedFunctionNArguments* args) {
   RTCRayN* rays = args->ray;
   for (unsigned k = 0; k < n; ++k) {
     if (!args->valid[k]) continue;
-    const V3f o(RTCRayN_org_x(rays, n, k), RTCRayN_org_y(rays, n, k), RTCRayN_org_z(rays, n, k));
-    const V3f d(RTCRayN_dir_x(rays, n, k), RTCRayN_dir_y(rays, n, k), RTCRayN_dir_z(rays, n, k));
     float t = 0;
     float& t_far = RTCRayN_tfar(rays, n, k);
-    if (intersect_analytic(shape, o, d, t_far, t) && t > RTCRayN_tnear(rays, n, k))
+    if (intersect_analytic(shape, lane_origin(rays, n, k), lane_direction(rays, n, k), t_far, t) &&
+        t > RTCRayN_tnear(rays, n, k))
       t_far = -std::numeric_limits<float>::infinity();
   }
 }
