@@ -20,13 +20,14 @@
 #    so that it is not merely self-consistent.
 #  - the ladder: for each spp, ours bsdf, ours light, ours mis, Cycles, one after the other (so a
 #    load change hits all alike), seed 1. Ours: wall = the whole `render` process (scene load, BVH,
-#    tracing, EXR write), from /usr/bin/time. Cycles: wall = the render job's time that Cycles
-#    writes into its EXR (cycles.ViewLayer.total_time: scene sync and BVH plus sampling), which
+#    tracing, EXR write), timed to the microsecond around /usr/bin/time (which gives the CPU
+#    time and peak memory). Cycles: wall = the render job's time that Cycles writes into its EXR
+#    (cycles.ViewLayer.total_time, in 10 ms steps: scene sync and BVH plus sampling), which
 #    leaves out Blender's start-up, the Python scene building (OBJ import) and the EXR write; the
 #    whole Blender process wall is in process_wall_s. cpu_s is user + system of the process.
 #    job_s is the like of Cycles' render job for ours: scene load + BVH build + tracing (render
-#    --stats), without the process start (~0.1 s) and the EXR write. The ratios are given on
-#    every time base.
+#    --stats), without the process start (~12 ms) and the EXR write (~10 ms at 128^2). The
+#    ratios are given on every time base.
 #  - Cycles' bias against our reference: one more Cycles render at the top rung with seed 2;
 #    MSE(c1, c2) / 2 is Cycles' noise there, and what remains of its RMSE is bias (a floor its
 #    curve flattens onto). The equal-RMSE ratios are given both against Cycles' RMSE as measured
@@ -38,6 +39,7 @@
 #    time, rays not reported by Cycles), peak memory (max RSS of the process; Cycles' own peak
 #    device memory from its log too).
 set -euo pipefail
+export LC_NUMERIC=C  # a '.' in $EPOCHREALTIME, as awk reads numbers
 repo=$(cd "$(dirname "$0")/.." && pwd)
 script=chart_render.sh
 source "$repo/tools/bench/bench_lib.sh"
@@ -86,10 +88,15 @@ to_seconds() { awk -F: '{ s = 0; for (i = 1; i <= NF; ++i) s = s * 60 + $i; prin
 
 # run_ours STRATEGY SPP SEED OUT.exr: sets wall cpu rss_mb render_s paths_s rays_s
 run_ours() {
+  # The wall time from bash's microsecond clock (GNU time's %e has 10 ms steps, a fifth of a
+  # low rung); it includes starting /usr/bin/time itself (~1 ms), against ours.
+  local start=$EPOCHREALTIME
   # shellcheck disable=SC2086  # $defines: several words
   /usr/bin/time -f "%e %U %S %M" -o time.txt "$bin/render" "$repo/$xml" $defines --max-depth "$depth" \
     --sampler sobol --strategy "$1" --spp "$2" --seed "$3" -q --stats -o "$4" > stats.txt
+  local end=$EPOCHREALTIME
   read -r wall user sys rss < time.txt
+  wall=$(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.4f", b - a }')
   cpu=$(awk -v u="$user" -v s="$sys" 'BEGIN { printf "%.2f", u + s }')
   rss_mb=$(awk -v k="$rss" 'BEGIN { printf "%.1f", k / 1024 }')
   render_s=$(awk '$1 == "render_s" { print $2 }' stats.txt)
