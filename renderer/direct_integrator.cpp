@@ -31,8 +31,8 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng,
   ++result.rays;
   const float t_max = camera_ray_length(scene.camera, d);  // to the far clip plane
   if (ctx.ray_log) ctx.ray_log->push_back({o, d, t_max, false});
-  const bool found =
-      camera_hit ? (hit = camera_hit->hit, camera_hit->found) : ctx.embree.intersect(o, d, t_max, hit);
+  const bool found = camera_hit ? (hit = camera_hit->hit, camera_hit->found)
+                                : ctx.embree.intersect(o, d, t_max, hit);
   if (!found) {
     if (show_emitters)
       for (const EscapedLight& e : ctx.lights.escaped(d)) result.radiance += e.radiance;

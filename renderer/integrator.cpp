@@ -37,7 +37,8 @@ float bsdf_hit_weight(const PathSettings& settings, bool previous_delta, float p
 
 }  // namespace
 
-PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng, const PacketHit* camera_hit) {
+PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng,
+                      const PacketHit* camera_hit) {
   const Scene& scene = ctx.scene;
   if (scene.integrator.type == IntegratorSettings::Type::Direct)
     return trace_direct(ctx, o, d, rng, camera_hit);

@@ -91,12 +91,13 @@ RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
   const double total_paths = double(spp - acc.done) * pixels;  // this run's paths (after a resume)
 
   // Camera rays go to Embree in packets (~4x the single-ray throughput on them; the Cornell box
-  // at 128^2 takes 13% less time for direct light, 7% at depth 8): one sample index of up to 16 neighbouring pixels of a film row, the
-  // packet being a fixed 16-pixel span of the film (x / 16) cut by the crop, so that threads,
-  // pass sizes and sample offsets never change which rays share a packet (a packet may decide
-  // an exact tie between overlapping coplanar faces otherwise than a single ray). Not under the
-  // independent sampler, whose renders stay bit for bit those of earlier builds (and torrey's
-  // scenes have such faces: 0.4% of cbox_point_light's pixels would change).
+  // at 128^2 takes 13% less time for direct light, 7% at depth 8): one sample index of up to 16
+  // neighbouring pixels of a film row, the packet being a fixed 16-pixel span of the film
+  // (x / 16) cut by the crop, so that threads, pass sizes and sample offsets never change which
+  // rays share a packet (a packet may decide an exact tie between overlapping coplanar faces
+  // otherwise than a single ray). Not under the independent sampler, whose renders stay bit for
+  // bit those of earlier builds (and torrey's scenes have such faces: 0.4% of
+  // cbox_point_light's pixels would change).
   constexpr int kSpan = EmbreeScene::kPacketSize;
   const bool packets = sampler != SamplerKind::Independent;
   const int first_span = crop.x / kSpan, last_span = (crop.x + crop.width - 1) / kSpan;
@@ -132,7 +133,8 @@ RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
                     std::uint64_t(y) * std::uint64_t(camera.width) + std::uint64_t(x);
                 Sampler& rng = rngs[k].emplace(sampler, settings.seed, pixel_id, std::uint64_t(j));
                 const V2f in_pixel = rng.next_2d();  // box filter
-                camera_ray(camera, float(x) + in_pixel.x, float(y) + in_pixel.y, origins[k], directions[k]);
+                camera_ray(camera, float(x) + in_pixel.x, float(y) + in_pixel.y, origins[k],
+                           directions[k]);
                 t_max[k] = camera_ray_length(camera, directions[k]);
               }
               if (packets) embree.intersect_packet(n, origins, directions, t_max, hits);

@@ -102,7 +102,8 @@ std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed) {
 
 std::uint32_t scrambled_sobol(int dimension, std::uint32_t index, std::uint32_t seed) {
   assert(dimension >= 0 && dimension < kSobolDimensions);
-  return reverse_bits(laine_karras_permutation(reversed_point(dimension, reverse_bits(index)), seed));
+  return reverse_bits(
+      laine_karras_permutation(reversed_point(dimension, reverse_bits(index)), seed));
 }
 
 std::uint32_t shuffle_index(std::uint32_t index, std::uint32_t seed) {
@@ -137,7 +138,8 @@ void Sampler::next_sobol(std::uint32_t* point, int dimensions) {
   const std::uint32_t reversed_shuffled =
       laine_karras_permutation(reversed_index_, std::uint32_t(key));
   for (int d = 0; d < dimensions; ++d)  // scrambled_sobol(d, shuffled index, seeds[d])
-    point[d] = reverse_bits(laine_karras_permutation(reversed_point(d, reversed_shuffled), seeds[d]));
+    point[d] =
+        reverse_bits(laine_karras_permutation(reversed_point(d, reversed_shuffled), seeds[d]));
 }
 
 }  // namespace darkroom

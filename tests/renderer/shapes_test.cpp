@@ -370,13 +370,18 @@ TEST_F(ShapesTest, FaceNormalsComputedNormalsAndFlippedTexCoords) {
 TEST_F(ShapesTest, PacketLanesFindWhatSingleRaysFind) {
   const Scene scene = scene_of(R"(
     <shape type="rectangle"><transform name="to_world"><scale value="3"/></transform></shape>
-    <shape type="sphere"><point name="center" value="0.5, 0.2, 1"/><float name="radius" value="0.6"/></shape>
-    <shape type="disk"><transform name="to_world"><translate value="-1.2, 0.8, 0.5"/></transform></shape>
+    <shape type="sphere"><point name="center" value="0.5, 0.2, 1"/>
+      <float name="radius" value="0.6"/></shape>
+    <shape type="disk">
+      <transform name="to_world"><translate value="-1.2, 0.8, 0.5"/></transform></shape>
     <shape type="cylinder"><float name="radius" value="0.3"/>
       <transform name="to_world"><translate value="1.1, -1, 0"/></transform></shape>
-    <shape type="cube"><transform name="to_world"><scale value="0.4"/><translate value="-1, -1, 0.6"/></transform></shape>
-    <shape type="shapegroup" id="g"><shape type="disk"/><shape type="sphere"><float name="radius" value="0.2"/></shape></shape>
-    <shape type="instance"><ref id="g"/><transform name="to_world"><translate value="1.5, 1.5, 1"/></transform></shape>)");
+    <shape type="cube">
+      <transform name="to_world"><scale value="0.4"/><translate value="-1, -1, 0.6"/></transform></shape>
+    <shape type="shapegroup" id="g"><shape type="disk"/>
+      <shape type="sphere"><float name="radius" value="0.2"/></shape></shape>
+    <shape type="instance"><ref id="g"/>
+      <transform name="to_world"><translate value="1.5, 1.5, 1"/></transform></shape>)");
   const EmbreeScene embree(scene);
   Rng rng(7, 0, 0);
   int hits = 0, rays = 0;
@@ -411,8 +416,9 @@ TEST_F(ShapesTest, PacketLanesFindWhatSingleRaysFind) {
       EXPECT_EQ(a.ng, b.ng);
       EXPECT_EQ(a.ns, b.ns);
       EXPECT_EQ(a.uv, b.uv);
-      if (!std::holds_alternative<Sphere>(scene.shapes[std::size_t(single.shape)].geometry) &&
-          !std::holds_alternative<InstancedShape>(scene.shapes[std::size_t(single.shape)].geometry)) {
+      const auto& geometry = scene.shapes[std::size_t(single.shape)].geometry;
+      if (!std::holds_alternative<Sphere>(geometry) &&
+          !std::holds_alternative<InstancedShape>(geometry)) {
         EXPECT_EQ(packed[k].hit.t, single.t) << "shape " << single.shape;
         EXPECT_EQ(packed[k].hit.u, single.u);
         EXPECT_EQ(packed[k].hit.v, single.v);
@@ -425,7 +431,8 @@ TEST_F(ShapesTest, PacketLanesFindWhatSingleRaysFind) {
   for (int k = 0; k < 4000; ++k) {
     RayHit hit;
     const V3f eye(0, 0, 5), target(4 * rng.next_float() - 2, 4 * rng.next_float() - 2, 0.5f);
-    if (embree.intersect(eye, normalize(target - eye), kInfinity, hit)) shapes_hit.insert(hit.shape);
+    if (embree.intersect(eye, normalize(target - eye), kInfinity, hit))
+      shapes_hit.insert(hit.shape);
   }
   EXPECT_EQ(shapes_hit.size(), scene.shapes.size());
 }
