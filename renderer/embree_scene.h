@@ -35,9 +35,10 @@ class EmbreeScene {
   // intersect() for up to kPacketSize rays at once, through Embree's 16-wide packet kernel:
   // for coherent rays (camera rays of neighbouring pixels) ~4x the single-ray throughput.
   // Each lane's hit is the single-ray one (a sphere's t may differ in its last bits: surface()
-  // re-solves it from the ray), except where two surfaces tie exactly in t (overlapping
-  // coplanar faces), which the traversal order, and so the packet's other lanes, may decide;
-  // render_scene therefore forms packets by a fixed rule.
+  // re-solves it from the ray, which leaves a difference only at the rarest grazing hits),
+  // except where two surfaces tie exactly in t (overlapping coplanar faces), which the
+  // traversal order, and so the packet's other lanes, may decide; render_scene therefore forms
+  // packets by a fixed rule.
   static constexpr int kPacketSize = 16;
   void intersect_packet(int count, const V3f* o, const V3f* d, const float* t_max,
                         PacketHit* hits) const;

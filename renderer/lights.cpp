@@ -278,11 +278,8 @@ LightSample LightSet::sample_shape(const Light& light, const V3f& ref, const V2f
     float lo = t == 0 ? 0 : light.triangle_cdf[t - 1], hi = light.triangle_cdf[t];
     float ux = hi > lo ? std::clamp((u.x - lo) / (hi - lo), 0.0f, 0.99999994f) : 0.5f;
     V2f b = sample_uniform_triangle(V2f(ux, u.y));
-    // mesh_surface's point (barycentric interpolation), without the shading data emission
-    // does not need.
-    const std::uint32_t* idx = &mesh.indices[3 * t];
-    p = mesh.positions[idx[0]] * (1 - b.x - b.y) + mesh.positions[idx[1]] * b.x +
-        mesh.positions[idx[2]] * b.y;
+    // The point only: emission needs none of mesh_surface's shading data.
+    p = mesh_point(mesh, std::uint32_t(t), b.x, b.y);
     ng = light.triangle_normals[t];
   }
   V3f d = p - ref;

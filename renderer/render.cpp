@@ -135,7 +135,7 @@ RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
                 const V2f in_pixel = rng.next_2d();  // box filter
                 camera_ray(camera, float(x) + in_pixel.x, float(y) + in_pixel.y, origins[k],
                            directions[k]);
-                t_max[k] = camera_ray_length(camera, directions[k]);
+                if (packets) t_max[k] = camera_ray_length(camera, directions[k]);
               }
               if (packets) embree.intersect_packet(n, origins, directions, t_max, hits);
               for (int k = 0; k < n; ++k) {

@@ -145,6 +145,13 @@ struct SurfacePoint {
   TextureCoords texture_coords() const { return {uv, p_object}; }
 };
 
+// The point of a triangle at barycentrics (u, v): interpolating the vertices is more accurate
+// than origin + t * direction.
+inline V3f mesh_point(const TriangleMesh& mesh, std::uint32_t triangle, float u, float v) {
+  const std::uint32_t* idx = &mesh.indices[3 * std::size_t(triangle)];
+  return mesh.positions[idx[0]] * (1 - u - v) + mesh.positions[idx[1]] * u +
+         mesh.positions[idx[2]] * v;
+}
 // Surface at a hit: a triangle with Embree's barycentrics (u, v), or a sphere at a point near it.
 SurfacePoint mesh_surface(const TriangleMesh& mesh, std::uint32_t triangle, float u, float v,
                           bool flip);

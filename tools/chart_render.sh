@@ -89,7 +89,7 @@ to_seconds() { awk -F: '{ s = 0; for (i = 1; i <= NF; ++i) s = s * 60 + $i; prin
 # run_ours STRATEGY SPP SEED OUT.exr: sets wall cpu rss_mb render_s paths_s rays_s
 run_ours() {
   # The wall time from bash's microsecond clock (GNU time's %e truncates to 10 ms, a fifth of a
-  # low rung); it includes bash's spawn (~4 ms here) and /usr/bin/time's (3-5 ms), against ours.
+  # low rung); it includes bash's spawn (~4 ms here) and /usr/bin/time's (a few ms), against ours.
   local start=$EPOCHREALTIME
   # shellcheck disable=SC2086  # $defines: several words
   /usr/bin/time -f "%e %U %S %M" -o time.txt "$bin/render" "$repo/$xml" $defines --max-depth "$depth" \

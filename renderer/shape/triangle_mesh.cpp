@@ -11,8 +11,7 @@ SurfacePoint mesh_surface(const TriangleMesh& mesh, std::uint32_t triangle, floa
             &p2 = mesh.positions[idx[2]];
   float w = 1 - u - v;
   SurfacePoint sp;
-  // Barycentric interpolation of the vertices is more accurate than origin + t * direction.
-  sp.p = p0 * w + p1 * u + p2 * v;
+  sp.p = mesh_point(mesh, triangle, u, v);
   sp.ng = normalize(cross(p1 - p0, p2 - p0));
   if (flip) sp.ng = -sp.ng;
   sp.ns = sp.ng;
