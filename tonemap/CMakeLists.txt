@@ -21,6 +21,7 @@ add_library(darkroom_tonemap
   noise_bands.cpp
   display_compare.cpp
   radiance_series.cpp
+  tmqi.cpp
 )
 target_link_libraries(darkroom_tonemap PUBLIC darkroom_common PRIVATE darkroom_warnings)
 add_dependencies(darkroom_tonemap darkroom_oiio)  # loaded at run time, not linked

@@ -12,6 +12,7 @@
 #include "common/parallel.h"
 #include "common/version.h"
 #include "tonemap/luminance.h"
+#include "tonemap/tmqi.h"
 
 namespace darkroom {
 
@@ -94,8 +95,43 @@ void print_statistics(std::FILE* log, const std::string& input, const Image& ima
              s.nan, s.positive_infinite, s.negative_infinite, s.negative, s.zero, s.count);
 }
 
+void print_score(std::FILE* results, const std::string& picture, const TmqiScore& score) {
+  fmt::print(results, "{}: TMQI Q={:.6f} S={:.6f} N={:.6f}\n", picture, score.q, score.s, score.n);
+  std::fflush(results);
+}
+
+void fix_and_warn(const BatchOptions& options, const std::string& input, Image& image, std::FILE* log) {
+  const BadPixelCounts bad = fix_bad_pixels(image, options.bad_pixels);
+  const std::string warning = bad_pixel_warning(bad, options.bad_pixels);
+  if (!warning.empty()) fmt::print(log, "tonemap: warning: {}: {}\n", input, warning);
+}
+
+// --tmqi-of: every picture scored against the one input, nothing written. Returns the failures.
+int score_pictures(const BatchOptions& options, std::FILE* log, std::FILE* results) {
+  const std::string& input = options.inputs.front();
+  Image image = read_image(input, options.read);
+  fix_and_warn(options, input, image, log);  // scored as the operators would see it (RGB as stored)
+  const TmqiReference reference = tmqi_reference(image);
+  int failures = 0;
+  for (const std::string& picture : options.tmqi_of) {
+    try {
+      const Image ldr = read_image(picture);
+      const auto bits = ldr.attributes.find(kBitsPerSampleAttribute);
+      if (bits == ldr.attributes.end() || bits->second != AttributeValue(8))
+        fail("{}: not an 8-bit image (TMQI is defined on 8-bit code values)", picture);
+      print_score(results, picture, tmqi(reference, ldr));
+    } catch (const UserError& e) {
+      std::string message = e.what();
+      if (message.find(picture) == std::string::npos) message = picture + ": " + message;
+      fmt::print(log, "tonemap: error: {}\n", message);
+      ++failures;
+    }
+  }
+  return failures;
+}
+
 // One input, every operator. Throws UserError on the first failure.
-void process_input(const BatchOptions& options, const std::string& input, std::FILE* log) {
+void process_input(const BatchOptions& options, const std::string& input, std::FILE* log, std::FILE* results) {
   const std::vector<PlannedOutput> outputs = plan_outputs(options, input);
   for (const PlannedOutput& out : outputs)
     for (const std::string& other : options.inputs)
@@ -108,9 +144,9 @@ void process_input(const BatchOptions& options, const std::string& input, std::F
   times.read = seconds_since(start);
   if (options.verbose) print_statistics(log, input, image, options.settings.reinhard.weights, options.settings.reinhard.delta);
 
-  const BadPixelCounts bad = fix_bad_pixels(image, options.bad_pixels);
-  const std::string warning = bad_pixel_warning(bad, options.bad_pixels);
-  if (!warning.empty()) fmt::print(log, "tonemap: warning: {}: {}\n", input, warning);
+  fix_and_warn(options, input, image, log);
+  std::optional<TmqiReference> reference;
+  if (options.tmqi) reference = tmqi_reference(image);
 
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     const PlannedOutput& out = outputs[i];
@@ -124,6 +160,8 @@ void process_input(const BatchOptions& options, const std::string& input, std::F
     write_image(out.path, result, options.write);
     times.write += seconds_since(start);
     if (options.verbose) fmt::print(log, "{}: wrote {}\n", input, out.path);
+    // An 8-bit PNG or TIFF holds exactly these values' codes (write_image's quantisation).
+    if (reference) print_score(results, out.path, tmqi(*reference, result));
   }
   if (options.verbose)
     fmt::print(log, "{}: time read {:.3f} s, operator {:.3f} s, encode {:.3f} s, write {:.3f} s\n",
@@ -134,6 +172,13 @@ void process_input(const BatchOptions& options, const std::string& input, std::F
 
 void validate_batch(const BatchOptions& options) {
   if (options.inputs.empty()) fail("no input images given");
+  if (!options.tmqi_of.empty()) {
+    if (options.inputs.size() > 1)
+      fail("--tmqi-of: scores pictures against one input, but {} inputs were given", options.inputs.size());
+    if (!options.output.empty() || !options.outdir.empty() || options.tmqi)
+      fail("--tmqi-of writes nothing: it takes no -o, --outdir or --tmqi");
+    return;
+  }
   if (options.output.empty() == options.outdir.empty())
     fail("name exactly one of -o OUTPUT (one input) or --outdir DIR");
   if (!options.output.empty()) {
@@ -145,6 +190,12 @@ void validate_batch(const BatchOptions& options) {
     require_known_format(options.format, "--format");
   }
   if (options.operators.empty()) fail("--op: no operator chosen");
+  if (options.tmqi) {
+    const std::string ext = options.output.empty() ? options.format : lower_extension(options.output);
+    if ((ext != "png" && ext != "tif" && ext != "tiff") || options.write.bits != 8)
+      fail("--tmqi: scores 8-bit PNG or TIFF outputs (TMQI is defined on 8-bit code values); for "
+           "other files, write them and score them with --tmqi-of");
+  }
 }
 
 std::vector<PlannedOutput> plan_outputs(const BatchOptions& options, const std::string& input) {
@@ -201,8 +252,9 @@ Image tonemap_image(Image image, ToneOperator op, const OperatorSettings& settin
   return image;
 }
 
-int run_batch(const BatchOptions& options, std::FILE* log) {
+int run_batch(const BatchOptions& options, std::FILE* log, std::FILE* results) {
   validate_batch(options);
+  if (!options.tmqi_of.empty()) return score_pictures(options, log, results);
   if (!options.outdir.empty()) {
     std::error_code ec;
     fs::create_directories(options.outdir, ec);
@@ -214,7 +266,7 @@ int run_batch(const BatchOptions& options, std::FILE* log) {
     const std::string& input = options.inputs[i];
     if (options.progress) fmt::print(log, "\r\x1b[K[{}/{}] {}", i + 1, n, input), std::fflush(log);
     try {
-      process_input(options, input, log);
+      process_input(options, input, log, results);
     } catch (const std::exception& e) {  // UserError, and e.g. bad_alloc on a huge image
       if (options.progress) fmt::print(log, "\r\x1b[K");
       std::string message = e.what();  // I/O errors name the file already; operators' do not

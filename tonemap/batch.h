@@ -28,11 +28,15 @@ struct BatchOptions {
   ReadOptions read;
   WriteOptions write;
   bool verbose = false;   // -v: statistics and stage times per input
+  bool tmqi = false;      // --tmqi: score each output against its input (tmqi.h)
+  // --tmqi-of: score these existing 8-bit pictures against the one input; nothing is written.
+  std::vector<std::string> tmqi_of;
   bool progress = false;  // a progress line on stderr (the CLI sets it on a terminal)
 };
 
 // Throws UserError when the options cannot work whatever the inputs (no output named, -o with
-// several inputs, an unknown output format).
+// several inputs, an unknown output format, --tmqi with outputs that are not 8-bit PNG or TIFF,
+// --tmqi-of with an output or several inputs).
 void validate_batch(const BatchOptions& options);
 
 struct PlannedOutput {
@@ -60,8 +64,9 @@ Image tonemap_image(Image image, ToneOperator op, const OperatorSettings& settin
 // alpha dropped.
 Image operator_input_rgb(Image raw);
 
-// Processes every input; messages go to `log` (warnings, errors, -v statistics, progress).
-// Returns the number of inputs that failed (0 = success).
-int run_batch(const BatchOptions& options, std::FILE* log);
+// Processes every input; messages go to `log` (warnings, errors, -v statistics, progress), scores
+// (--tmqi, --tmqi-of) to `results`, one line per picture: "<picture>: TMQI Q=<q> S=<s> N=<n>".
+// Returns the number of inputs (with --tmqi-of: pictures) that failed (0 = success).
+int run_batch(const BatchOptions& options, std::FILE* log, std::FILE* results = stdout);
 
 }  // namespace darkroom

@@ -49,6 +49,13 @@ void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
   app.add_flag("-v,--verbose", o.verbose,
                "per input: size, luminance statistics, bad-pixel counts, time of each stage");
 
+  const char* quality = "Quality (TMQI: Yeganeh & Wang 2013, the authors' reference conventions)";
+  app.add_flag("--tmqi", o.tmqi, "print each output's score against its input on stdout, "
+               "'<output>: TMQI Q=<q> S=<s> N=<n>' (8-bit PNG or TIFF outputs)")->group(quality);
+  app.add_option("--tmqi-of", o.tmqi_of, "score these existing 8-bit pictures (e.g. another tool's) "
+                 "against the one input, one line each as --tmqi prints them; writes nothing")
+      ->group(quality);
+
   const char* in = "Input";
   app.add_option("--part", o.read.part, "EXR multipart: part name or index (default: first with RGB)")
       ->group(in);
@@ -192,7 +199,8 @@ void resolve(darkroom::BatchOptions& o, const TextOptions& t) {
 int main(int argc, char** argv) {
   darkroom::keep_freed_memory();
   CLI::App app{"tonemap: HDR images to display images with the operators of Reinhard et al. 2002 "
-               "(global and local), Durand & Dorsey 2002 and Drago et al. 2003. Output: -o OUTPUT (one input) or --outdir DIR."};
+               "(global and local), Durand & Dorsey 2002 and Drago et al. 2003. Output: -o OUTPUT (one "
+               "input) or --outdir DIR; --tmqi-of scores pictures instead."};
   app.footer("Examples:\n  tonemap beauty.exr -o beauty.png\n"
              "  tonemap shots/*.exr --op all --outdir out --format tif --bits 16");
   app.set_version_flag("--version", fmt::format("Darkroom tonemap {}", darkroom::kVersion));

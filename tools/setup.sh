@@ -15,7 +15,8 @@ packages=(
 )
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(pfstools pfstmo luminance-hdr gnuplot-nox time hyperfine openimageio-tools
-    blender)  # Cycles 3.4: tools/cycles/ (independent reference renders)
+    blender  # Cycles 3.4: tools/cycles/ (independent reference renders)
+    octave octave-image octave-statistics)  # tools/verify_tmqi.sh runs the TMQI reference
 fi
 if [[ "${1:-}" == "--fuzz" ]]; then
   packages+=(clang libclang-rt-14-dev)

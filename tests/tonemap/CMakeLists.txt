@@ -13,11 +13,12 @@ darkroom_add_gtest(tonemap_unit_test LABELS unit
     noise_gain_test.cpp
     noise_bands_test.cpp
     edge_rim_test.cpp
+    tmqi_test.cpp
   LIBS darkroom_tonemap)
 
 # The CLI's in-memory pipeline on the shared photographs, and the executable end to end.
 darkroom_add_gtest(tonemap_pipeline_test LABELS unit SOURCES pipeline_test.cpp LIBS darkroom_tonemap)
-darkroom_add_gtest(tonemap_cli_test LABELS cli SOURCES cli_test.cpp LIBS darkroom_tonemap)
+darkroom_add_gtest(tonemap_cli_test LABELS cli SOURCES cli_test.cpp quality_cli_test.cpp LIBS darkroom_tonemap)
 add_dependencies(tonemap_cli_test tonemap)
 
 # Reinhard 2002 local operator and the Gaussian blur it runs on (exact and fast paths).

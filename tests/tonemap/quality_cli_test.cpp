@@ -1,0 +1,90 @@
+// The quality features of `tonemap` end to end: --tmqi and --tmqi-of (the score lines, their
+// agreement, the refusals).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <regex>
+#include <set>
+
+#include "common/image_io.h"
+#include "common/synthetic_sky.h"
+#include "tests/support/test_support.h"
+
+namespace darkroom {
+namespace {
+
+namespace fs = std::filesystem;
+using darkroom::testing::bin_path;
+using darkroom::testing::run_command;
+
+class TmqiCli : public darkroom::testing::TempDirTest {
+ protected:
+  void SetUp() override {
+    TempDirTest::SetUp();
+    write_image(path("sky.exr"), make_synthetic_sky({.width = 200, .height = 170}));
+  }
+  // stdout only: the scores.
+  int tonemap(const std::string& args, std::string* out) {
+    return run_command(bin_path("tonemap") + " " + args + " 2>/dev/null", out);
+  }
+  std::set<std::string> files() const {
+    std::set<std::string> names;
+    for (const auto& entry : fs::directory_iterator(dir())) names.insert(entry.path().filename().string());
+    return names;
+  }
+};
+
+// "<picture>: TMQI Q=<q> S=<s> N=<n>" per line -> picture -> the line's scores.
+std::map<std::string, std::string> score_lines(const std::string& out) {
+  static const std::regex line(R"((\S+): TMQI (Q=([0-9.]+) S=([0-9.]+) N=([0-9.]+))\n)");
+  std::map<std::string, std::string> scores;
+  for (std::sregex_iterator it(out.begin(), out.end(), line), end; it != end; ++it) {
+    const std::smatch& m = *it;
+    for (int g = 3; g <= 5; ++g) {
+      const double v = std::stod(m[g]);
+      EXPECT_TRUE(v >= 0 && v <= 1) << m[0];
+    }
+    scores[fs::path(m[1].str()).filename().string()] = m[2];
+  }
+  return scores;
+}
+
+TEST_F(TmqiCli, WrittenOutputsAndTheirFilesScoreAlike) {
+  std::string written, scored;
+  ASSERT_EQ(tonemap(path("sky.exr") + " --op all -o " + path("out.png") + " --tmqi", &written), 0) << written;
+  const auto while_written = score_lines(written);
+  ASSERT_EQ(while_written.size(), 4u) << written;
+  const std::set<std::string> before = files();
+  const std::string pictures = path("out.reinhard.png") + " " + path("out.durand.png") + " " +
+                               path("out.reinhard-local.png") + " " + path("out.drago.png");
+  ASSERT_EQ(tonemap(path("sky.exr") + " --tmqi-of " + pictures, &scored), 0) << scored;
+  EXPECT_EQ(score_lines(scored), while_written);  // the file holds exactly the scored codes
+  EXPECT_EQ(files(), before);                     // --tmqi-of writes nothing
+}
+
+TEST_F(TmqiCli, RefusesWhatItCannotScore) {
+  std::string out;
+  // --tmqi needs 8-bit codes: a 16-bit PNG or an EXR output is refused before any work.
+  EXPECT_NE(tonemap(path("sky.exr") + " -o " + path("x.exr") + " --tmqi", &out), 0);
+  EXPECT_NE(tonemap(path("sky.exr") + " -o " + path("x.png") + " --bits 16 --tmqi", &out), 0);
+  EXPECT_FALSE(fs::exists(path("x.exr")));
+  EXPECT_FALSE(fs::exists(path("x.png")));
+  // --tmqi-of: a 16-bit picture fails with its name, the others are still scored.
+  ASSERT_EQ(tonemap(path("sky.exr") + " -o " + path("deep.png") + " --bits 16", &out), 0);
+  ASSERT_EQ(tonemap(path("sky.exr") + " -o " + path("plain.png"), &out), 0);
+  std::string log;
+  EXPECT_EQ(run_command(bin_path("tonemap") + " " + path("sky.exr") + " --tmqi-of " + path("deep.png") + " " +
+                            path("plain.png"), &log), 1);
+  EXPECT_NE(log.find("deep.png: not an 8-bit image"), std::string::npos) << log;
+  EXPECT_EQ(score_lines(log).count("plain.png"), 1u) << log;
+  // --tmqi-of writes nothing, so an output is a contradiction; and it scores against one input.
+  EXPECT_NE(tonemap(path("sky.exr") + " --tmqi-of " + path("plain.png") + " -o " + path("y.png"), &out), 0);
+  EXPECT_FALSE(fs::exists(path("y.png")));
+  write_image(path("small.exr"), make_synthetic_sky({.width = 160, .height = 170}));
+  ASSERT_EQ(tonemap(path("small.exr") + " -o " + path("small.png"), &out), 0);
+  EXPECT_NE(run_command(bin_path("tonemap") + " " + path("small.exr") + " --tmqi-of " + path("small.png"), &log), 0);
+  EXPECT_NE(log.find("five scales"), std::string::npos) << log;
+}
+
+}  // namespace
+}  // namespace darkroom
