@@ -22,6 +22,9 @@ add_library(darkroom_tonemap
   display_compare.cpp
   radiance_series.cpp
   tmqi.cpp
+  agx.cpp
+  pbr_neutral.cpp
+  aces.cpp
 )
 target_link_libraries(darkroom_tonemap PUBLIC darkroom_common PRIVATE darkroom_warnings)
 add_dependencies(darkroom_tonemap darkroom_oiio)  # loaded at run time, not linked

@@ -24,6 +24,7 @@ struct TextOptions {
   std::string encoding;
   std::optional<double> gamma, drago_start, drago_slope;
   std::optional<double> white;
+  double view_exposure = 0;
   bool half = false;
   bool exact = false;
   int threads = 0;
@@ -39,7 +40,8 @@ void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
   app.add_option("--outdir", o.outdir, "output folder: <outdir>/<input stem>.<op>.<format>");
   app.add_option("--format", o.format, "format with --outdir: png, tif, jpg, exr, hdr, pfm")
       ->capture_default_str();
-  app.add_option("--op", t.op, "operator: reinhard, reinhard-local, durand, drago, or all")
+  app.add_option("--op", t.op, "operator: reinhard, reinhard-local, durand, drago; view transform: "
+                 "agx, pbr-neutral, aces; or all")
       ->capture_default_str();
   app.add_flag("--exact", t.exact, "the reference path of each operator that has a fast one: direct "
                "convolution (reinhard-local), brute-force bilateral filter (durand, slow by design), "
@@ -157,6 +159,9 @@ void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
                  "the luminance percentile --base-floor counts from (robust to a sun or hot pixels)")
       ->capture_default_str()->group(du);
 
+  const char* vt = "View transforms (agx: Sobotka/Blender 4; pbr-neutral: Khronos; aces: Hill's fit)";
+  app.add_option("--view-exposure", t.view_exposure, kViewExposureHelp)->capture_default_str()->group(vt);
+
   const char* dr = "Drago 2003";
   app.add_option("--exposure", o.settings.drago.exposure, "multiplies Lw/Lwa and Lwmax/Lwa")
       ->capture_default_str()->group(dr);
@@ -177,6 +182,7 @@ void resolve(darkroom::BatchOptions& o, const TextOptions& t) {
   s.reinhard_local.key = s.reinhard.key;
   s.reinhard_local.delta = s.drago.delta = s.reinhard.delta;
   s.reinhard_local.exact = s.durand.exact = s.drago.exact = t.exact;
+  s.agx.exposure_stops = s.pbr_neutral.exposure_stops = s.aces.exposure_stops = t.view_exposure;
   if (!t.lum_weights.empty()) {
     const LuminanceWeights w = parse_luminance_weights(t.lum_weights);
     s.reinhard.weights = s.reinhard_local.weights = s.durand.weights = s.drago.weights = w;
@@ -199,8 +205,9 @@ void resolve(darkroom::BatchOptions& o, const TextOptions& t) {
 int main(int argc, char** argv) {
   darkroom::keep_freed_memory();
   CLI::App app{"tonemap: HDR images to display images with the operators of Reinhard et al. 2002 "
-               "(global and local), Durand & Dorsey 2002 and Drago et al. 2003. Output: -o OUTPUT (one "
-               "input) or --outdir DIR; --tmqi-of scores pictures instead."};
+               "(global and local), Durand & Dorsey 2002 and Drago et al. 2003, or the view transforms "
+               "AgX, Khronos PBR Neutral and ACES. Output: -o OUTPUT (one input) or --outdir DIR; "
+               "--tmqi-of scores pictures instead."};
   app.footer("Examples:\n  tonemap beauty.exr -o beauty.png\n"
              "  tonemap shots/*.exr --op all --outdir out --format tif --bits 16");
   app.set_version_flag("--version", fmt::format("Darkroom tonemap {}", darkroom::kVersion));

@@ -47,7 +47,9 @@ TEST(PipelineOnSharedImages, EveryFileEveryOperatorGivesAFiniteImageOfTheRightSi
         lit += v > 0.0f;
       }
       EXPECT_EQ(bad, 0u) << "samples outside [0, 1] or not finite";
-      EXPECT_GT(lit, out.pixels.size() / 10) << "output mostly black";
+      // A view transform has no key: a photograph exposed far below 0.18 stays dark (e.g. the
+      // candle's median luminance is 0.0003).
+      if (!is_view_transform(op)) EXPECT_GT(lit, out.pixels.size() / 10) << "output mostly black";
       EXPECT_EQ(std::get<std::string>(out.attributes.at("darkroom:operator")), to_string(op));
     }
   }

@@ -1,5 +1,5 @@
 // The quality features of `tonemap` end to end: --tmqi and --tmqi-of (the score lines, their
-// agreement, the refusals).
+// agreement, the refusals) and the view transforms' exposure.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 using darkroom::testing::bin_path;
 using darkroom::testing::run_command;
 
-class TmqiCli : public darkroom::testing::TempDirTest {
+class QualityCli : public darkroom::testing::TempDirTest {
  protected:
   void SetUp() override {
     TempDirTest::SetUp();
@@ -49,7 +49,7 @@ std::map<std::string, std::string> score_lines(const std::string& out) {
   return scores;
 }
 
-TEST_F(TmqiCli, WrittenOutputsAndTheirFilesScoreAlike) {
+TEST_F(QualityCli, WrittenOutputsAndTheirFilesScoreAlike) {
   std::string written, scored;
   ASSERT_EQ(tonemap(path("sky.exr") + " --op all -o " + path("out.png") + " --tmqi", &written), 0) << written;
   const auto while_written = score_lines(written);
@@ -62,7 +62,7 @@ TEST_F(TmqiCli, WrittenOutputsAndTheirFilesScoreAlike) {
   EXPECT_EQ(files(), before);                     // --tmqi-of writes nothing
 }
 
-TEST_F(TmqiCli, RefusesWhatItCannotScore) {
+TEST_F(QualityCli, RefusesWhatItCannotScore) {
   std::string out;
   // --tmqi needs 8-bit codes: a 16-bit PNG or an EXR output is refused before any work.
   EXPECT_NE(tonemap(path("sky.exr") + " -o " + path("x.exr") + " --tmqi", &out), 0);
@@ -84,6 +84,25 @@ TEST_F(TmqiCli, RefusesWhatItCannotScore) {
   ASSERT_EQ(tonemap(path("small.exr") + " -o " + path("small.png"), &out), 0);
   EXPECT_NE(run_command(bin_path("tonemap") + " " + path("small.exr") + " --tmqi-of " + path("small.png"), &log), 0);
   EXPECT_NE(log.find("five scales"), std::string::npos) << log;
+}
+
+// --view-exposure 1 is the input times 2 for each view transform, and --op all runs them too.
+TEST_F(QualityCli, ViewExposureIsTheInputTimesTwoToTheStops) {
+  Image doubled = read_image(path("sky.exr"));
+  for (float& v : doubled.pixels) v *= 2;
+  write_image(path("doubled.exr"), doubled);
+  std::string out;
+  for (const char* op : {"agx", "pbr-neutral", "aces"}) {
+    SCOPED_TRACE(op);
+    ASSERT_EQ(tonemap(path("sky.exr") + " --op " + op + " --view-exposure 1 -o " + path("a.png"), &out), 0);
+    ASSERT_EQ(tonemap(path("doubled.exr") + " --op " + op + " -o " + path("b.png"), &out), 0);
+    ASSERT_EQ(tonemap(path("sky.exr") + " --op " + op + " -o " + path("c.png"), &out), 0);
+    EXPECT_EQ(read_image(path("a.png")).pixels, read_image(path("b.png")).pixels);
+    EXPECT_NE(read_image(path("a.png")).pixels, read_image(path("c.png")).pixels);
+  }
+  ASSERT_EQ(tonemap(path("sky.exr") + " --op all --tmqi -o " + path("all.png"), &out), 0);
+  EXPECT_EQ(score_lines(out).size(), 7u) << out;
+  for (const char* op : {"agx", "pbr-neutral", "aces"}) EXPECT_TRUE(fs::exists(path(std::string("all.") + op + ".png")));
 }
 
 }  // namespace
