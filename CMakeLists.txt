@@ -28,6 +28,8 @@ find_package(fmt CONFIG REQUIRED)
 find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(JPEG REQUIRED)  # libjpeg-turbo on Debian 12
+find_package(Freetype REQUIRED)    # the contact sheet's text (tonemap/text_render.cpp)
+find_package(Fontconfig REQUIRED)  # ... and where its font is
 
 # Warnings for our own targets only (never directory-wide).
 add_library(darkroom_warnings INTERFACE)

@@ -25,8 +25,11 @@ add_library(darkroom_tonemap
   agx.cpp
   pbr_neutral.cpp
   aces.cpp
+  contact_sheet.cpp
+  text_render.cpp
 )
-target_link_libraries(darkroom_tonemap PUBLIC darkroom_common PRIVATE darkroom_warnings)
+target_link_libraries(darkroom_tonemap PUBLIC darkroom_common
+                      PRIVATE darkroom_warnings Freetype::Freetype Fontconfig::Fontconfig)
 add_dependencies(darkroom_tonemap darkroom_oiio)  # loaded at run time, not linked
 # -fno-trapping-math lets GCC vectorise the selects in the pixel loops (fast_math.h); it changes
 # no result: we never read floating-point exception flags, and IEEE arithmetic and its order are

@@ -11,6 +11,7 @@
 #include "common/error.h"
 #include "common/parallel.h"
 #include "common/version.h"
+#include "tonemap/contact_sheet.h"
 #include "tonemap/luminance.h"
 #include "tonemap/tmqi.h"
 
@@ -135,8 +136,10 @@ void process_input(const BatchOptions& options, const std::string& input, std::F
   const std::vector<PlannedOutput> outputs = plan_outputs(options, input);
   for (const PlannedOutput& out : outputs)
     for (const std::string& other : options.inputs)
-      if (same_file(out.path, other))
+      if (!out.path.empty() && same_file(out.path, other))
         fail("{}: refusing to write over input {}", out.path, other);
+  if (!options.sheet.empty() && same_file(options.sheet, input))
+    fail("--sheet {}: refusing to write over input {}", options.sheet, input);
 
   StageTimes times;
   auto start = Clock::now();
@@ -146,22 +149,46 @@ void process_input(const BatchOptions& options, const std::string& input, std::F
 
   fix_and_warn(options, input, image, log);
   std::optional<TmqiReference> reference;
+  const bool sheet = !options.sheet.empty();
   if (options.tmqi) reference = tmqi_reference(image);
+  if (sheet && !reference && image.width >= kTmqiMinSide && image.height >= kTmqiMinSide) reference = tmqi_reference(image);
+  std::optional<SheetInput> sheet_input;
+  if (sheet) sheet_input = describe_input(image, fs::path(input).filename().string());
+  std::vector<SheetPanel> panels;
+  const DisplayEncodingParams sheet_encoding = encoding_for(options, "png");
 
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     const PlannedOutput& out = outputs[i];
-    const std::string ext = lower_extension(out.path);
-    const bool last = i + 1 == outputs.size();  // the last operator may consume the input
+    const std::string ext = out.path.empty() ? "png" : lower_extension(out.path);
+    // The last operator may consume the input, unless the sheet needs it again for a second
+    // encoding (its pictures are always encoded as a PNG would be).
+    const bool reencode = sheet && !is_integer_format(ext);
+    const bool last = i + 1 == outputs.size() && !reencode;
+    const double before = times.tonemap;
     Image result = tonemap_image(last ? std::move(image) : image, out.op, options.settings,
                                  encoding_for(options, ext), ext == "exr", &times);
+    const double seconds = times.tonemap - before;
     result.attributes["darkroom:input"] = fs::path(input).filename().string();
     result.attributes["darkroom:badPixels"] = std::string(to_string(options.bad_pixels));
-    start = Clock::now();
-    write_image(out.path, result, options.write);
-    times.write += seconds_since(start);
-    if (options.verbose) fmt::print(log, "{}: wrote {}\n", input, out.path);
+    if (!out.path.empty()) {
+      start = Clock::now();
+      write_image(out.path, result, options.write);
+      times.write += seconds_since(start);
+      if (options.verbose) fmt::print(log, "{}: wrote {}\n", input, out.path);
+    }
     // An 8-bit PNG or TIFF holds exactly these values' codes (write_image's quantisation).
-    if (reference) print_score(results, out.path, tmqi(*reference, result));
+    if (options.tmqi) print_score(results, out.path, tmqi(*reference, result));
+    if (sheet) {
+      SheetPanel panel{std::string(to_string(out.op)), reencode ? tonemap_image(image, out.op, options.settings, sheet_encoding, false)
+                                                                : std::move(result),
+                       std::nullopt, seconds};
+      if (reference) panel.score = tmqi(*reference, panel.picture);
+      panels.push_back(std::move(panel));
+    }
+  }
+  if (sheet) {
+    write_image(options.sheet, contact_sheet(*sheet_input, panels));
+    if (options.verbose) fmt::print(log, "{}: wrote the contact sheet {}\n", input, options.sheet);
   }
   if (options.verbose)
     fmt::print(log, "{}: time read {:.3f} s, operator {:.3f} s, encode {:.3f} s, write {:.3f} s\n",
@@ -179,18 +206,26 @@ void validate_batch(const BatchOptions& options) {
       fail("--tmqi-of writes nothing: it takes no -o, --outdir or --tmqi");
     return;
   }
-  if (options.output.empty() == options.outdir.empty())
+  if (!options.sheet.empty()) {
+    if (options.inputs.size() > 1) fail("--sheet {}: makes the sheet of one input, but {} were given", options.sheet, options.inputs.size());
+    if (!is_integer_format(lower_extension(options.sheet)))
+      fail("--sheet {}: a contact sheet is a PNG, TIFF or JPEG", options.sheet);
+  }
+  if (!options.output.empty() && !options.outdir.empty())
     fail("name exactly one of -o OUTPUT (one input) or --outdir DIR");
+  if (options.output.empty() && options.outdir.empty() && options.sheet.empty())
+    fail("name exactly one of -o OUTPUT (one input) or --outdir DIR (or --sheet alone)");
   if (!options.output.empty()) {
     if (options.inputs.size() > 1)
       fail("-o {}: names one output but {} inputs were given; use --outdir DIR",
            options.output, options.inputs.size());
     require_known_format(lower_extension(options.output), "-o " + options.output);
-  } else {
+  } else if (!options.outdir.empty()) {
     require_known_format(options.format, "--format");
   }
   if (options.operators.empty()) fail("--op: no operator chosen");
   if (options.tmqi) {
+    if (options.output.empty() && options.outdir.empty()) fail("--tmqi: scores the outputs, but none is named (-o or --outdir)");
     const std::string ext = options.output.empty() ? options.format : lower_extension(options.output);
     if ((ext != "png" && ext != "tif" && ext != "tiff") || options.write.bits != 8)
       fail("--tmqi: scores 8-bit PNG or TIFF outputs (TMQI is defined on 8-bit code values); for "
@@ -202,7 +237,9 @@ std::vector<PlannedOutput> plan_outputs(const BatchOptions& options, const std::
   std::vector<PlannedOutput> plan;
   for (ToneOperator op : options.operators) {
     std::string path;
-    if (!options.output.empty()) {
+    if (options.output.empty() && options.outdir.empty()) {
+      // --sheet alone: nothing written but the sheet
+    } else if (!options.output.empty()) {
       if (options.operators.size() == 1) {
         path = options.output;
       } else {

@@ -31,19 +31,23 @@ struct BatchOptions {
   bool tmqi = false;      // --tmqi: score each output against its input (tmqi.h)
   // --tmqi-of: score these existing 8-bit pictures against the one input; nothing is written.
   std::vector<std::string> tmqi_of;
+  // --sheet: one labelled image of every operator's picture (contact_sheet.h); -o and --outdir
+  // become optional.
+  std::string sheet;
   bool progress = false;  // a progress line on stderr (the CLI sets it on a terminal)
 };
 
 // Throws UserError when the options cannot work whatever the inputs (no output named, -o with
 // several inputs, an unknown output format, --tmqi with outputs that are not 8-bit PNG or TIFF,
-// --tmqi-of with an output or several inputs).
+// --tmqi-of with an output or several inputs, --sheet with several inputs or a float format).
 void validate_batch(const BatchOptions& options);
 
 struct PlannedOutput {
   ToneOperator op;
   std::string path;
 };
-// Where each operator's result for `input` goes.
+// Where each operator's result for `input` goes; an empty path when nothing is written (--sheet
+// alone).
 std::vector<PlannedOutput> plan_outputs(const BatchOptions& options, const std::string& input);
 
 // Seconds spent in each stage of one input (operator and encode summed over its operators).

@@ -57,6 +57,10 @@ void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
   app.add_option("--tmqi-of", o.tmqi_of, "score these existing 8-bit pictures (e.g. another tool's) "
                  "against the one input, one line each as --tmqi prints them; writes nothing")
       ->group(quality);
+  app.add_option("--sheet", o.sheet, "write a contact sheet (PNG, TIFF or JPEG) of the one input: every "
+                 "operator's picture, 480 px wide, labelled with its name, TMQI and time, and the input's "
+                 "luminance histogram and dynamic range; -o and --outdir become optional")
+      ->group(quality);
 
   const char* in = "Input";
   app.add_option("--part", o.read.part, "EXR multipart: part name or index (default: first with RGB)")

@@ -11,6 +11,7 @@ packages=(
   libcli11-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
   libembree-dev libpugixml-dev libtinyobjloader-dev zlib1g-dev libpng-dev libxxhash-dev
   libjpeg62-turbo-dev
+  libfreetype-dev libfontconfig-dev fonts-dejavu-core  # the contact sheet's labels (tonemap --sheet)
   slurm-wlm munge parallel  # darkroom-submit's backends; the cluster tests run a one-node Slurm
 )
 if [[ "${1:-}" == "--bench" ]]; then
