@@ -39,10 +39,9 @@ void aces_pixel(const float in[3], float out[3]) {
 }
 
 Attributes aces(const Image& image, const AcesParams& params, Image& out) {
-  require_colour_image(image, "aces");
-  require_finite_exposure(params, "aces");
-  map_pixels(image, params, out, aces_pixel);
-  return {{"aces:exposure", params.exposure_stops}, {"aces:fit", std::string("Hill")}};
+  Attributes used = apply_view_transform(image, params, "aces", aces_pixel, out);
+  used["aces:fit"] = std::string("Hill");
+  return used;
 }
 
 ToneMapped aces(const Image& image, const AcesParams& params) {

@@ -2,6 +2,7 @@
 #include "tonemap/agx.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 namespace darkroom {
@@ -48,7 +49,14 @@ double branch_scale(double dx, double dy, double power) {
   return std::pow(std::pow(kSlope * dx, -power) * (std::pow(kSlope * dx / dy, power) - 1), -1 / power);
 }
 
-double hyperbolic(double t, double power) { return t / std::pow(1 + std::pow(t, power), 1 / power); }
+// t / (1 + t^p)^(1/p) for the powers AgX uses, p = 1.5: t^1.5 = t·sqrt(t) and x^(1/1.5) =
+// cbrt(x²), the same numbers as std::pow to rounding at a fraction of its cost (agx was 40 times
+// slower than pbr-neutral with std::pow).
+double hyperbolic(double t, double power) {
+  assert(power == 1.5);
+  const double x = 1 + t * std::sqrt(t);
+  return t / std::cbrt(x * x);
+}
 
 struct Hsv {
   double h, s, v;
@@ -105,10 +113,7 @@ void agx_pixel(const float in[3], float out[3]) {
 }
 
 Attributes agx(const Image& image, const AgxParams& params, Image& out) {
-  require_colour_image(image, "agx");
-  require_finite_exposure(params, "agx");
-  map_pixels(image, params, out, agx_pixel);
-  return {{"agx:exposure", params.exposure_stops}};
+  return apply_view_transform(image, params, "agx", agx_pixel, out);
 }
 
 ToneMapped agx(const Image& image, const AgxParams& params) {

@@ -56,7 +56,7 @@ std::string format_seconds(double s) { return s < 1 ? fmt::format("{:.0f} ms", s
 void draw_histogram(Image& sheet, const SheetInput& input, int x0, int y0, int w, int h, const TextRenderer& text,
                     const TextRenderer& bold) {
   fill(sheet, x0, y0, w, h, kPanel);
-  const int axis = y0 + h - text.line_height() - 4, top = y0 + 8;
+  const int axis = y0 + h - text.line_height() - 4, title = y0 + 8, top = title + 2 * text.line_height() + 4;
   const std::size_t most = input.histogram.empty() ? 0 : *std::max_element(input.histogram.begin(), input.histogram.end());
   const int bins = int(input.histogram.size());
   for (int b = 0; b < bins && most > 0; ++b) {
@@ -74,8 +74,8 @@ void draw_histogram(Image& sheet, const SheetInput& input, int x0, int y0, int w
       text.draw(sheet, std::clamp(x - text.width(label) / 2, x0, x0 + w - text.width(label)), axis + 4, label, kDim);
     }
   }
-  bold.draw(sheet, x0 + 8, top, "input luminance (log2, Rec.709)", kText);
-  text.draw(sheet, x0 + 8, top + text.line_height(), fmt::format("dynamic range {:.1f} stops", input.dynamic_range_stops()), kText);
+  bold.draw(sheet, x0 + 8, title, "input luminance (log2, Rec.709)", kText);
+  text.draw(sheet, x0 + 8, title + text.line_height(), fmt::format("dynamic range {:.1f} stops", input.dynamic_range_stops()), kText);
 }
 
 }  // namespace

@@ -27,10 +27,7 @@ void pbr_neutral_pixel(const float in[3], float out[3]) {
 }
 
 Attributes pbr_neutral(const Image& image, const PbrNeutralParams& params, Image& out) {
-  require_colour_image(image, "pbr-neutral");
-  require_finite_exposure(params, "pbr-neutral");
-  map_pixels(image, params, out, pbr_neutral_pixel);
-  return {{"pbr-neutral:exposure", params.exposure_stops}};
+  return apply_view_transform(image, params, "pbr-neutral", pbr_neutral_pixel, out);
 }
 
 ToneMapped pbr_neutral(const Image& image, const PbrNeutralParams& params) {

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "common/error.h"
 #include "common/image.h"
@@ -49,6 +50,17 @@ void map_pixels(const Image& in, const ViewTransformParams& params, Image& out, 
         if (channels == 4) out.pixels[p + 3] = in.pixels[p + 3];
       }
   });
+}
+
+// The destination form of a view transform named `op` whose curve is `pixel`: checks the image
+// and the exposure, maps every pixel, returns "<op>:exposure".
+template <typename Pixel>
+Attributes apply_view_transform(const Image& image, const ViewTransformParams& params, const char* op, Pixel&& pixel,
+                                Image& out) {
+  require_colour_image(image, op);
+  require_finite_exposure(params, op);
+  map_pixels(image, params, out, pixel);
+  return {{std::string(op) + ":exposure", params.exposure_stops}};
 }
 
 }  // namespace darkroom

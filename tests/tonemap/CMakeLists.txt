@@ -15,6 +15,7 @@ darkroom_add_gtest(tonemap_unit_test LABELS unit
     edge_rim_test.cpp
     tmqi_test.cpp
     view_transform_test.cpp
+    contact_sheet_test.cpp
   LIBS darkroom_tonemap)
 
 # The CLI's in-memory pipeline on the shared photographs, and the executable end to end.

@@ -53,11 +53,11 @@ TEST_F(QualityCli, WrittenOutputsAndTheirFilesScoreAlike) {
   std::string written, scored;
   ASSERT_EQ(tonemap(path("sky.exr") + " --op all -o " + path("out.png") + " --tmqi", &written), 0) << written;
   const auto while_written = score_lines(written);
-  ASSERT_EQ(while_written.size(), 4u) << written;
+  ASSERT_EQ(while_written.size(), 7u) << written;  // every operator and view transform
   const std::set<std::string> before = files();
-  const std::string pictures = path("out.reinhard.png") + " " + path("out.durand.png") + " " +
-                               path("out.reinhard-local.png") + " " + path("out.drago.png");
-  ASSERT_EQ(tonemap(path("sky.exr") + " --tmqi-of " + pictures, &scored), 0) << scored;
+  std::string pictures;
+  for (const auto& [name, score] : while_written) pictures += " " + path(name);
+  ASSERT_EQ(tonemap(path("sky.exr") + " --tmqi-of" + pictures, &scored), 0) << scored;
   EXPECT_EQ(score_lines(scored), while_written);  // the file holds exactly the scored codes
   EXPECT_EQ(files(), before);                     // --tmqi-of writes nothing
 }
@@ -103,6 +103,24 @@ TEST_F(QualityCli, ViewExposureIsTheInputTimesTwoToTheStops) {
   ASSERT_EQ(tonemap(path("sky.exr") + " --op all --tmqi -o " + path("all.png"), &out), 0);
   EXPECT_EQ(score_lines(out).size(), 7u) << out;
   for (const char* op : {"agx", "pbr-neutral", "aces"}) EXPECT_TRUE(fs::exists(path(std::string("all.") + op + ".png")));
+}
+
+// --sheet alone writes the sheet and nothing else; with -o both; a float sheet is refused.
+TEST_F(QualityCli, ContactSheetOfEveryOperator) {
+  std::string out;
+  const std::set<std::string> before = files();
+  ASSERT_EQ(tonemap(path("sky.exr") + " --op all --sheet " + path("sheet.png"), &out), 0) << out;
+  std::set<std::string> expected = before;
+  expected.insert("sheet.png");
+  EXPECT_EQ(files(), expected);
+  const Image sheet = read_image(path("sheet.png"));
+  EXPECT_EQ(sheet.width, 16 + 4 * (480 + 16));  // 7 pictures and the histogram, four to a row
+  EXPECT_GT(sheet.height, 2 * 480 * 170 / 200);
+  ASSERT_EQ(tonemap(path("sky.exr") + " --op durand -o " + path("d.png") + " --sheet " + path("one.png"), &out), 0);
+  EXPECT_TRUE(fs::exists(path("d.png")));
+  EXPECT_EQ(read_image(path("one.png")).width, 16 + 2 * (480 + 16));  // one picture and the histogram
+  EXPECT_NE(tonemap(path("sky.exr") + " --sheet " + path("sheet.exr"), &out), 0);
+  EXPECT_FALSE(fs::exists(path("sheet.exr")));
 }
 
 }  // namespace
