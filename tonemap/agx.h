@@ -22,16 +22,24 @@
 
 namespace darkroom {
 
-struct AgxParams : ViewTransformParams {};
+struct AgxParams : ViewTransformParams {
+  bool exact = false;  // true: step 3's curve evaluated per channel, not from its table (agx.cpp)
+};
 
 // The per-channel curve of step 3 on a log2-encoded value x in [0, 25/16.5]: the sigmoid's
 // output, before the power 2.4.
 double agx_sigmoid(double x);
 
-// Steps 1–6 on one linear Rec.709 colour; display-linear Rec.709 in [0, 1] out.
-void agx_pixel(const float in[3], float out[3]);
+// Step 3's curve after the log2 encoding, power 2.4 included: evaluated (exact) or from the fast
+// path's table.
+double agx_formation(double x, bool exact);
 
-// Applies the transform. Parameters reported: "agx:exposure" (stops). Throws UserError on a
+// Steps 1–6 on one linear Rec.709 colour; display-linear Rec.709 in [0, 1] out. `exact`: the
+// reference path (see agx_formation).
+void agx_pixel(const float in[3], float out[3], bool exact = true);
+
+// Applies the transform. Parameters reported: "agx:exposure" (stops), "agx:evaluation" ("table"
+// or "direct"). Throws UserError on a
 // non-RGB(A) image or a non-finite exposure.
 ToneMapped agx(const Image& image, const AgxParams& params = {});
 // Destination form (see operator.h): writes into `out`, which may be `image` itself.

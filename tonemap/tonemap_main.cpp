@@ -45,7 +45,8 @@ void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
       ->capture_default_str();
   app.add_flag("--exact", t.exact, "the reference path of each operator that has a fast one: direct "
                "convolution (reinhard-local), brute-force bilateral filter (durand, slow by design), "
-               "eq. 4 at every pixel instead of its table (drago)");
+               "eq. 4 at every pixel instead of its table (drago), the AgX curve per channel instead of its "
+               "table (agx)");
   app.add_option("--threads", t.threads, "worker threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("-v,--verbose", o.verbose,
@@ -185,7 +186,7 @@ void resolve(darkroom::BatchOptions& o, const TextOptions& t) {
   s.reinhard_local.white = t.white;
   s.reinhard_local.key = s.reinhard.key;
   s.reinhard_local.delta = s.drago.delta = s.reinhard.delta;
-  s.reinhard_local.exact = s.durand.exact = s.drago.exact = t.exact;
+  s.reinhard_local.exact = s.durand.exact = s.drago.exact = s.agx.exact = t.exact;
   s.agx.exposure_stops = s.pbr_neutral.exposure_stops = s.aces.exposure_stops = t.view_exposure;
   if (!t.lum_weights.empty()) {
     const LuminanceWeights w = parse_luminance_weights(t.lum_weights);

@@ -52,7 +52,10 @@ TEST(RadianceExperiment, WhichOperatorsStayConsistentAcrossTheRadiances) {
     std::printf("[ measured ] %-15s largest step %6.2f codes, lowest SSIM %.4f, noise gain %.3f\n",
                 row.name.c_str(), f.worst_mean_codes, f.worst_ssim, f.mean_noise_gain);
   }
-  ASSERT_EQ(rows.size(), 5u);
+  // Raw, the four operators and the three view transforms. The view transforms estimate no key,
+  // so the window light moves them as it moves the raw render (measured: agx 58.6, pbr-neutral
+  // 53.7, aces 68.8 codes at the worst step); they are not held to the operators' bounds below.
+  ASSERT_EQ(rows.size(), 8u);
   // Measured here (this size, these samples, the light choice of renderer/lights.cpp): raw 53.0
   // codes / SSIM 0.27 at its worst step; every operator 9.1-13.4 codes / SSIM 0.90-0.91; noise
   // gains durand 0.50, drago 0.74, reinhard 0.89, reinhard-local 0.99 (with the light choice by

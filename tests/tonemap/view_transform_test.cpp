@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <functional>
+#include <random>
 
 #include "common/error.h"
 #include "tonemap/aces.h"
@@ -188,15 +189,36 @@ Colour agx_by_its_definition(const Colour& rec709) {
   return out;
 }
 
+void agx_exact(const float* in, float* out) { agx_pixel(in, out, true); }
+
 TEST(Agx, MatchesItsDefinition) {
   // Middle grey stays 0.18; +6.5 stops is white; -10 stops is black.
-  expect_colour(apply(agx_pixel, {0.18, 0.18, 0.18}), {0.18, 0.18, 0.18}, 2e-6);
+  expect_colour(apply(agx_exact, {0.18, 0.18, 0.18}), {0.18, 0.18, 0.18}, 2e-6);
   const double white = 0.18 * std::exp2(6.5);
-  expect_colour(apply(agx_pixel, {white, white, white}), {1, 1, 1}, 2e-6);
-  expect_colour(apply(agx_pixel, {0, 0, 0}), {0, 0, 0}, 1e-9);
+  expect_colour(apply(agx_exact, {white, white, white}), {1, 1, 1}, 2e-6);
+  expect_colour(apply(agx_exact, {0, 0, 0}), {0, 0, 0}, 1e-9);
   for (const Colour& c : {Colour{1.0, 0.2, 0.05}, Colour{0.02, 0.3, 0.9}, Colour{5, 4, 3}, Colour{0.01, 0.004, 0.002},
                           Colour{0.9, 0.05, 0.3}, Colour{40, 2, 0.5}, Colour{0.3, 0.8, 0.1}})
-    expect_colour(apply(agx_pixel, c), agx_by_its_definition(c), 1e-5);
+    expect_colour(apply(agx_exact, c), agx_by_its_definition(c), 1e-5);
+}
+
+// The fast path's table against the curve it tabulates, and the whole transform against --exact.
+TEST(Agx, TableMatchesTheCurve) {
+  double worst = 0;
+  for (int i = 0; i <= 200000; ++i) {
+    const double x = 25.0 / 16.5 * i / 200000.0;  // the encoded domain, -10 ... +15 stops
+    worst = std::max(worst, std::abs(agx_formation(x, false) - agx_formation(x, true)));
+  }
+  EXPECT_LT(worst, 1e-6);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> stops(-14.0f, 18.0f);
+  for (int i = 0; i < 20000; ++i) {
+    const float in[3] = {0.18f * std::exp2(stops(rng)), 0.18f * std::exp2(stops(rng)), 0.18f * std::exp2(stops(rng))};
+    float fast[3], exact[3];
+    agx_pixel(in, fast, false);
+    agx_pixel(in, exact, true);
+    for (int c = 0; c < 3; ++c) ASSERT_NEAR(fast[c], exact[c], 2e-6) << in[0] << " " << in[1] << " " << in[2];
+  }
 }
 
 // ---- all three ---------------------------------------------------------------------------------
