@@ -9,6 +9,7 @@
 
 #include "common/parallel.h"
 #include "tonemap/luminance.h"
+#include "tonemap/percentiles.h"
 #include "tonemap/text_render.h"
 
 namespace darkroom {

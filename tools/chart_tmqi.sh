@@ -4,9 +4,10 @@
 # a sweep of each operator's main parameter, on the photographs of ../shared/hdr. A benchmark, not
 # a test: it writes a CSV and a PNG (gnuplot) and prints the table of the defaults' Q.
 #
-# Usage: tools/chart_tmqi.sh [--out DIR] [--no-setup] [PHOTO...]
+# Usage: tools/chart_tmqi.sh [--out DIR] [--no-setup] [--plot-only] [PHOTO...]
 #   --out DIR    where chart_tmqi.csv and chart_tmqi.png go (default docs/)
 #   --no-setup   skip tools/setup.sh --bench (the peers must then be installed already)
+#   --plot-only  redraw the PNG and the table from the CSV already in DIR
 #   PHOTO...     default: the shared photographs below
 # Environment: BUILD_DIR as for the benchmarks; DARKROOM_SHARED_DIR as for the tests.
 #
@@ -27,12 +28,13 @@ script=chart_tmqi.sh
 cd "$repo"
 source tools/bench/bench_lib.sh
 
-out="$repo/docs" setup=1 photos=()
+out="$repo/docs" setup=1 plot_only=0 photos=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --out) out=$(realpath "${2:?--out needs a folder}"); shift 2 ;;
     --no-setup) setup=0; shift ;;
-    -h|--help) sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --plot-only) plot_only=1; shift ;;
+    -h|--help) sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "$script: unknown option '$1' (see --help)" >&2; exit 2 ;;
     *) photos+=("$(realpath "$1")"); shift ;;
   esac
@@ -47,6 +49,8 @@ fi
 [[ ${#photos[@]} -gt 0 ]] || { echo "$script: no photographs (../shared/hdr is absent and none were named)" >&2; exit 1; }
 mkdir -p "$out"
 
+csv="$out/chart_tmqi.csv"
+if [[ $plot_only -eq 0 ]]; then
 if [[ $setup -eq 1 ]]; then tools/setup.sh --bench; fi
 bench_require_tools oiiotool luminance-hdr-cli pfsin pfstmo_durand02 pfstmo_drago03 pfstmo_reinhard02 pfsgamma pfsoutimgmagick gnuplot
 bench_build tonemap
@@ -55,7 +59,6 @@ bench_workdir "inputs and pictures"
 export QT_QPA_PLATFORM=offscreen  # luminance-hdr-cli is a Qt program
 echo "load average (1 min) at start: $(load) on $(nproc) cores; commit $(git -C "$repo" rev-parse --short HEAD)"
 
-csv="$out/chart_tmqi.csv"
 echo "photo,tool,operator,parameter,value,default,seconds,load,Q,S,N" > "$csv"
 # run TOOL OPERATOR PARAMETER VALUE DEFAULT PICTURE COMMAND...: times COMMAND, remembers the picture.
 declare -a pending=()
@@ -117,14 +120,19 @@ for src in "${photos[@]}"; do
   rm -f "$name".*.png
 done
 echo "wrote $csv (load average now $(load))"
+else
+  work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
+  photos=()
+  for name in $(awk -F, 'NR > 1 { print $1 }' "$csv" | uniq); do photos+=("$name.exr"); done
+fi
 
-# The chart: one panel per photograph, Q against seconds (log scale), a line per tool and operator
-# through its sweep, the defaults as filled points.
+# The chart: one panel per photograph, Q against seconds (log scale), one colour per tool and
+# operator (ours circles, luminance-hdr-cli squares, pfstmo triangles), the defaults filled.
 gp="$work/chart.gp"
 n=${#photos[@]}
-cols=$(( n < 4 ? n : 4 )) rows=$(( (n + 3) / 4 ))
+cols=$(( n < 2 ? n : (n <= 4 ? 2 : 4) )); rows=$(( (n + cols - 1) / cols ))
 {
-  echo "set terminal pngcairo size $((cols * 520)),$((rows * 420)) font 'DejaVu Sans,9'"
+  echo "set terminal pngcairo size $((cols * 640)),$((rows * 480)) font 'DejaVu Sans,9' noenhanced"
   echo "set output '$out/chart_tmqi.png'"
   echo "set datafile separator ','"
   echo "set multiplot layout $rows,$cols title 'TMQI Q against wall time per picture (sweeps of each operator''s main parameter; filled: default)'"
@@ -139,8 +147,9 @@ cols=$(( n < 4 ? n : 4 )) rows=$(( (n + 3) / 4 ))
       i=$((i + 1))
       tool=${s%%/*} op=${s#*/}
       sel="(strcol(1) eq '$name' && strcol(2) eq '$tool' && strcol(3) eq '$op')"
-      plots+=("'$csv' using ($sel ? \$7 : 1/0):9 with linespoints lc $i pt 6 title '$tool $op'")
-      plots+=("'$csv' using ($sel && \$6 == 1 ? \$7 : 1/0):9 with points lc $i pt 7 ps 1.5 notitle")
+      case $tool in ours) pt=6 ;; luminance-hdr) pt=4 ;; *) pt=8 ;; esac  # circles, squares, triangles
+      plots+=("'$csv' using ($sel ? \$7 : 1/0):9 with points lc $i pt $pt title '$tool $op'")
+      plots+=("'$csv' using ($sel && \$6 == 1 ? \$7 : 1/0):9 with points lc $i pt $((pt + 1)) ps 1.6 notitle")
     done <<< "$series"
     echo "set title '$name'"
     (IFS=,; echo "plot ${plots[*]}")
