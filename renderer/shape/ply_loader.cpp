@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <sstream>
 
@@ -177,14 +178,16 @@ PlyHeader read_header(std::istream& in, const std::string& path, const Location&
 // end of the file) contiguous at data(), consume(n) steps over them.
 class BlockReader {
  public:
-  BlockReader(std::istream& in, const std::string& path, const Location& where)
-      : in_(in), path_(path), where_(where) {}
+  // data_bytes: what the file holds after the header, so that a small file gets a small block.
+  BlockReader(std::istream& in, std::size_t data_bytes, const std::string& path,
+              const Location& where)
+      : in_(in), block_(std::clamp<std::size_t>(data_bytes, 1, kBlock)), path_(path), where_(where) {}
 
   std::size_t ensure(std::size_t n) {
     if (end_ - pos_ < n) refill(n);
     return std::min(n, end_ - pos_);
   }
-  const char* data() const { return buffer_.data() + pos_; }
+  const char* data() const { return buffer_.get() + pos_; }
   void consume(std::size_t n) { pos_ += n; }
   // The next n bytes, or a truncation error.
   const char* take(std::size_t n) {
@@ -196,7 +199,7 @@ class BlockReader {
   // The next n bytes copied to dst, the bulk read straight from the file.
   void copy_to(void* dst, std::size_t n) {
     const std::size_t have = std::min(n, end_ - pos_);
-    std::memcpy(dst, data(), have);
+    if (have > 0) std::memcpy(dst, data(), have);
     pos_ += have;
     if (have < n && !in_.read(static_cast<char*>(dst) + have, std::streamsize(n - have)))
       truncated();
@@ -209,17 +212,25 @@ class BlockReader {
   static constexpr std::size_t kBlock = 1 << 20;
   void refill(std::size_t n) {
     const std::size_t left = end_ - pos_;
-    std::memmove(buffer_.data(), buffer_.data() + pos_, left);
-    if (buffer_.size() < std::max(n, kBlock)) buffer_.resize(std::max(n, kBlock));
-    in_.read(buffer_.data() + left, std::streamsize(buffer_.size() - left));
+    if (capacity_ < std::max(n, block_)) {
+      // Not zeroed: a 1 MiB memset per file was a fifth of loading a scene of 442 small meshes.
+      capacity_ = std::max(n, block_);
+      auto bigger = std::make_unique_for_overwrite<char[]>(capacity_);
+      if (left > 0) std::memcpy(bigger.get(), buffer_.get() + pos_, left);
+      buffer_ = std::move(bigger);
+    } else if (left > 0) {
+      std::memmove(buffer_.get(), buffer_.get() + pos_, left);
+    }
+    in_.read(buffer_.get() + left, std::streamsize(capacity_ - left));
     pos_ = 0;
     end_ = left + std::size_t(in_.gcount());
   }
   std::istream& in_;
+  const std::size_t block_;
   const std::string& path_;
   const Location& where_;
-  std::vector<char> buffer_;
-  std::size_t pos_ = 0, end_ = 0;
+  std::unique_ptr<char[]> buffer_;
+  std::size_t capacity_ = 0, pos_ = 0, end_ = 0;
 };
 
 template <typename T>
@@ -447,7 +458,7 @@ TriangleMesh load_ply(const std::string& path, const Location& where) {
   std::error_code error;
   const auto file_bytes = std::int64_t(std::filesystem::file_size(path, error));
   const std::int64_t data_bytes = std::max<std::int64_t>(0, file_bytes - std::int64_t(in.tellg()));
-  BlockReader blocks(in, path, where);
+  BlockReader blocks(in, std::size_t(data_bytes), path, where);
   ValueReader values(in, binary ? &blocks : nullptr, swap, path, where);
   TriangleMesh mesh;
   ElementReader reader(path, where, mesh);

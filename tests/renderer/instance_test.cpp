@@ -236,5 +236,59 @@ TEST_F(InstanceTest, MarbleAndNormalsOfAnInstanceAreTheFlattenedOnes) {
   EXPECT_GT(nhi - nlo, 0.5);
 }
 
+// The camera-ray packets (Sobol) and uv textures under instance transforms: a checkerboard in
+// the mesh's uv, instanced under rotations, a uniform scale and a mirror, renders as its
+// flattened copies, with its albedo AOV (the checks) and normal AOV. Packets trace the
+// instances' camera rays through Embree's 16-wide kernel, single rays the rest of the path.
+// (Under a non-uniform scale smooth shading normals differ by design, as in Mitsuba: a
+// flattened copy's vertex normals are transformed and normalised one by one, an instance's are
+// interpolated in its own space and then transformed: 1% apart here with x, y, z scaled by 0.7,
+// 1.3, 0.9.)
+TEST_F(InstanceTest, PacketsAndUvTexturesOfInstancesAreTheFlattenedOnes) {
+  write_text(path("lumpy.obj"), lat_long_obj(16, 24, 0.2));
+  const std::string rest = kMarble + R"(
+  <bsdf type="diffuse" id="checks"><texture type="checkerboard" name="reflectance">
+    <rgb name="color0" value="0.9, 0.7, 0.2"/><rgb name="color1" value="0.1, 0.3, 0.8"/>
+    <transform name="to_uv"><scale x="3" y="2"/></transform></texture></bsdf>
+  <emitter type="constant"><rgb name="radiance" value="0.5"/></emitter>
+  <shape type="sphere"><point name="center" x="0" y="0" z="8"/><float name="radius" value="1"/>
+    <emitter type="area"><rgb name="radiance" value="6"/></emitter></shape>
+)";
+  const std::vector<Member> members = {
+      {R"(<shape type="obj"><string name="filename" value="lumpy.obj"/>)", R"(<ref id="checks"/>)",
+       R"(<rotate z="1" angle="25"/>)"}};
+  const std::vector<std::string> instances = {
+      R"(<scale value="0.8"/><rotate x="1" angle="30"/><translate value="-1.4, 0, 0"/>)",
+      R"(<rotate y="1" angle="120"/><translate value="1.2, 0.5, 0.3"/>)",
+      R"(<scale y="-1"/><translate value="0, 2.2, -0.2"/>)"};
+  RenderSettings settings;
+  settings.spp = 8;
+  settings.seed = 3;
+  settings.sampler = SamplerKind::Sobol;
+  settings.aov_albedo = settings.aov_normal = true;
+  const Image flat =
+      render("flat.xml", "0,-8,3", 40, rest + placed(members, instances, false), settings);
+  const Image inst =
+      render("inst.xml", "0,-8,3", 40, rest + placed(members, instances, true), settings);
+  const double largest = largest_difference(flat, inst);
+  fmt::print("uv checks, packets: instanced vs flattened largest relative difference {:.3g}\n",
+             largest);
+  // Float rounding: the flattened copies' vertices are transformed once, the instance's rays
+  // into its space at every hit, so hit points and barycentrics differ in their last bits.
+  EXPECT_LT(largest, 1e-4);
+  // Both colours of the checks are seen in the albedo AOV.
+  const int albedo_b = inst.channel_index("albedo.B");
+  ASSERT_GE(albedo_b, 0);
+  float lo = 1, hi = 0;
+  for (int y = 0; y < inst.height; ++y)
+    for (int x = 0; x < inst.width; ++x)
+      if (inst.pixel(x, y)[albedo_b] > 0) {
+        lo = std::min(lo, inst.pixel(x, y)[albedo_b]);
+        hi = std::max(hi, inst.pixel(x, y)[albedo_b]);
+      }
+  EXPECT_LT(lo, 0.3);
+  EXPECT_GT(hi, 0.7);
+}
+
 }  // namespace
 }  // namespace darkroom::testing
