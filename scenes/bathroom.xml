@@ -5,13 +5,15 @@
      directional light) that throws a patch of light across the floor. Inside: a mirror over a
      marble counter, a glass ball on the counter, a tiled floor.
      Parameters: -D radiance=30 (the report's 30, 300, 1000, 3000), -D res=480 (width; height 3/4
-     of it), -D spp=64, -D depth=8 (at 3 the mirror shows the report's dark-mirror failure). -->
+     of it), -D spp=64, -D depth=8 (at 3 the mirror shows the report's dark-mirror failure),
+     -D counter=plain (the counter top diffuse instead of marble). -->
 <scene version="3.0.0">
 	<default name="radiance" value="30"/>
 	<default name="res" value="480"/>
 	<default name="height" value="360"/>
 	<default name="spp" value="64"/>
 	<default name="depth" value="8"/>
+	<default name="counter" value="marble"/>
 
 	<integrator type="path">
 		<integer name="max_depth" value="$depth"/>
@@ -32,6 +34,17 @@
 			<rfilter type="box"/>
 		</film>
 	</sensor>
+
+	<!-- The counter top's two finishes (-D counter=plain: a diffuse of about the marble's mean,
+	     for the chart's Cycles twin, which has no marble texture). -->
+	<bsdf type="diffuse" id="marble">
+		<texture type="marble" name="reflectance">
+			<float name="scale" value="4"/>
+		</texture>
+	</bsdf>
+	<bsdf type="diffuse" id="plain">
+		<rgb name="reflectance" value="0.7"/>
+	</bsdf>
 
 	<bsdf type="diffuse" id="wall">
 		<rgb name="reflectance" value="0.78, 0.76, 0.72"/>
@@ -157,11 +170,7 @@
 			<scale x="0.7" y="0.05" z="0.3"/>
 			<translate x="0.8" y="0.85" z="-1.7"/>
 		</transform>
-		<bsdf type="diffuse">
-			<texture type="marble" name="reflectance">
-				<float name="scale" value="4"/>
-			</texture>
-		</bsdf>
+		<ref id="$counter"/>
 	</shape>
 	<!-- Its cabinet. -->
 	<shape type="cube">

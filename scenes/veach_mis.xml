@@ -6,11 +6,13 @@
      are equal. What it tests: light sampling alone is noisy where a large light meets a smooth
      plate, BSDF sampling alone where a small light meets a rough plate; the path integrator's MIS
      (power heuristic) must be clean everywhere: sharp small highlights on the back plate, wide
-     blurs on the front one. Parameters (defaults 384, 256, -1): -D res=512 -D spp=1024 -D depth=2 (direct light only). -->
+     blurs on the front one. Parameters (defaults 384, 256, -1, Al): -D res=512 -D spp=1024 -D depth=2 (direct light only)
+     -D material=none (a perfect reflector: the chart's twin in Cycles has no conductor Fresnel). -->
 <scene version="3.0.0">
 	<default name="res" value="384"/>
 	<default name="spp" value="256"/>
 	<default name="depth" value="-1"/>
+	<default name="material" value="Al"/>
 
 	<integrator type="path">
 		<integer name="max_depth" value="$depth"/>
@@ -43,7 +45,7 @@
 			<translate x="0" y="1.55" z="-1.9"/>
 		</transform>
 		<bsdf type="roughconductor">
-			<string name="material" value="Al"/>
+			<string name="material" value="$material"/>
 			<string name="distribution" value="ggx"/>
 			<float name="alpha" value="0.005"/>
 		</bsdf>
@@ -55,7 +57,7 @@
 			<translate x="0" y="0.75" z="0.2"/>
 		</transform>
 		<bsdf type="roughconductor">
-			<string name="material" value="Al"/>
+			<string name="material" value="$material"/>
 			<string name="distribution" value="ggx"/>
 			<float name="alpha" value="0.02"/>
 		</bsdf>
@@ -67,7 +69,7 @@
 			<translate x="0" y="-0.05" z="2.3"/>
 		</transform>
 		<bsdf type="roughconductor">
-			<string name="material" value="Al"/>
+			<string name="material" value="$material"/>
 			<string name="distribution" value="ggx"/>
 			<float name="alpha" value="0.07"/>
 		</bsdf>
@@ -79,7 +81,7 @@
 			<translate x="0" y="-0.85" z="4.4"/>
 		</transform>
 		<bsdf type="roughconductor">
-			<string name="material" value="Al"/>
+			<string name="material" value="$material"/>
 			<string name="distribution" value="ggx"/>
 			<float name="alpha" value="0.2"/>
 		</bsdf>

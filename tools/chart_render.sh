@@ -3,24 +3,28 @@
 # reference versus wall time, log-log, for ours with --strategy bsdf, light and mis (Sobol sampler)
 # and for Blender Cycles 3.4, on each chart scene, same machine, same run. A benchmark, not a test.
 #
-# Usage: tools/chart_render.sh [--res 128] [--env-res 160x96] [--spps "4 16 64 256 1024"]
-#                              [--ref-spp 4096] [--only NAME,...] [--out DIR] [--save]
-#   --res N    the Cornell box's film (N x N); --env-res WxH: env_spheres' film
+# Usage: tools/chart_render.sh [--res 128] [--spps "4 16 64 256 1024"] [--ref-spp 4096]
+#                              [--strategies "bsdf light mis"] [--repeat 1] [--only NAME,...]
+#                              [--out DIR] [--save] [--replot]
+#   --res N    every chart scene's film (N x N)
+#   --strategies  which of ours to run (mis alone halves a big film's run)
+#   --repeat R time every rung R times, ours and Cycles alternating; the medians are charted
 #   --only A,B only these scenes; the CSV in --out keeps the other scenes' rows of an earlier run
 #   --out DIR  where the CSV, PNGs and logs go (default out/chart_render)
-#   --save     also copy the CSV and PNGs into tools/bench/ (the README's copies)
+#   --save     also copy the CSV and PNGs into tools/bench/ (the docs' copies)
 #   --replot   render nothing: redraw the charts and ratios from the CSV in --out
 # Environment: BUILD_DIR as for the other benchmarks (tools/bench/bench_lib.sh).
 #
-# What is measured, per scene (a scene is a pair: our XML, a Cycles script with
-# tools/cycles/cornell_box.py's command line, plus Mitsuba's max_depth):
+# What is measured, per scene (tools/bench/chart_scenes.sh: our XML, a Cycles script with
+# tools/cycles/cycles_common.py's command line, Mitsuba's max_depth, each one's options):
 #  - reference: two renders of ours, MIS, Sobol, --ref-spp samples each, seeds 1000 and 2000. The
 #    RMSE is against the first, minus its own error as estimated from the second (bench_rmse:
 #    MSE - MSE(ref1, ref2) / 2). It is checked against Cycles' image mean (its two top-rung renders)
 #    so that it is not merely self-consistent.
 #  - the ladder: for each spp, ours bsdf, ours light, ours mis, Cycles, one after the other (so a
-#    load change hits all alike), seed 1. Ours: wall = the whole `render` process (scene load, BVH,
-#    tracing, EXR write), timed to the microsecond around /usr/bin/time (which gives the CPU
+#    load change hits all alike), seed 1; with --repeat R that round R times (the same renders:
+#    fixed seeds), each time the median of its R. Ours: wall = the whole `render` process (scene
+#    load, BVH, tracing, EXR write), timed to the microsecond around /usr/bin/time (which gives the CPU
 #    time and peak memory). Cycles: wall = the render job's time that Cycles writes into its EXR
 #    (cycles.ViewLayer.total_time, in 10 ms steps: scene sync and BVH plus sampling), which
 #    leaves out Blender's start-up, the Python scene building (OBJ import) and the EXR write; the
@@ -43,31 +47,26 @@ export LC_NUMERIC=C  # a '.' in $EPOCHREALTIME, as awk reads numbers
 repo=$(cd "$(dirname "$0")/.." && pwd)
 script=chart_render.sh
 source "$repo/tools/bench/bench_lib.sh"
+source "$repo/tools/bench/chart_scenes.sh"
 
-res=128 env_width=160 env_height=96 spps="4 16 64 256 1024" ref_spp=4096 only="" out="$repo/out/chart_render" save=0 replot=0
+res=128 spps="4 16 64 256 1024" ref_spp=4096 only="" out="$repo/out/chart_render" save=0 replot=0
+strategies="bsdf light mis" repeat=1
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --res) res=${2:?}; shift 2 ;;
-    --env-res) env_width=${2%x*} env_height=${2#*x}; shift 2 ;;
+    --strategies) strategies=${2:?}; shift 2 ;;
+    --repeat) repeat=${2:?}; shift 2 ;;
     --spps) spps=${2:?}; shift 2 ;;
     --ref-spp) ref_spp=${2:?}; shift 2 ;;
     --only) only=${2:?}; shift 2 ;;
     --out) out=${2:?}; shift 2 ;;
     --save) save=1; shift ;;
     --replot) replot=1; shift ;;
-    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "$script: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
-# The chart scenes: name|our scene XML|Cycles script|Mitsuba max_depth (Cycles: max_bounces =
-# max_depth - 2)|our -D options for the film|Cycles' --res. Both must render the same scene.
-# The Cornell box with Russian roulette from vertex 3 (-D rr=3; Mitsuba's default is 5): Cycles
-# roulettes from the first bounce (min_light_bounces 0); see scenes/cornell_box.xml for the gain.
-scenes=(
-  "cornell_d2|scenes/cornell_box.xml|tools/cycles/cornell_box.py|2|-D res=$res -D rr=3|$res"
-  "cornell_d8|scenes/cornell_box.xml|tools/cycles/cornell_box.py|8|-D res=$res -D rr=3|$res"
-  "env_spheres_d12|scenes/env_spheres.xml|tools/cycles/env_spheres.py|12|-D resx=$env_width -D resy=$env_height|${env_width}x$env_height"
-)
+chart_scenes "$res"
 bench_require_tools blender oiiotool gnuplot
 bench_build render bench_rmse
 mkdir -p "$out"
@@ -92,7 +91,7 @@ run_ours() {
   # low rung); it includes bash's spawn (~4 ms here) and /usr/bin/time's (a few ms), against ours.
   local start=$EPOCHREALTIME
   # shellcheck disable=SC2086  # $defines: several words
-  /usr/bin/time -f "%e %U %S %M" -o time.txt "$bin/render" "$repo/$xml" $defines --max-depth "$depth" \
+  /usr/bin/time -f "%e %U %S %M" -o time.txt "$bin/render" "$xml" $defines --max-depth "$depth" \
     --sampler sobol --strategy "$1" --spp "$2" --seed "$3" -q --stats -o "$4" > stats.txt
   local end=$EPOCHREALTIME
   read -r wall user sys rss < time.txt
@@ -107,8 +106,9 @@ run_ours() {
 
 # run_cycles SPP SEED OUT.exr: the same variables (rays_s n/a); Cycles' own peak memory in cy_peak
 run_cycles() {
+  # shellcheck disable=SC2086  # $cycles_options: several words
   /usr/bin/time -f "%e %U %S %M" -o time.txt blender -b --factory-startup --python "$repo/$cycles_script" -- \
-    --out "$3" --spp "$1" --res "$cycles_res" --max-bounces "$((depth - 2))" --seed "$2" > cycles.log 2>&1 ||
+    --out "$3" --spp "$1" --res "$res" --max-bounces "$((depth - 2))" --seed "$2" $cycles_options > cycles.log 2>&1 ||
     { tail -n 5 cycles.log >&2; echo "$script: Cycles failed on $name" >&2; exit 1; }
   local process_wall user sys rss header
   read -r process_wall user sys rss < time.txt
@@ -124,19 +124,26 @@ run_cycles() {
   cy_peak=$(grep -o 'Peak:[0-9.]*M' cycles.log | tr -dc '0-9.M\n' | sort -n | tail -n 1)
 }
 
+# median WORDS...: the median of the numbers
+median() { printf '%s\n' "$@" | sort -g | awk '{ a[NR] = $1 } END { print (NR % 2 ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2) }'; }
+
+pixels=$((res * res))
+film=${res}x$res
 for entry in "${scenes[@]}"; do
-  IFS='|' read -r name xml cycles_script depth defines cycles_res <<< "$entry"
-  pixels=$(awk -v r="$cycles_res" 'BEGIN { n = split(r, f, "x"); print n == 2 ? f[1] * f[2] : r * r }')
-  film=$cycles_res
-  [[ $film == *x* ]] || film=${film}x$film
+  IFS='|' read -r name xml cycles_script depth defines cycles_options <<< "$entry"
   [[ -n "$only" && ",$only," != *",$name,"* ]] && continue
-  if [[ ! -f "$repo/$xml" || ! -f "$repo/$cycles_script" ]]; then
-    echo "== $name: $xml or $cycles_script is absent: left out"
-    continue
-  fi
   work="$out/$name"
   mkdir -p "$work"
   cd "$work"
+  if [[ $xml == @torrey ]]; then
+    xml=$(chart_torrey_xml "$res" "$work") || { echo "== $name: ../shared is absent: left out"; continue; }
+  else
+    xml=$repo/$xml
+  fi
+  if [[ ! -f "$xml" || ! -f "$repo/$cycles_script" ]]; then
+    echo "== $name: ${xml#"$repo"/} or $cycles_script is absent: left out"
+    continue
+  fi
   if [[ $replot -eq 1 ]] && ! grep -q "^$name,ours," "$csv"; then continue; fi
   echo "== $name: $film, Mitsuba max_depth $depth = Cycles max_bounces $((depth - 2)); $(uptime)"
   if [[ $replot -eq 0 ]]; then
@@ -145,22 +152,38 @@ for entry in "${scenes[@]}"; do
       echo "  reference seed $seed: $ref_spp spp MIS Sobol, ${wall} s wall (load $(load))"
     done
     for spp in $spps; do
-      for strategy in bsdf light mis cycles; do
-        l=$(load)
-        if [[ $strategy == cycles ]]; then
-          run_cycles "$spp" 1 "cycles_$spp.exr"
-          img="cycles_$spp.exr" renderer=cycles strat=cycles process_wall=$cycles_process_wall
-        else
-          run_ours "$strategy" "$spp" 1 "ours_${strategy}_$spp.exr"
-          img="ours_${strategy}_$spp.exr" renderer=ours strat=$strategy process_wall=$wall
-        fi
-        read -r _ rmse _ rel _ _ _ _ _ mean _ ref_mean <<< "$("$bin/bench_rmse" "$img" ref1000.exr ref2000.exr)"
-        echo "$name,$renderer,$strat,$spp,$wall,$cpu,$rmse,$rel,$render_s,$process_wall,$rss_mb,$paths_s,$rays_s,$l,$job_s" >> "$csv"
-        printf "  %-6s %-6s %5s spp  %8s s wall %8s s cpu  rmse %-10s rel %-10s %5s MB  load %s\n" \
-          "$renderer" "$strat" "$spp" "$wall" "$cpu" "$rmse" "$rel" "$rss_mb" "$l"
-        if [[ $strategy == mis && $spp == "$top" ]]; then ours_stats="$paths_s paths/s, $rays_s rays/s, peak RSS $rss_mb MB"; fi
-        if [[ $strategy == cycles && $spp == "$top" ]]; then cycles_stats="$paths_s paths/s (rays: not reported), peak RSS $rss_mb MB (Blender process; Cycles' own peak $cy_peak)"; fi
+      declare -A walls=() cpus=() renders=() processes=() jobs=() loads_at=() rays=() rss=()
+      for ((round = 1; round <= repeat; ++round)); do
+        for strategy in $strategies cycles; do
+          loads_at[$strategy]="${loads_at[$strategy]:-} $(load)"
+          if [[ $strategy == cycles ]]; then
+            run_cycles "$spp" 1 "cycles_$spp.exr"
+            process_wall=$cycles_process_wall
+          else
+            run_ours "$strategy" "$spp" 1 "ours_${strategy}_$spp.exr"
+            process_wall=$wall
+          fi
+          walls[$strategy]="${walls[$strategy]:-} $wall" cpus[$strategy]="${cpus[$strategy]:-} $cpu"
+          renders[$strategy]="${renders[$strategy]:-} $render_s" jobs[$strategy]="${jobs[$strategy]:-} $job_s"
+          processes[$strategy]="${processes[$strategy]:-} $process_wall"
+          rays[$strategy]=$rays_s rss[$strategy]=$rss_mb
+          if [[ $strategy == mis && $spp == "$top" ]]; then ours_stats="$paths_s paths/s, $rays_s rays/s, peak RSS $rss_mb MB"; fi
+          if [[ $strategy == cycles && $spp == "$top" ]]; then cycles_stats="$paths_s paths/s (rays: not reported), peak RSS $rss_mb MB (Blender process; Cycles' own peak $cy_peak)"; fi
+        done
       done
+      for strategy in $strategies cycles; do
+        if [[ $strategy == cycles ]]; then img="cycles_$spp.exr" renderer=cycles; else img="ours_${strategy}_$spp.exr" renderer=ours; fi
+        # shellcheck disable=SC2086  # lists of numbers
+        wall=$(median ${walls[$strategy]}) cpu=$(median ${cpus[$strategy]}) render_s=$(median ${renders[$strategy]})
+        # shellcheck disable=SC2086
+        job_s=$(median ${jobs[$strategy]}) process_wall=$(median ${processes[$strategy]}) l=$(median ${loads_at[$strategy]})
+        paths_s=$(awk -v n="$((pixels * spp))" -v t="$render_s" 'BEGIN { printf "%.4g", n / t }')
+        read -r _ rmse _ rel _ _ _ _ _ mean _ ref_mean <<< "$("$bin/bench_rmse" "$img" ref1000.exr ref2000.exr)"
+        echo "$name,$renderer,$strategy,$spp,$wall,$cpu,$rmse,$rel,$render_s,$process_wall,${rss[$strategy]},$paths_s,${rays[$strategy]},$l,$job_s" >> "$csv"
+        printf "  %-6s %-6s %5s spp  %8s s wall %8s s job %8s s cpu  rmse %-10s rel %-10s load %s (median of %s)\n" \
+          "$renderer" "$strategy" "$spp" "$wall" "$job_s" "$cpu" "$rmse" "$rel" "$l" "$repeat"
+      done
+      unset walls cpus renders processes jobs loads_at rays rss
     done
     run_cycles "$top" 2 "cycles_${top}_seed2.exr"
     read -r _ noise2 _ <<< "$("$bin/bench_rmse" "cycles_${top}_seed2.exr" "cycles_$top.exr")"  # sqrt(MSE(c1, c2))
@@ -179,8 +202,17 @@ for entry in "${scenes[@]}"; do
 
   # ---- the chart ----
   loads=$(awk -F, -v n="$name" '$1 == n && $14 != "" { if (min == "" || $14 < min) min = $14; if ($14 > max) max = $14 } END { print min "-" max }' "$csv")
+  plot=""
   for series in bsdf light mis cycles; do
     awk -F, -v n="$name" -v s="$series" '$1 == n && $3 == s { print $5, $8, $15 }' "$csv" > "$series.dat"
+    [[ -s $series.dat ]] || continue
+    case $series in
+      cycles) plot+="\"cycles.dat\" using 1:2 with linespoints lw 2 lc rgb \"black\" title \"Cycles 3.4\", "
+              plot+="\"cycles.dat\" using (\$1 * 0.5):2 with lines dt 2 lw 2 lc rgb \"black\" title \"target: half Cycles' time\", " ;;
+      mis) plot+="\"mis.dat\" using 1:2 with linespoints lw 2 title \"ours --strategy mis\", "
+           plot+="\"mis.dat\" using 3:2 with linespoints dt 3 lw 1 lc rgb \"#56b4e9\" title \"ours mis, load + BVH + tracing only\", " ;;
+      *) plot+="\"$series.dat\" using 1:2 with linespoints lw 2 title \"ours --strategy $series\", " ;;
+    esac
   done
   gnuplot <<EOF
 set terminal pngcairo size 760,520 font ",10"
@@ -191,12 +223,7 @@ set key top right
 set xlabel "wall time (s): ours the whole render process; Cycles its render job (no Blender start-up)"
 set ylabel "relative RMSE against the reference"
 set title "$name, $film, spp $spps; reference: ours MIS Sobol 2 x $ref_spp spp\n(RMSE corrected for its noise); load $loads on $(nproc) cores, same run" noenhanced
-plot "bsdf.dat" using 1:2 with linespoints lw 2 title "ours --strategy bsdf", \
-     "light.dat" using 1:2 with linespoints lw 2 title "ours --strategy light", \
-     "mis.dat" using 1:2 with linespoints lw 2 title "ours --strategy mis", \
-     "mis.dat" using 3:2 with linespoints dt 3 lw 1 lc rgb "#56b4e9" title "ours mis, load + BVH + tracing only", \
-     "cycles.dat" using 1:2 with linespoints lw 2 lc rgb "black" title "Cycles 3.4", \
-     "cycles.dat" using (\$1 * 0.5):2 with lines dt 2 lw 2 lc rgb "black" title "target: half Cycles' time"
+plot ${plot%, }
 EOF
   echo "  chart: ${out#"$repo"/}/chart_render_$name.png; $(uptime)"
 done

@@ -1,8 +1,8 @@
 # Shared by the Blender Cycles 3.4 reference scripts in tools/cycles/ (run inside Blender:
 # `blender -b --factory-startup --python SCRIPT.py -- ARGS`): the command line, the camera and the
-# render settings that make Cycles comparable with `render` — fixed samples
-# and seed; no adaptive sampling, denoising, light threshold, clamping or glossy blur; box pixel
-# filter of width 1; every bounce limit = max_bounces = Mitsuba's max_depth - 2; a linear float EXR.
+# render settings that make Cycles comparable with `render` — fixed samples and seed; no adaptive
+# sampling, denoising, light threshold, clamping or glossy blur; box pixel filter of width 1; every
+# bounce limit = max_bounces = Mitsuba's max_depth - 2; a linear float EXR.
 #
 # Scenes are built in Mitsuba's coordinates (y up), unchanged: Blender's z-up convention matters
 # only to Blender's own importers and to its world texture mappings, which each script handles.
@@ -71,6 +71,95 @@ def black_world():
     world.node_tree.nodes["Background"].inputs["Color"].default_value = (0, 0, 0, 1)
     bpy.context.scene.world = world
     return world
+
+
+def constant_world(radiance):
+    """A constant <background> or `constant` emitter: the world's Background of that colour,
+    strength 1. Cycles 3.4 does not light-sample a world that does not vary over directions (its
+    LightManager::test_enabled_lights): only BSDF rays find it."""
+    world = bpy.data.worlds.new("constant")
+    world.use_nodes = True
+    world.node_tree.nodes["Background"].inputs["Color"].default_value = (*radiance, 1.0)
+    world.node_tree.nodes["Background"].inputs["Strength"].default_value = 1.0
+    bpy.context.scene.world = world
+    return world
+
+
+def envmap_world(image_path, scale=1.0):
+    """Mitsuba 3's envmap in Cycles. Mitsuba (renderer/emitter/envmap.h): a direction d (y up) is
+    at u = atan2(d.x, -d.z) / 2 pi, v = acos(d.y) / pi (v = 0 the top row); texel (i, j) of a W x H
+    map sits at u = (i + 1/2) / W, v = j / (H - 1), bilinear between. Cycles' Environment Texture
+    has another convention (z up, rows at cell centres, v = (j + 1/2) / H), so instead of it the
+    world computes Mitsuba's (u, v) from the direction with math nodes and reads the map through an
+    Image Texture (linear interpolation, repeat) at Blender's image coordinates
+    (u, 1 - (v (H - 1) + 1/2) / H) (Blender's rows run bottom-up): the same texels, the same
+    bilinear weights. The scene is in Mitsuba's coordinates, so the world direction is d itself."""
+    image = bpy.data.images.load(image_path)
+    image.colorspace_settings.name = "Non-Color"  # the file's linear values, untouched
+    h = image.size[1]
+    w = bpy.data.worlds.new("envmap")
+    w.use_nodes = True
+    nodes, links = w.node_tree.nodes, w.node_tree.links
+    nodes.clear()
+    out = nodes.new("ShaderNodeOutputWorld")
+    background = nodes.new("ShaderNodeBackground")
+    background.inputs["Strength"].default_value = scale  # Mitsuba's scale
+    coords = nodes.new("ShaderNodeTexCoord")
+    normalize = nodes.new("ShaderNodeVectorMath")
+    normalize.operation = "NORMALIZE"
+    links.new(coords.outputs["Generated"], normalize.inputs[0])
+    xyz = nodes.new("ShaderNodeSeparateXYZ")
+    links.new(normalize.outputs["Vector"], xyz.inputs[0])
+
+    def math_node(op, a, b=None, c=None):
+        n = nodes.new("ShaderNodeMath")
+        n.operation = op
+        for i, x in enumerate((a, b, c)):
+            if x is None:
+                continue
+            if isinstance(x, (int, float)):
+                n.inputs[i].default_value = float(x)
+            else:
+                links.new(x, n.inputs[i])
+        return n.outputs["Value"]
+
+    minus_z = math_node("MULTIPLY", xyz.outputs["Z"], -1.0)
+    phi = math_node("ARCTAN2", xyz.outputs["X"], minus_z)          # atan2(d.x, -d.z)
+    u = math_node("MULTIPLY", phi, 1.0 / (2.0 * math.pi))            # repeat wraps it
+    theta = math_node("ARCCOSINE", xyz.outputs["Y"])
+    v_image = math_node("MULTIPLY_ADD", theta, -(h - 1) / (math.pi * h), (h - 0.5) / h)
+    uv = nodes.new("ShaderNodeCombineXYZ")
+    links.new(u, uv.inputs["X"])
+    links.new(v_image, uv.inputs["Y"])
+    tex = nodes.new("ShaderNodeTexImage")
+    tex.image = image
+    tex.interpolation = "Linear"
+    tex.extension = "REPEAT"
+    tex.projection = "FLAT"
+    links.new(uv.outputs["Vector"], tex.inputs["Vector"])
+    links.new(tex.outputs["Color"], background.inputs["Color"])
+    links.new(background.outputs["Background"], out.inputs["Surface"])
+    # Importance sampling of the world, combined by MIS with BSDF samples (as ours: a 2-D
+    # piecewise-constant distribution over the map's luminance), at the map's resolution.
+    w.cycles.sampling_method = "MANUAL"
+    w.cycles.sample_map_resolution = image.size[0]
+    bpy.context.scene.world = w
+
+
+def add_sun(direction, irradiance):
+    """Mitsuba's `directional` (irradiance E on a surface facing it, propagating along `direction`)
+    <-> a Sun lamp of angle 0 (a delta direction), strength = E in W/m^2 (Cycles' sun strength is
+    the irradiance it delivers), its colour E / strength, its local -z along `direction`."""
+    strength = max(irradiance)
+    sun = bpy.data.lights.new("sun", "SUN")
+    sun.energy = strength
+    sun.color = tuple(e / strength for e in irradiance)
+    sun.angle = 0.0
+    obj = bpy.data.objects.new("sun", sun)
+    obj.rotation_mode = "QUATERNION"
+    obj.rotation_quaternion = Vector(direction).normalized().to_track_quat("-Z", "Y")
+    bpy.context.scene.collection.objects.link(obj)
+    return obj
 
 
 def new_material(name):

@@ -14,7 +14,7 @@
 #   factor in either: "none" is a perfect reflector).
 # - sphere (analytic)                     <-> an icosphere of 7 subdivisions (327 680 faces), smooth
 #   shaded: its facets lie within 1e-5 radii of the sphere.
-# - envmap                                <-> the world, see world() below.
+# - envmap                                <-> the world, see cycles_common.envmap_world().
 # --camera-only replaces the spheres by Holdout (black, as our max_depth 1 renders them): the
 # background seen directly, to check the map's orientation and texel placement pixel by pixel.
 import math
@@ -34,67 +34,6 @@ SPHERES = [  # (centre, kind), radius 1
     ((0.0, 0.0, 0.0), "rough_glass"),
     ((-2.2, 0.0, 0.0), "rough_mirror"),
 ]
-
-
-def world(image_path):
-    """Mitsuba 3's envmap in Cycles. Mitsuba (renderer/emitter/envmap.h): a direction d (y up) is
-    at u = atan2(d.x, -d.z) / 2 pi, v = acos(d.y) / pi (v = 0 the top row); texel (i, j) of a W x H
-    map sits at u = (i + 1/2) / W, v = j / (H - 1), bilinear between. Cycles' Environment Texture
-    has another convention (z up, rows at cell centres, v = (j + 1/2) / H), so instead of it the
-    world computes Mitsuba's (u, v) from the direction with math nodes and reads the map through an
-    Image Texture (linear interpolation, repeat) at Blender's image coordinates
-    (u, 1 - (v (H - 1) + 1/2) / H) (Blender's rows run bottom-up): the same texels, the same
-    bilinear weights. The scene is in Mitsuba's coordinates, so the world direction is d itself."""
-    image = bpy.data.images.load(image_path)
-    image.colorspace_settings.name = "Non-Color"  # the file's linear values, untouched
-    h = image.size[1]
-    w = bpy.data.worlds.new("envmap")
-    w.use_nodes = True
-    nodes, links = w.node_tree.nodes, w.node_tree.links
-    nodes.clear()
-    out = nodes.new("ShaderNodeOutputWorld")
-    background = nodes.new("ShaderNodeBackground")
-    background.inputs["Strength"].default_value = 1.0  # Mitsuba's scale
-    coords = nodes.new("ShaderNodeTexCoord")
-    normalize = nodes.new("ShaderNodeVectorMath")
-    normalize.operation = "NORMALIZE"
-    links.new(coords.outputs["Generated"], normalize.inputs[0])
-    xyz = nodes.new("ShaderNodeSeparateXYZ")
-    links.new(normalize.outputs["Vector"], xyz.inputs[0])
-
-    def math_node(op, a, b=None, c=None):
-        n = nodes.new("ShaderNodeMath")
-        n.operation = op
-        for i, x in enumerate((a, b, c)):
-            if x is None:
-                continue
-            if isinstance(x, (int, float)):
-                n.inputs[i].default_value = float(x)
-            else:
-                links.new(x, n.inputs[i])
-        return n.outputs["Value"]
-
-    minus_z = math_node("MULTIPLY", xyz.outputs["Z"], -1.0)
-    phi = math_node("ARCTAN2", xyz.outputs["X"], minus_z)          # atan2(d.x, -d.z)
-    u = math_node("MULTIPLY", phi, 1.0 / (2.0 * math.pi))            # repeat wraps it
-    theta = math_node("ARCCOSINE", xyz.outputs["Y"])
-    v_image = math_node("MULTIPLY_ADD", theta, -(h - 1) / (math.pi * h), (h - 0.5) / h)
-    uv = nodes.new("ShaderNodeCombineXYZ")
-    links.new(u, uv.inputs["X"])
-    links.new(v_image, uv.inputs["Y"])
-    tex = nodes.new("ShaderNodeTexImage")
-    tex.image = image
-    tex.interpolation = "Linear"
-    tex.extension = "REPEAT"
-    tex.projection = "FLAT"
-    links.new(uv.outputs["Vector"], tex.inputs["Vector"])
-    links.new(tex.outputs["Color"], background.inputs["Color"])
-    links.new(background.outputs["Background"], out.inputs["Surface"])
-    # Importance sampling of the world, combined by MIS with BSDF samples (as ours: a 2-D
-    # piecewise-constant distribution over the map's luminance), at the map's resolution.
-    w.cycles.sampling_method = "MANUAL"
-    w.cycles.sample_map_resolution = image.size[0]
-    bpy.context.scene.world = w
 
 
 def sphere_material(kind, camera_only, alpha):
@@ -128,7 +67,7 @@ def build_scene(args):
         obj.data.materials.append(sphere_material(kind, args.camera_only, args.alpha))
     # <sensor>: lookat origin (0, 0.5, -7), target (0, 0, 0), up (0, 1, 0); fov 55 along x.
     cc.add_camera((0.0, 0.5, -7.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), 55.0, "x")
-    world(os.path.abspath(args.env) if args.env else ENV_MAP)
+    cc.envmap_world(os.path.abspath(args.env) if args.env else ENV_MAP)
 
 
 def main():

@@ -5,12 +5,9 @@
 #   blender -b --factory-startup --python tools/cycles/sun_floor.py -- \
 #       --out cycles.exr --spp 1024 --res 160x96 --max-bounces 0 [--seed 0] [--threads 0]
 #
-# Mapping: Mitsuba's `directional` (irradiance E on a surface facing it, propagating along
-# `direction`) <-> a Sun lamp of angle 0 (a delta direction), strength = E in W/m^2 (Cycles' sun
-# strength is the irradiance it delivers), its colour E / strength, its local -z along `direction`.
+# Mapping: Mitsuba's `directional` <-> a Sun lamp of angle 0 (cycles_common.add_sun).
 # `rectangle` and `cube` <-> meshes with the same vertices (Mitsuba's coordinates, y up).
 # Cycles' Diffuse BSDF of roughness 0 is Lambert's, like Mitsuba's `diffuse`.
-import math
 import os
 import sys
 
@@ -47,15 +44,7 @@ def build_scene(args):
     v, f = cube_mesh(CUBE_MIN, CUBE_MAX)
     cc.add_mesh("cube", v, f, cc.diffuse_material("cube", CUBE_RHO)[0])
 
-    strength = max(IRRADIANCE)
-    sun = bpy.data.lights.new("sun", "SUN")
-    sun.energy = strength
-    sun.color = tuple(e / strength for e in IRRADIANCE)
-    sun.angle = 0.0
-    obj = bpy.data.objects.new("sun", sun)
-    obj.rotation_mode = "QUATERNION"
-    obj.rotation_quaternion = DIRECTION.to_track_quat("-Z", "Y")
-    bpy.context.scene.collection.objects.link(obj)
+    cc.add_sun(DIRECTION, IRRADIANCE)
 
     # <sensor>: lookat origin (3, 5, -7), target (0, 0, 0.5), up (0, 1, 0); fov 45 along x.
     cc.add_camera((3.0, 5.0, -7.0), (0.0, 0.0, 0.5), (0.0, 1.0, 0.0), 45.0, "x")
