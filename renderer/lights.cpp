@@ -129,7 +129,10 @@ LightSet::LightSet(const Scene& scene) : scene_(scene), shape_light_(scene.shape
     lights_.push_back(Light{Kind::Directional, int(i), {}, 0, {}});
     power.push_back(disk * luminance(scene.directional_lights[i].irradiance));
   }
-  if (!is_black(scene.background)) {
+  // The constant background only where BSDF samples cannot find it (lights.h).
+  const bool bsdf_finds_background = scene.integrator.type != IntegratorSettings::Type::Direct ||
+                                     scene.integrator.bsdf_samples > 0;
+  if (!is_black(scene.background) && !bsdf_finds_background) {
     background_light_ = int(lights_.size());
     lights_.push_back(Light{Kind::Background, -1, {}, 0, {}});
     power.push_back(disk * 4 * kPi * luminance(scene.background));
@@ -142,8 +145,8 @@ LightSet::LightSet(const Scene& scene) : scene_(scene), shape_light_(scene.shape
   // Two groups, finite lights and lights at infinity, chosen in proportion to the number of
   // lights at infinity (the finite ones count as one, as in pbrt-v4's BVH light sampler): the
   // power estimate of a light at infinity assumes the whole bounding disk is lit, which in a
-  // closed or half-open room (torrey's box under its <background>) is mostly wasted on walls,
-  // and by power across all lights the box's lamp got 26% of the light samples. Within each
+  // closed or half-open room is mostly wasted on walls (torrey's box with its background as a
+  // light: by power across all lights its lamp would get 26% of the light samples). Within each
   // group, half in proportion to power, half uniform: power alone starves small bright lights
   // (in Veach's MIS scene the big sphere has 99% of the power and the glossy highlights of the
   // four small ones turned to fireflies). All-black groups fall back to uniform.

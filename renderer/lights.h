@@ -1,11 +1,23 @@
 // Light sampling for next-event estimation: area emitters (emissive shapes), point and spot
-// lights, directional lights, the constant background and the environment map, chosen half in
-// proportion to power and half uniformly, with the solid-angle pdfs MIS needs.
+// lights, directional lights and the environment map, chosen half in proportion to power and
+// half uniformly, with the solid-angle pdfs MIS needs.
+//
+// The constant background (<background>, Mitsuba's `constant`) is not among them, as in Cycles
+// 3.4 (which leaves a world that does not vary over directions out of its light distribution):
+// its radiance is the same from every direction, so BSDF sampling alone draws directions in
+// proportion to what it reflects (f cos theta), which uniform sampling of the sphere never beats,
+// and each light sample spent on it is one the other lights lose. BSDF-sampled rays that escape
+// collect it with full weight. Only Mitsuba's `direct` integrator with bsdf_samples 0, which
+// takes no BSDF samples, samples it uniformly over the sphere as a light. Measured at 128^2, MIS,
+// Sobol, error of one render at 16, 64 and 256 spp (tools/bench_error_per_sample.sh,
+// docs/performance.md): torrey's box under its background -16 to -19% in direct light, -24 to
+// -27% at depth 8; veach_mis (a faint constant background, four sphere lights) -11%, -18%, +5%.
 //
 // Power estimates (luminance, W): area pi Le A; point 4 pi I; spot I times the falloff's solid
-// angle; projector projector_power; and for the lights at infinity, what crosses the disk of the scene's bounding sphere
-// (radius R, as pbrt and Mitsuba do): directional pi R^2 E, constant pi R^2 4 pi Le, envmap
-// pi R^2 times the integral of its luminance over the sphere.
+// angle; projector projector_power; and for the lights at infinity, what crosses the disk of
+// the scene's bounding sphere (radius R, as pbrt and Mitsuba do): directional pi R^2 E, constant
+// (when light-sampled) pi R^2 4 pi Le, envmap pi R^2 times the integral of its luminance over the
+// sphere.
 #pragma once
 
 #include <array>
@@ -44,7 +56,8 @@ class LightSet {
   // Density (solid angle, including the light choice) with which sample() from ref would have
   // produced the point `on_light` of emissive shape `shape`.
   float pdf(int shape, const V3f& ref, const SurfacePoint& on_light) const;
-  // The background and the env map along direction d (unit), each with its light-sampling pdf.
+  // The background and the env map along direction d (unit), each with its light-sampling pdf
+  // (0 for the background but under `direct` without BSDF samples).
   std::array<EscapedLight, 2> escaped(const V3f& d) const;
   // Probability of choosing light i (for tests).
   float choice_probability(std::size_t i) const { return pmf_[i]; }

@@ -56,6 +56,19 @@ TEST_F(DirectLightingTest, PointLightInverseSquareLaw) {
   expect_all_strategies(scene, kRho / kPi * 10 / 4, 64, /*bsdf_only_too=*/false);
 }
 
+TEST_F(DirectLightingTest, ConstantBackgroundReachesEveryStrategyThroughBsdfSamples) {
+  // A point light and a constant background over the plane: E = I / h^2 + pi Le. The background
+  // is left to BSDF sampling, which `light` too counts with full weight (light pdf 0); the point
+  // light only light sampling finds.
+  Scene scene = plane_scene(R"(<emitter type="point"><point name="position" x="0" y="0" z="2"/>
+    <rgb name="intensity" value="10"/></emitter>
+    <emitter type="constant"><rgb name="radiance" value="0.25"/></emitter>)");
+  expect_all_strategies(scene, kRho / kPi * (10.0 / 4 + kPi * 0.25), 64, /*bsdf_only_too=*/false);
+  // The background alone: no light to sample, every strategy the same.
+  Scene sky = plane_scene(R"(<emitter type="constant"><rgb name="radiance" value="0.25"/></emitter>)");
+  expect_all_strategies(sky, kRho * 0.25, 16);
+}
+
 TEST_F(DirectLightingTest, SphereLightSubtendedCone) {
   // A sphere of radius r, radiance Le, centre at height d on the normal: E = pi Le (r/d)^2.
   Scene scene = plane_scene(R"(<shape type="sphere"><point name="center" x="0" y="0" z="3"/>
@@ -163,8 +176,8 @@ TEST_F(DirectLightingTest, SpotLightProjectsItsTexture) {
 
 TEST_F(DirectLightingTest, LightChoiceFiniteLightsCountAsOneBesideEachLightAtInfinity) {
   // Plane [-100, 100]^2: bounding radius R = 100 sqrt(2). Powers: point 4 pi I, directional
-  // pi R^2 E, constant background 4 pi^2 R^2 Le. The finite lights as a group get one share,
-  // each light at infinity one; within a group half by power, half uniform.
+  // pi R^2 E. The finite lights as a group get one share, each light at infinity one; within a
+  // group half by power, half uniform. The constant background is no light choice.
   Scene scene = plane_scene(R"(<emitter type="point"><point name="position" x="0" y="0" z="2"/>
     <rgb name="intensity" value="1000"/></emitter>
     <emitter type="point"><point name="position" x="5" y="0" z="2"/>
@@ -172,32 +185,38 @@ TEST_F(DirectLightingTest, LightChoiceFiniteLightsCountAsOneBesideEachLightAtInf
     <emitter type="directional"><vector name="direction" value="0,0,-1"/><rgb name="irradiance" value="0.1"/></emitter>
     <emitter type="constant"><rgb name="radiance" value="0.001"/></emitter>)");
   LightSet lights(scene);
-  ASSERT_EQ(lights.size(), 4u);
-  const double r2 = 2e4;
+  ASSERT_EQ(lights.size(), 3u);
   const double finite[2] = {4 * kPi * 1000, 4 * kPi * 10};
-  const double at_infinity[2] = {kPi * r2 * 0.1, 4 * kPi * kPi * r2 * 0.001};
+  double sum = 0;
   for (int i = 0; i < 2; ++i) {
     EXPECT_NEAR(lights.choice_probability(i),
-                (0.5 * finite[i] / (finite[0] + finite[1]) + 0.5 / 2) / 3, 1e-5) << i;
-    EXPECT_NEAR(lights.choice_probability(2 + i),
-                (0.5 * at_infinity[i] / (at_infinity[0] + at_infinity[1]) + 0.5 / 2) * 2 / 3, 1e-5)
-        << i;
+                (0.5 * finite[i] / (finite[0] + finite[1]) + 0.5 / 2) / 2, 1e-5) << i;
+    sum += lights.choice_probability(i);
   }
+  EXPECT_NEAR(lights.choice_probability(2), 0.5, 1e-6);
+  EXPECT_NEAR(sum + lights.choice_probability(2), 1.0, 1e-6);
   // Only lights at infinity (an outdoor scene): they share everything, by the same rule.
   Scene outdoor = plane_scene(R"(<emitter type="directional"><vector name="direction" value="0,0,-1"/>
     <rgb name="irradiance" value="0.1"/></emitter>
+    <emitter type="directional"><vector name="direction" value="1,0,-1"/>
+    <rgb name="irradiance" value="0.3"/></emitter>
     <emitter type="constant"><rgb name="radiance" value="0.001"/></emitter>)");
   LightSet outdoor_lights(outdoor);
   ASSERT_EQ(outdoor_lights.size(), 2u);
-  EXPECT_NEAR(outdoor_lights.choice_probability(0),
-              0.5 * at_infinity[0] / (at_infinity[0] + at_infinity[1]) + 0.25, 1e-5);
-  // One lamp in a room open to a background (torrey's box): half each, whatever the powers.
+  EXPECT_NEAR(outdoor_lights.choice_probability(0), 0.5 * 0.1 / 0.4 + 0.25, 1e-5);
+  EXPECT_NEAR(outdoor_lights.choice_probability(1), 0.5 * 0.3 / 0.4 + 0.25, 1e-5);
+  // One lamp in a room open to a background (torrey's box): every light sample goes to the lamp,
+  // and a BSDF-sampled ray that escapes takes the background with full weight (light pdf 0).
   Scene room = plane_scene(R"(<emitter type="point"><rgb name="intensity" value="1"/></emitter>
     <emitter type="constant"><rgb name="radiance" value="100"/></emitter>)");
   LightSet room_lights(room);
-  ASSERT_EQ(room_lights.size(), 2u);
-  EXPECT_NEAR(room_lights.choice_probability(0), 0.5, 1e-6);
-  EXPECT_NEAR(room_lights.choice_probability(1), 0.5, 1e-6);
+  ASSERT_EQ(room_lights.size(), 1u);
+  EXPECT_FLOAT_EQ(room_lights.choice_probability(0), 1.0f);
+  for (const V3f& d : {V3f(0, 0, 1), V3f(0.6f, 0, 0.8f), V3f(0, -1, 0)}) {
+    const auto escaped = room_lights.escaped(d);
+    EXPECT_EQ(escaped[0].radiance, Color(100)) << d;
+    EXPECT_EQ(escaped[0].pdf, 0.0f) << d;
+  }
   // Mitsuba's sampling_weight is not how lights are chosen here: a warning with file and line.
   Scene weighted = plane_scene(R"(<emitter type="point"><float name="samplingWeight" value="3"/></emitter>)");
   ASSERT_EQ(weighted.warnings.size(), 1u);
