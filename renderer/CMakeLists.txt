@@ -12,6 +12,7 @@ add_library(darkroom_renderer
   texture.cpp
   texture/perlin_noise.cpp
   camera.cpp
+  pixel_filter.cpp
   sensor/orthographic.cpp
   bsdf/bsdf.cpp
   bsdf/diffuse.cpp
@@ -30,6 +31,7 @@ add_library(darkroom_renderer
   bsdf/conductor.cpp
   bsdf/rough_conductor.cpp
   bsdf/mitsuba_plastic.cpp
+  bsdf/mitsuba_phong.cpp
   bsdf/rough_plastic.cpp
   shape/triangle_mesh.cpp
   shape/sphere.cpp
@@ -45,6 +47,7 @@ add_library(darkroom_renderer
   scene/file_resolver.cpp
   scene/scene_object.cpp
   scene/scene_parser.cpp
+  scene/legacy_dialect.cpp
   scene/scene_objects.cpp
   scene/scene_emitters.cpp
   emitter/envmap.cpp

@@ -42,7 +42,7 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng,
   const SurfacePoint sp = ctx.embree.surface(hit, o, d);
   const V3f wo_world = -d;
   if (show_emitters && shape.emissive() && dot(sp.ng, wo_world) > 0)
-    result.radiance += shape.emission;
+    result.radiance += emitted_radiance(shape, sp);
   if (shape.bsdf < 0) return result;
   const Bsdf& bsdf = scene.bsdfs[shape.bsdf];
   result.albedo = bsdf_albedo(bsdf, sp.texture_coords());
@@ -106,7 +106,7 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng,
                              ? 1
                              : mis_weight(n_bsdf, s->pdf, n_light,
                                           ctx.lights.pdf(next.shape, origin, lp));
-    result.radiance += s->weight * light.emission * (weight / n_bsdf);
+    result.radiance += s->weight * emitted_radiance(light, lp) * (weight / n_bsdf);
   }
   return result;
 }

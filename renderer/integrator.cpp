@@ -79,7 +79,8 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng,
         !(hide_emitters && depth == 1)) {
       float light_pdf = previous_delta ? 0 : ctx.lights.pdf(hit.shape, previous_point, sp);
       result.radiance +=
-          throughput * shape.emission * bsdf_hit_weight(settings, previous_delta, previous_pdf, light_pdf);
+          throughput * emitted_radiance(shape, sp) *
+          bsdf_hit_weight(settings, previous_delta, previous_pdf, light_pdf);
     }
     if (shape.bsdf < 0) break;
     const Bsdf& bsdf = scene.bsdfs[shape.bsdf];

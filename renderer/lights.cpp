@@ -257,6 +257,7 @@ LightSample LightSet::sample_shape(const Light& light, const V3f& ref, const V2f
   LightSample ls;
   const Shape& shape = scene_.shapes[light.index];
   V3f p, ng;
+  V2f uv(0, 0);       // for a textured emission
   float pdf_sa = -1;  // the solid-angle density, when not from the area density 1 / area
   if (const auto* sphere = std::get_if<Sphere>(&shape.geometry)) {
     V3f to_center = sphere->center - ref;
@@ -283,14 +284,17 @@ LightSample LightSet::sample_shape(const Light& light, const V3f& ref, const V2f
     }
     p = sp.p;
     ng = sp.ng;
+    uv = sp.uv;
   } else if (const auto* disk = std::get_if<Disk>(&shape.geometry)) {
     SurfacePoint sp = sample_disk(*disk, u, shape.flip_normals);
     p = sp.p;
     ng = sp.ng;
+    uv = sp.uv;
   } else if (const auto* cylinder = std::get_if<Cylinder>(&shape.geometry)) {
     SurfacePoint sp = sample_cylinder(*cylinder, u, shape.flip_normals);
     p = sp.p;
     ng = sp.ng;
+    uv = sp.uv;
   } else {
     const auto& mesh = std::get<TriangleMesh>(shape.geometry);
     // Reuse u.x: pick the triangle, then rescale the remainder into [0, 1) for the point.
@@ -301,6 +305,7 @@ LightSample LightSet::sample_shape(const Light& light, const V3f& ref, const V2f
     // The point only: emission needs none of mesh_surface's shading data.
     p = mesh_point(mesh, std::uint32_t(t), b.x, b.y);
     ng = light.triangle_normals[t];
+    if (shape.emission_texture) uv = mesh_surface(mesh, std::uint32_t(t), b.x, b.y, false).uv;
   }
   V3f d = p - ref;
   float dist2 = dot(d, d);
@@ -318,7 +323,7 @@ LightSample LightSet::sample_shape(const Light& light, const V3f& ref, const V2f
   ls.point = p;
   ls.normal = ng;
   // One-sided emitters: light leaves the front side only.
-  ls.radiance = dot(ng, ls.wi) < 0 ? shape.emission : Color(0);
+  ls.radiance = dot(ng, ls.wi) < 0 ? emitted_radiance(shape, uv) : Color(0);
   ls.pdf = pdf_sa;
   ls.shape = light.index;
   return ls;

@@ -211,13 +211,17 @@ class Render {
   };
 
   // Samples [first, first + count) of the pixels of one span, each sample's camera rays of
-  // the span traced together (as one packet when packets_ is set).
+  // the span traced together (as one packet when packets_ is set). The camera position: the
+  // pixel's corner plus a uniform point for the unit box, else a filter-importance-sampled
+  // offset from its centre and its weight on everything the path returns (pixel_filter.h).
   void trace_span(const FilmSpans::Span& s, std::int64_t first, std::int64_t count,
                   RenderState& acc, TaskCounts& counts) const {
     constexpr int kSpan = FilmSpans::kSpan;
     const Camera& camera = scene_.camera;
+    const PixelFilter& filter = scene_.filter;
     for (std::int64_t j = first; j < first + count; ++j) {
       std::optional<Sampler> rngs[kSpan];
+      float weights[kSpan];  // the filter's, when it is not the unit box
       V3f origins[kSpan], directions[kSpan];
       float t_max[kSpan];
       PacketHit hits[kSpan];
@@ -226,15 +230,26 @@ class Render {
         const std::uint64_t pixel_id =
             std::uint64_t(s.y) * std::uint64_t(camera.width) + std::uint64_t(x);
         Sampler& rng = rngs[k].emplace(sampler_, settings_.seed, pixel_id, std::uint64_t(j));
-        const V2f in_pixel = rng.next_2d();  // box filter
-        camera_ray(camera, float(x) + in_pixel.x, float(s.y) + in_pixel.y, origins[k],
-                   directions[k]);
+        const V2f u = rng.next_2d();
+        if (filter.unit_box()) {
+          camera_ray(camera, float(x) + u.x, float(s.y) + u.y, origins[k], directions[k]);
+        } else {
+          const FilterSample f = sample_filter(filter, u);
+          weights[k] = f.weight;
+          camera_ray(camera, float(x) + 0.5f + f.offset.x, float(s.y) + 0.5f + f.offset.y,
+                     origins[k], directions[k]);
+        }
         if (packets_) t_max[k] = camera_ray_length(camera, directions[k]);
       }
       if (packets_) embree_.intersect_packet(s.n, origins, directions, t_max, hits);
       for (int k = 0; k < s.n; ++k) {
         PathResult r = trace_path(context_, origins[k], directions[k], *rngs[k],
                                   packets_ ? &hits[k] : nullptr);
+        if (!filter.unit_box()) {
+          r.radiance *= weights[k];
+          r.albedo *= weights[k];
+          r.normal *= weights[k];
+        }
         counts.rays += r.rays;
         accumulate(acc, s.first_pixel + std::size_t(k), r, counts);
       }

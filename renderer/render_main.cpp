@@ -101,13 +101,13 @@ struct RenderOptions {
   std::uint32_t seed = 0;
   int max_depth = -2, threads = 0;
   double time_limit = 0, checkpoint = 0;
-  std::string crop, aov, sampler, strategy;
+  std::string crop, aov, sampler, strategy, dialect = "auto";
   bool quiet = false, stats = false, bench = false;
 };
 
 void add_options(CLI::App& app, RenderOptions& o) {
   app.add_option("scene", o.scene_path,
-                 "Scene file (Mitsuba XML: the 0.6 dialect torrey reads, or Mitsuba 3)")
+                 "Scene file (Mitsuba XML: torrey's 0.6 dialect, Mitsuba 0.5/0.6 or Mitsuba 3)")
       ->required();
   app.add_option("-o,--output", o.output,
                  "Output EXR (float32; written to a temporary file, then renamed)");
@@ -148,6 +148,13 @@ void add_options(CLI::App& app, RenderOptions& o) {
                  "state, bit for bit as if never stopped (the state is removed when done)");
   app.add_option("--crop", o.crop, "Render only pixels x0 <= x < x1, y0 <= y < y1 (x0,y0,x1,y1)");
   app.add_option("--aov", o.aov, "Extra channels: albedo, normal or albedo,normal");
+  app.add_option("--dialect", o.dialect,
+                 "How files of version below 2 are read: auto (torrey's models when the scene has "
+                 "one of torrey's marks: <background>, bsdf mirror/blinn*/blinn_microfacet, a "
+                 "plastic or phong with 'reflectance'; else Mitsuba 0.5/0.6's), torrey or mitsuba. "
+                 "They differ in plastic and phong")
+      ->check(CLI::IsMember({"auto", "torrey", "mitsuba"}))
+      ->default_str("auto");
   app.add_flag(
       "-q,--quiet", o.quiet,
       "No progress bar (warnings are always printed: a misread scene must never pass silently)");
@@ -290,7 +297,10 @@ int run(int argc, char** argv) {
                                                   o.threads);
 
   auto load_start = std::chrono::steady_clock::now();
-  Scene scene = load_scene(o.scene_path, parse_defines(o.define_items));
+  const LegacyDialect dialect = o.dialect == "torrey"    ? LegacyDialect::Torrey
+                                : o.dialect == "mitsuba" ? LegacyDialect::Mitsuba
+                                                         : LegacyDialect::Auto;
+  Scene scene = load_scene(o.scene_path, parse_defines(o.define_items), {}, dialect);
   double load_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count();
   for (const std::string& w : scene.warnings)

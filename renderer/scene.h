@@ -14,6 +14,7 @@
 #include "renderer/emitter/projector.h"
 #include "renderer/emitter/spot.h"
 #include "renderer/math.h"
+#include "renderer/pixel_filter.h"
 #include "renderer/sampler.h"
 
 namespace darkroom {
@@ -90,7 +91,8 @@ struct Shape {
   ShapeGeometry geometry;
   int bsdf = -1;              // index into Scene::bsdfs
   bool flip_normals = false;  // Mitsuba's flipNormals: the front side is the other one
-  Color emission{0};          // area emitter radiance (front side only, as Mitsuba)
+  Color emission{0};          // area emitter radiance (front side only, as Mitsuba)...
+  std::optional<Texture> emission_texture;  // ...or this texture at the point's uv (emission: its mean)
   M44f world_to_object;       // its to_world undone: where solid textures (marble) look
   bool emissive() const { return !is_black(emission); }
 };
@@ -153,6 +155,7 @@ struct Scene {
   // <background>) plus an optional environment map.
   Color background{0};
   std::shared_ptr<const EnvironmentMap> envmap;
+  PixelFilter filter;  // the film's <rfilter> (pixel_filter.h), with its sampling table
   std::int64_t sample_count = 4;  // the sampler's sampleCount (Mitsuba's default 4): default --spp
   int max_depth = -1;             // Mitsuba's: 1 = emitters seen directly, -1 = unbounded
   std::optional<SamplerKind> sampler;  // what the file's <sampler> maps to; unset without one
@@ -176,6 +179,14 @@ struct SurfacePoint {
   V3f p_object{0, 0, 0};  // p in the shape's object space (EmbreeScene::surface fills it)
   TextureCoords texture_coords() const { return {uv, p_object}; }
 };
+
+// What an emitting shape sends from its front side at sp (emitted_radiance) or at uv.
+inline Color emitted_radiance(const Shape& shape, const V2f& uv) {
+  return shape.emission_texture ? eval_texture(*shape.emission_texture, uv) : shape.emission;
+}
+inline Color emitted_radiance(const Shape& shape, const SurfacePoint& sp) {
+  return emitted_radiance(shape, sp.uv);
+}
 
 // The point of a triangle at barycentrics (u, v): interpolating the vertices is more accurate
 // than origin + t * direction.

@@ -14,6 +14,7 @@
 //   sample -> wi with weight = f |cos| / pdf (or the delta lobe's weight), pdf and a delta flag.
 #pragma once
 
+#include <algorithm>
 #include <memory>
 #include <optional>
 #include <variant>
@@ -49,6 +50,20 @@ struct PlasticBsdf {
 struct PhongBsdf {
   Texture reflectance{ConstantTexture{Color(0.5f)}};
   float exponent = 30;
+};
+// cos(alpha) of the Phong lobes: wi against wo's mirror direction, clamped at 0.
+inline float phong_cos_alpha(const V3f& wo, const V3f& wi) {
+  return std::max(0.0f, dot(V3f(-wo.x, -wo.y, wo.z), wi));
+}
+
+// Mitsuba 0.5/0.6's `phong` (src/bsdfs/phong.cpp there): a diffuse lobe plus the modified Phong
+// lobe, f = rho_d / pi + rho_s (n + 2) / (2 pi) cos^n(alpha); the specular lobe is sampled with
+// probability specular_sampling_weight = lum(mean rho_s) / (lum(mean rho_d) + lum(mean rho_s)).
+struct MitsubaPhongBsdf {
+  Texture diffuse{ConstantTexture{Color(0.5f)}};
+  Texture specular{ConstantTexture{Color(0.2f)}};
+  float exponent = 30;
+  float specular_sampling_weight = 0.2f / 0.7f;
 };
 
 // Normalised Blinn-Phong (torrey's `blinn_phong`): f = F(wo.h) (n + 2) / (4 pi (2 - 2^(-n/2)))
@@ -150,7 +165,8 @@ void prepare(RoughPlasticBsdf& plastic);
 using BsdfModel =
     std::variant<DiffuseBsdf, MirrorBsdf, PlasticBsdf, PhongBsdf, BlinnPhongBsdf,
                  BlinnMicrofacetBsdf, DielectricBsdf, ThinDielectricBsdf, RoughDielectricBsdf,
-                 ConductorBsdf, RoughConductorBsdf, MitsubaPlasticBsdf, RoughPlasticBsdf>;
+                 ConductorBsdf, RoughConductorBsdf, MitsubaPlasticBsdf, RoughPlasticBsdf,
+                 MitsubaPhongBsdf>;
 
 struct Bsdf {
   BsdfModel model;
@@ -213,6 +229,7 @@ DARKROOM_DECLARE_BSDF(ConductorBsdf)
 DARKROOM_DECLARE_BSDF(RoughConductorBsdf)
 DARKROOM_DECLARE_BSDF(MitsubaPlasticBsdf)
 DARKROOM_DECLARE_BSDF(RoughPlasticBsdf)
+DARKROOM_DECLARE_BSDF(MitsubaPhongBsdf)
 #undef DARKROOM_DECLARE_BSDF
 // Probability that sample() picks the delta coat lobe of Mitsuba's plastic for this wo.
 float plastic_specular_probability(const MitsubaPlasticBsdf&, float cos_wo);

@@ -9,20 +9,15 @@
 
 namespace darkroom {
 
-namespace {
-float cos_alpha(const V3f& wo, const V3f& wi) {
-  return std::max(0.0f, dot(V3f(-wo.x, -wo.y, wo.z), wi));
-}
-}  // namespace
-
 Color eval(const PhongBsdf& b, const V3f& wo, const V3f& wi, const TextureCoords& uv) {
   float n = b.exponent;
-  return eval_texture(b.reflectance, uv) * ((n + 2) / (2 * kPi) * std::pow(cos_alpha(wo, wi), n));
+  return eval_texture(b.reflectance, uv) *
+         ((n + 2) / (2 * kPi) * std::pow(phong_cos_alpha(wo, wi), n));
 }
 
 float pdf(const PhongBsdf& b, const V3f& wo, const V3f& wi, const TextureCoords&) {
   float n = b.exponent;
-  return (n + 1) / (2 * kPi) * std::pow(cos_alpha(wo, wi), n);
+  return (n + 1) / (2 * kPi) * std::pow(phong_cos_alpha(wo, wi), n);
 }
 
 std::optional<BsdfSample> sample(const PhongBsdf& b, const V3f& wo, const TextureCoords& uv, const V2f& u,

@@ -154,7 +154,7 @@ std::optional<BsdfModel> build_mitsuba_bsdf(BuildContext& ctx, SceneObject& o) {
   if (type == "mirror" && o.mitsuba3)
     fail_at(o.where,
             "bsdf 'mirror' is torrey's (Mitsuba 0.6 files); Mitsuba 3 has none: use 'conductor'");
-  if (type == "plastic" && o.mitsuba3) {
+  if (type == "plastic" && !o.torrey) {  // Mitsuba 3's, and Mitsuba 0.6's (the same model)
     MitsubaPlasticBsdf b;
     b.eta = relative_ior(o, "polypropylene", false);
     b.diffuse = build_texture_parameter(ctx, o, "diffuse_reflectance", Color(0.5f));

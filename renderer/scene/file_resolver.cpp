@@ -21,16 +21,20 @@ void check_inside_root(const std::string& root, const std::string& file, const L
 std::string resolve_scene_path(const std::string& filename, const Location& written_at,
                                const std::string& scene_file,
                                const std::vector<std::string>& search_folders,
-                               const std::string& root) {
+                               const std::string& root, bool include) {
   const fs::path name(filename);
   std::vector<fs::path> candidates;
   if (name.is_absolute()) {
     candidates.push_back(name);
   } else {
-    candidates.push_back(fs::path(written_at.file).parent_path() / name);
-    candidates.push_back(fs::path(scene_file).parent_path() / name);
+    const fs::path beside_writer = fs::path(written_at.file).parent_path() / name;
+    if (include) candidates.push_back(beside_writer);
     for (auto folder = search_folders.rbegin(); folder != search_folders.rend(); ++folder)
       candidates.push_back(fs::path(*folder) / name);
+    candidates.push_back(fs::path(scene_file).parent_path() / name);
+    // An untrusted scene (a confinement root) never reads where the program happens to run.
+    if (root.empty()) candidates.push_back(name);
+    candidates.push_back(beside_writer);
   }
   std::string chosen = candidates.front().lexically_normal().string();
   for (const fs::path& candidate : candidates) {

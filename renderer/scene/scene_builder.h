@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "renderer/scene.h"
+#include "renderer/scene/legacy_dialect.h"
 #include "renderer/scene/xml_document.h"
 
 namespace darkroom {
@@ -34,11 +35,12 @@ struct BuildContext {
   std::map<const SceneObject*, int> group_index;
   // Mesh files read ahead, by the shape that names them.
   std::map<const SceneObject*, PreloadedMesh> preloaded_meshes;
+  DialectChoice dialect;  // how the scene's 0.x files are read (legacy_dialect.h)
 };
 
 // A file name of a property, found as Mitsuba's file resolver finds it (resolve_scene_path: the
-// folder of the file that wrote it, the scene's folder, the <path> folders); a UserError when it
-// leaves ctx.root (read_scene_xml).
+// <path> folders, the scene's folder, the working directory); a UserError when it leaves
+// ctx.root (read_scene_xml).
 std::string resolve_file(const BuildContext& ctx, const Property& where_written,
                          const std::string& filename);
 

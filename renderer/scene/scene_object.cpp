@@ -81,7 +81,10 @@ std::vector<std::shared_ptr<SceneObject>> SceneObject::children_with(
     const std::string& child_tag, const std::string& name) const {
   std::vector<std::shared_ptr<SceneObject>> found;
   for (const ObjectChild& c : children)
-    if (c.object->tag == child_tag && (name.empty() || c.name == name)) found.push_back(c.object);
+    if (c.object->tag == child_tag && (name.empty() || c.name == name)) {
+      c.looked_up = true;
+      found.push_back(c.object);
+    }
   return found;
 }
 
@@ -92,6 +95,11 @@ void SceneObject::report_unused(std::vector<std::string>& warnings) {
     if (!p.used)
       warnings.push_back(fmt::format("{}: {} '{}': parameter '{}' is not supported; ignored",
                                      p.where.str(), tag, type, p.spelled));
+  for (const ObjectChild& c : children)
+    if (!c.looked_up)
+      warnings.push_back(fmt::format("{}: {} '{}': nested <{}>{} is not supported; ignored",
+                                     c.object->where.str(), tag, type, c.object->tag,
+                                     c.name.empty() ? "" : fmt::format(" '{}'", c.name)));
 }
 
 }  // namespace darkroom

@@ -115,9 +115,52 @@ SceneObject& inner_bsdf(SceneObject& o) {
   return *inner[0];
 }
 
+// Mitsuba 0.6's phong: diffuse_reflectance (0.5), specular_reflectance (0.2), exponent (30).
+// Constant reflectances summing to more than 1 in a channel are scaled down, as Mitsuba 0.6's
+// ensureEnergyConservation does.
+MitsubaPhongBsdf build_mitsuba_phong(BuildContext& ctx, SceneObject& o) {
+  MitsubaPhongBsdf b;
+  b.diffuse = build_texture_parameter(ctx, o, "diffuse_reflectance", Color(0.5f));
+  b.specular = build_texture_parameter(ctx, o, "specular_reflectance", Color(0.2f));
+  if (!o.children_with("texture", "exponent").empty())
+    fail_at(o.where, "phong: a textured 'exponent' is not supported; give a number");
+  b.exponent = float(o.get_float("exponent", 30));
+  if (!(b.exponent >= 0)) fail_at(o.where, fmt::format("phong: exponent {} must be >= 0", b.exponent));
+  const auto* d = std::get_if<ConstantTexture>(&b.diffuse);
+  const auto* sp = std::get_if<ConstantTexture>(&b.specular);
+  if (d && sp) {
+    float most = 0;
+    for (int k = 0; k < 3; ++k) most = std::max(most, d->value[k] + sp->value[k]);
+    if (most > 1) {
+      warn(ctx, o.where, fmt::format("phong: diffuse + specular reflectance reach {}; both scaled "
+                                     "by 1/{} (as Mitsuba 0.6 does)", most, most));
+      b.diffuse = ConstantTexture{d->value / most};
+      b.specular = ConstantTexture{sp->value / most};
+    }
+  }
+  const float ld = luminance(texture_mean(b.diffuse)), ls = luminance(texture_mean(b.specular));
+  b.specular_sampling_weight = ld + ls > 0 ? ls / (ld + ls) : 0.5f;
+  return b;
+}
+
+// Which dialect a 0.x file's plastic or phong was read in, and why (legacy_dialect.h): the two
+// models differ, so the choice is always said.
+void note_dialect(BuildContext& ctx, const SceneObject& o) {
+  if (o.mitsuba3) return;
+  const std::string why =
+      ctx.dialect.overridden ? "--dialect" : o.torrey ? "torrey's mark at " + ctx.dialect.reason
+                                                      : "the scene has none of torrey's marks";
+  warn(ctx, o.where,
+       fmt::format("{} read as {}'s ({}); --dialect {} reads {}'s", o.type,
+                   o.torrey ? "torrey" : "Mitsuba 0.6", why, o.torrey ? "mitsuba" : "torrey",
+                   o.torrey ? "Mitsuba 0.6" : "torrey"));
+}
+
 BsdfModel build_model(BuildContext& ctx, SceneObject& o) {
   const std::string& type = o.type;
+  if (type == "plastic" || type == "phong") note_dialect(ctx, o);
   if (auto model = build_mitsuba_bsdf(ctx, o)) return *model;
+  if (type == "phong" && !o.mitsuba3 && !o.torrey) return build_mitsuba_phong(ctx, o);
   if (type == "diffuse")
     return DiffuseBsdf{build_texture_parameter(ctx, o, "reflectance", Color(0.5f))};
   if (type == "mirror") return MirrorBsdf{build_texture_parameter(ctx, o, "reflectance", Color(1))};
@@ -231,9 +274,12 @@ std::optional<Shape> build_plain_shape(BuildContext& ctx, SceneObject& o) {
   if (!bsdfs.empty()) {
     shape.bsdf = build_bsdf(ctx, *bsdfs[0]);
   } else {
-    // Mitsuba's default: a diffuse BSDF of reflectance 0.5.
+    // Mitsuba's default (0.5, 0.6 and 3 alike): a diffuse BSDF of reflectance 0.5, or 0 for
+    // an emitter, which reflects nothing (src/render/shape.cpp; 0.6's src/librender/shape.cpp).
+    const bool emits = !o.children_with("emitter").empty();
     shape.bsdf = int(ctx.scene.bsdfs.size());
-    ctx.scene.bsdfs.push_back(Bsdf{DiffuseBsdf{}, false, std::nullopt});
+    ctx.scene.bsdfs.push_back(
+        Bsdf{DiffuseBsdf{ConstantTexture{Color(emits ? 0.0f : 0.5f)}}, false, std::nullopt});
   }
   for (auto& emitter : o.children_with("emitter")) {
     // Area sampling picks (phi, z) uniformly: uniform in area only on a circular tube.
@@ -244,7 +290,16 @@ std::optional<Shape> build_plain_shape(BuildContext& ctx, SceneObject& o) {
       fail_at(
           emitter->where,
           fmt::format("emitter '{}' cannot be attached to a shape (only 'area')", emitter->type));
-    shape.emission = emitter->get_color("radiance", Color(1));
+    if (!emitter->children_with("texture", "radiance").empty()) {
+      // Mitsuba 3's textured area light: the texture at the point's uv, sampled by area.
+      shape.emission_texture = build_texture_parameter(ctx, *emitter, "radiance", Color(1));
+      if (std::holds_alternative<MarbleTexture>(*shape.emission_texture))
+        fail_at(emitter->where, "an area emitter's 'radiance' must be a 2-D texture (bitmap, "
+                                "checkerboard), not 'marble'");
+      shape.emission = texture_mean(*shape.emission_texture);
+    } else {
+      shape.emission = emitter->get_color("radiance", Color(1));
+    }
     emitter->report_unused(ctx.scene.warnings);
   }
   for (const ObjectChild& child : o.children) {
@@ -252,6 +307,7 @@ std::optional<Shape> build_plain_shape(BuildContext& ctx, SceneObject& o) {
     if (tag != "bsdf" && tag != "emitter")
       ctx.scene.warnings.push_back(fmt::format("{}: <{}> inside a shape is not supported; ignored",
                                                child.object->where.str(), tag));
+    child.looked_up = true;  // warned above, or built
   }
   o.report_unused(ctx.scene.warnings);
   if (empty) return std::nullopt;

@@ -41,6 +41,43 @@ double focal_length_mm(SceneObject& s) {
   return value;
 }
 
+// Mitsuba's <rfilter> (pixel_filter.h), with its parameters as each version names them: 0.6's
+// box has a radius (3's is 1/2), 3's tent has one (0.6's is 1); mitchell's B and C.
+PixelFilter read_rfilter(SceneObject& rf, std::vector<std::string>& warnings) {
+  PixelFilter filter;
+  const std::string& type = rf.type;
+  if (type == "box") {
+    filter.type = PixelFilter::Type::Box;
+    filter.radius = rf.mitsuba3 ? 0.5f : float(rf.get_float("radius", 0.5));
+  } else if (type == "tent") {
+    filter.type = PixelFilter::Type::Tent;
+    filter.radius = rf.mitsuba3 ? float(rf.get_float("radius", 1)) : 1.0f;
+  } else if (type == "gaussian") {
+    filter.type = PixelFilter::Type::Gaussian;
+    filter.stddev = float(rf.get_float("stddev", 0.5));
+    if (!(filter.stddev > 0) || filter.stddev > 16)
+      fail_at(rf.where, fmt::format("gaussian stddev {} is not in (0, 16] pixels", filter.stddev));
+  } else if (type == "mitchell") {
+    filter.type = PixelFilter::Type::Mitchell;
+    filter.b = float(rf.get_float(rf.mitsuba3 ? "B" : "b", 1.0 / 3));
+    filter.c = float(rf.get_float(rf.mitsuba3 ? "C" : "c", 1.0 / 3));
+  } else if (type == "catmullrom") {
+    filter.type = PixelFilter::Type::CatmullRom;
+  } else if (type == "lanczos") {
+    filter.type = PixelFilter::Type::Lanczos;
+    const std::int64_t lobes = rf.get_integer("lobes", 3);
+    if (lobes < 1 || lobes > 16) fail_at(rf.where, fmt::format("lanczos lobes {} is not in 1 to 16", lobes));
+    filter.radius = float(lobes);
+  } else {
+    fail_at(rf.where, fmt::format("rfilter '{}' is not supported (box, tent, gaussian, mitchell, "
+                                  "catmullrom, lanczos)", type));
+  }
+  if (!(filter.radius > 0) || filter.radius > 16)
+    fail_at(rf.where, fmt::format("rfilter radius {} is not in (0, 16] pixels", filter.radius));
+  rf.report_unused(warnings);
+  return make_pixel_filter(filter);
+}
+
 // Mitsuba's hdrfilm. We always write float32 RGB (plus the moment2 channels) to render's -o:
 // what the film asks for otherwise is a warning naming its line.
 void build_film(Scene& scene, SceneObject& f) {
@@ -66,7 +103,7 @@ void build_film(Scene& scene, SceneObject& f) {
   expect("pixel_format", {"rgb"}, "RGB without alpha");
   expect("component_format", {"float32"}, "float32");
   // Settings that change nothing in our output: banners and logs (0.6), Kahan summation, the
-  // border of a box filter of radius 0.5.
+  // film border splatting needs (filter importance sampling has none).
   for (const char* n : {"banner", "high_quality_edges", "attach_log", "compensate", "sample_border"})
     if (Property* p = f.find(n)) p->used = true;
   if (f.has("crop_offset_x") || f.has("crop_offset_y") || f.has("crop_width") ||
@@ -75,15 +112,9 @@ void build_film(Scene& scene, SceneObject& f) {
     for (const char* n : {"crop_offset_x", "crop_offset_y", "crop_width", "crop_height"})
       if (Property* p = f.find(n)) p->used = true;
   }
-  for (auto& rf : f.children_with("rfilter")) {
-    if (rf->type != "box") {
-      warn(scene, rf->where, fmt::format("rfilter '{}' not supported; used box", rf->type));
-      for (Property& p : rf->properties) p.used = true;
-    } else if (rf->get_float("radius", 0.5) != 0.5) {
-      warn(scene, rf->find("radius")->where, "box rfilter radius other than 0.5 not supported; used 0.5 (one pixel)");
-    }
-    rf->report_unused(scene.warnings);
-  }
+  auto filters = f.children_with("rfilter");
+  if (filters.size() > 1) fail_at(f.where, "a film takes one <rfilter>");
+  if (!filters.empty()) scene.filter = read_rfilter(*filters[0], scene.warnings);
   f.report_unused(scene.warnings);
 }
 
@@ -164,6 +195,11 @@ void build_sensor(Scene& scene, SceneObject& s) {
 
   camera.width = 768;  // Mitsuba's hdrfilm defaults
   camera.height = 576;
+  // Without an <rfilter>, Mitsuba's (0.6 and 3) gaussian of stddev 1/2; torrey's pixels are
+  // sampled uniformly: a box.
+  PixelFilter default_filter;
+  if (!s.torrey) default_filter.type = PixelFilter::Type::Gaussian;
+  scene.filter = make_pixel_filter(default_filter);
   auto films = s.children_with("film");
   if (films.size() > 1) fail_at(s.where, "a sensor takes one <film>");
   if (!films.empty()) build_film(scene, *films[0]);
@@ -197,9 +233,11 @@ void build_sensor(Scene& scene, SceneObject& s) {
     if (scene.sample_count <= 0) fail_at(sampler->where, "sampleCount must be positive");
     sampler->report_unused(scene.warnings);
   }
-  for (const ObjectChild& c : s.children)
+  for (const ObjectChild& c : s.children) {
     if (c.object->tag != "film" && c.object->tag != "sampler")
       warn(scene, c.object->where, fmt::format("<{}> inside a sensor ignored", c.object->tag));
+    c.looked_up = true;  // warned above, or built
+  }
   s.report_unused(scene.warnings);
 }
 
@@ -298,11 +336,12 @@ std::string hash_scene(const std::vector<std::string>& files,
 }  // namespace
 
 Scene load_scene(const std::string& path, const std::map<std::string, std::string>& defines,
-                 const std::string& root) {
+                 const std::string& root, LegacyDialect dialect) {
   XmlScene xml = read_scene_xml(path, defines, root);
   Scene scene;
   scene.warnings = xml.warnings;
-  BuildContext ctx{scene, root, {}, {}, {}, xml.scene_file, xml.search_folders, {}, {}};
+  BuildContext ctx{scene, root, {}, {}, {}, xml.scene_file, xml.search_folders, {}, {},
+                   apply_legacy_dialect(xml, dialect)};
   preload_mesh_files(ctx, xml.objects);
   bool have_sensor = false, have_background = false;
   for (auto& object : xml.objects) {
@@ -342,7 +381,10 @@ Scene load_scene(const std::string& path, const std::map<std::string, std::strin
     warn(scene, Location{path, 1}, "no <sensor>: a default camera at the origin looking down +z");
   std::vector<std::string> files = xml.files;
   files.insert(files.end(), ctx.referenced_files.begin(), ctx.referenced_files.end());
-  scene.hash = hash_scene(files, defines);
+  // A dialect other than the rule's renders other models: another scene for exrmerge.
+  std::map<std::string, std::string> hashed = defines;
+  if (ctx.dialect.overridden) hashed["\n--dialect"] = ctx.dialect.torrey ? "torrey" : "mitsuba";
+  scene.hash = hash_scene(files, hashed);
   return scene;
 }
 

@@ -169,6 +169,7 @@ int build_group(BuildContext& ctx, SceneObject& group) {
   if (built != ctx.group_index.end()) return built->second;
   ShapeGroup shapes;
   for (const ObjectChild& child : group.children) {
+    child.looked_up = true;
     SceneObject& member = *child.object;
     if (member.tag != "shape")
       fail_at(member.where, fmt::format("<{}> inside a shapegroup is not supported", member.tag));

@@ -113,7 +113,7 @@ class Reader {
       // -D wins over <default>; the first <default> of a name wins over later ones.
       out_.parameters.emplace(name, value);
     } else if (tag == "include") {
-      read_file(resolve(attr(file, node, "filename", true), where), &where, depth + 1,
+      read_file(resolve(attr(file, node, "filename", true), where, true), &where, depth + 1,
                 file.mitsuba3);
     } else if (tag == "path") {
       add_search_folder(attr(file, node, "value", true), where);
@@ -136,8 +136,10 @@ class Reader {
     }
   }
 
-  std::string resolve(const std::string& filename, const Location& where) const {
-    return resolve_scene_path(filename, where, out_.scene_file, out_.search_folders, out_.root);
+  std::string resolve(const std::string& filename, const Location& where,
+                      bool include = false) const {
+    return resolve_scene_path(filename, where, out_.scene_file, out_.search_folders, out_.root,
+                              include);
   }
 
   std::string attr(const SourceFile& file, const pugi::xml_node& node, const char* name,

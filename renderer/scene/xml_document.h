@@ -43,12 +43,16 @@ struct SceneObject;
 struct ObjectChild {
   std::string name;  // the name= of the element or of the <ref> (e.g. a texture's parameter)
   std::shared_ptr<SceneObject> object;
+  mutable bool looked_up = false;  // found by children_with (or a builder's loop over all)
 };
 
 struct SceneObject {
   std::string tag, type, id;
   Location where;
   bool mitsuba3 = false;  // read from a Mitsuba 2/3 file: where torrey and Mitsuba differ, Mitsuba's meaning
+  // Read from a 0.x file of a scene in torrey's dialect (legacy_dialect.h): torrey's models
+  // where torrey and Mitsuba 0.5/0.6 differ; false in Mitsuba 0.x and 3 files.
+  bool torrey = false;
   std::vector<Property> properties;
   std::vector<ObjectChild> children;
   bool reported = false;  // unused properties already reported (shared objects are built once)
@@ -64,10 +68,12 @@ struct SceneObject {
   V3f get_point(const std::string& name, const V3f& fallback);
   M44f get_transform(const std::string& name, const M44f& fallback);
   Property* find(const std::string& name);
-  // Children with this tag (and name, when given), in document order.
+  // Children with this tag (and name, when given), in document order; marks them looked up.
   std::vector<std::shared_ptr<SceneObject>> children_with(const std::string& tag,
                                                           const std::string& name = {}) const;
-  // Appends "file:line: <tag> '<type>': parameter 'x' is not supported; ignored" per unused one.
+  // Appends "file:line: <tag> '<type>': parameter 'x' is not supported; ignored" per unused
+  // property, and a like warning per nested object no builder looked up (a texture given for a
+  // parameter the model does not read must not pass silently).
   void report_unused(std::vector<std::string>& warnings);
 };
 
@@ -81,15 +87,18 @@ struct XmlScene {
   std::vector<std::string> search_folders;        // <path value="..."/>, in document order
 };
 
-// Mitsuba's file resolver, as files named in a scene are found: an absolute name as it is; a
-// relative one in the folder of the file that names it (an included file's own folder), then
-// in the scene file's folder, then in the <path> folders, the last declared first. The first
-// that exists is taken; when none does, the first candidate (so the error names it). A located
-// UserError when the result leaves root (see read_scene_xml).
+// Mitsuba 3's file resolver (src/core/fresolver.cpp, and the parser's <include> and <path>): an
+// absolute name as it is; a relative one is looked for in the <path> folders (the last declared
+// first), then in the scene file's folder, then in the current working directory; an <include>
+// (include = true) first beside the file that includes it, as Mitsuba prepends that folder.
+// Not Mitsuba's, tried last: beside the included file that names it (Mitsuba loses an included
+// file's folder once it is read). The first that exists is taken; when none does, the first
+// candidate (so the error names it). With a confinement root (see read_scene_xml) the working
+// directory is not searched, and a located UserError follows when the result leaves root.
 std::string resolve_scene_path(const std::string& filename, const Location& written_at,
                                const std::string& scene_file,
                                const std::vector<std::string>& search_folders,
-                               const std::string& root);
+                               const std::string& root, bool include = false);
 
 // Parses path and everything it includes. defines (-D name=value) override <default>.
 // root: when not empty, every file the scene names (includes here; meshes and textures in the

@@ -33,6 +33,9 @@ darkroom_add_gtest(renderer_test LABELS unit
     orthographic_test.cpp
     projector_test.cpp
     affine_shapes_test.cpp
+    legacy_dialect_test.cpp
+    textured_emitter_test.cpp
+    pixel_filter_test.cpp
   LIBS darkroom_renderer darkroom_tonemap darkroom_merge ZLIB::ZLIB)
 
 # End-to-end: the render executable, its options, the file it writes.

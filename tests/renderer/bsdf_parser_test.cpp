@@ -107,9 +107,13 @@ TEST_F(BsdfParserTest, EveryNamedIorLoads) {
   EXPECT_NE(e.find("acrylic glass"), std::string::npos) << e;
 }
 
-TEST_F(BsdfParserTest, PlasticAndMirrorFollowTheVersion) {
-  // torrey's (0.6) plastic keeps Schlick's Fresnel; Mitsuba 3's is the exact model.
-  EXPECT_TRUE(std::holds_alternative<PlasticBsdf>(load("<bsdf type=\"plastic\"/>", "0.6.0").model));
+TEST_F(BsdfParserTest, PlasticAndMirrorFollowTheDialect) {
+  // torrey's plastic (a 0.6 file bearing torrey's mark: `reflectance`) keeps Schlick's Fresnel;
+  // Mitsuba's (3, and 0.6 without torrey's marks: legacy_dialect_test.cpp) is the exact model.
+  EXPECT_TRUE(std::holds_alternative<PlasticBsdf>(
+      load("<bsdf type=\"plastic\"><rgb name=\"reflectance\" value=\"0.5\"/></bsdf>", "0.6.0").model));
+  EXPECT_TRUE(
+      std::holds_alternative<MitsubaPlasticBsdf>(load("<bsdf type=\"plastic\"/>", "0.6.0").model));
   Bsdf p_bsdf = load("<bsdf type=\"plastic\"><boolean name=\"nonlinear\" value=\"true\"/>"
            "<string name=\"int_ior\" value=\"bk7\"/></bsdf>");
   const auto& p = std::get<MitsubaPlasticBsdf>(p_bsdf.model);

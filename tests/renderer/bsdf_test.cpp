@@ -47,6 +47,8 @@ std::vector<Case> cases() {
       {"microfacet8", one_sided(BlinnMicrofacetBsdf{white, 8})},
       {"microfacet200", one_sided(BlinnMicrofacetBsdf{white, 200})},
       {"twosided_phong", Bsdf{PhongBsdf{grey, 10}, true, std::nullopt}},
+      {"mitsuba_phong", one_sided(MitsubaPhongBsdf{ConstantTexture{Color(0.5f, 0.4f, 0.3f)},
+                                                   ConstantTexture{Color(0.3f)}, 20, 0.4f})},
       {"dielectric", one_sided(DielectricBsdf{1.5f, white, white})},
       {"thindielectric", one_sided(ThinDielectricBsdf{1.5f, white, grey})},
       {"roughdielectric_beckmann", one_sided(RoughDielectricBsdf{1.5f, roughness(beckmann, 0.3f, 0.3f), white, white})},

@@ -110,6 +110,31 @@ TEST_F(FurnaceTest, DiffuseSphereInUniformBackgroundReflectsItsAlbedo) {
   }
 }
 
+TEST_F(FurnaceTest, AnEmitterWithoutBsdfReflectsNothing) {
+  // A diffuse sphere (albedo 0.8) inside an enclosing emitter of radiance 0.5 that names no
+  // BSDF: Mitsuba 0.5, 0.6 and 3 give such an emitter an all-absorbing diffuse, so the enclosure
+  // shows exactly 0.5 (a 0.5 diffuse would add its own reflections: 1.0 unbounded) and the
+  // sphere 0.8 x 0.5 = 0.4. In both dialects.
+  for (bool mitsuba3 : {false, true}) {
+    const std::string body = fmt::format(R"(
+  <shape type="sphere"><float name="radius" value="10"/>
+    <boolean name="{}" value="true"/>
+    <emitter type="area"><rgb name="radiance" value="0.5"/></emitter></shape>
+  <shape type="sphere"><bsdf type="diffuse"><rgb name="reflectance" value="0.8"/></bsdf></shape>)",
+                                         mitsuba3 ? "flip_normals" : "flipNormals");
+    write_text(path("s.xml"), scene_xml(9, 9, "0,0,-4", "0,0,0", "0,1,0", 40, body, -1, mitsuba3));
+    const Scene scene = load_scene(path("s.xml"));
+    RenderSettings settings;
+    settings.spp = 512;
+    settings.crop = Window{0, 0, 1, 1};  // a corner: the enclosure
+    const Image corner = render_scene(scene, settings).image;
+    EXPECT_NEAR(corner.at(0, 0, 0), 0.5, 1e-6) << mitsuba3;
+    settings.crop = Window{4, 4, 1, 1};  // the centre: the sphere
+    const ChannelStats centre = channel_stats(render_scene(scene, settings).image, 0);
+    EXPECT_NEAR(centre.mean, 0.4, kSigmas * centre.standard_error + kRounding) << mitsuba3;
+  }
+}
+
 TEST_F(FurnaceTest, TwoSidedOneSidedAndNonEmittingBackFaces) {
   // A rectangle seen from behind: one-sided diffuse is black, two-sided reflects the background.
   for (bool two_sided : {false, true}) {

@@ -35,7 +35,7 @@ class Mitsuba3XmlTest : public TempDirTest {
   }
 };
 
-TEST_F(Mitsuba3XmlTest, PathFoldersAreSearchedAfterTheSceneFolder) {
+TEST_F(Mitsuba3XmlTest, PathFoldersAreSearchedBeforeTheSceneFolder) {
   std::filesystem::create_directories(path("meshes"));
   std::filesystem::create_directories(path("more"));
   std::filesystem::create_directories(path("inc"));
@@ -77,7 +77,7 @@ TEST_F(Mitsuba3XmlTest, PathFoldersAreSearchedAfterTheSceneFolder) {
   Scene scene = load_scene(path("s.xml"));
   ASSERT_EQ(scene.shapes.size(), 4u);
   EXPECT_EQ(first_x(scene, 0), 1);  // the later <path> first, as Mitsuba prepends
-  EXPECT_EQ(first_x(scene, 1), 4);  // the scene's own folder before the <path> folders
+  EXPECT_EQ(first_x(scene, 1), 5);  // the <path> folders before the scene's own, as Mitsuba
   EXPECT_EQ(first_x(scene, 2), 3);  // from the included file, through the scene's <path>
   EXPECT_EQ(first_x(scene, 3), 6);  // beside the included file
   EXPECT_TRUE(warnings(scene).empty()) << warnings(scene)[0];
@@ -85,6 +85,48 @@ TEST_F(Mitsuba3XmlTest, PathFoldersAreSearchedAfterTheSceneFolder) {
   const std::string hash = scene.hash;
   write_triangle("meshes/a.obj", 7);
   EXPECT_NE(load_scene(path("s.xml")).hash, hash);
+}
+
+// Runs load_scene with the working directory set to `cwd`, then restores it.
+Scene load_from(const std::string& cwd, const std::string& scene, const std::string& root = {}) {
+  const std::filesystem::path before = std::filesystem::current_path();
+  std::filesystem::current_path(cwd);
+  try {
+    Scene loaded = load_scene(scene, {}, root);
+    std::filesystem::current_path(before);
+    return loaded;
+  } catch (...) {
+    std::filesystem::current_path(before);
+    throw;
+  }
+}
+
+TEST_F(Mitsuba3XmlTest, TheWorkingDirectoryIsSearchedLastAndNeverForUntrustedScenes) {
+  // A scene meant to be rendered from its parent folder names "meshes/m.obj" relative to it.
+  std::filesystem::create_directories(path("scenes"));
+  std::filesystem::create_directories(path("meshes"));
+  std::filesystem::create_directories(path("elsewhere"));
+  write_triangle("meshes/m.obj", 8);
+  write_text(path("scenes/s.xml"), R"(<scene version="3.0.0">
+  <shape type="obj"><string name="filename" value="meshes/m.obj"/></shape></scene>)");
+  EXPECT_EQ(first_x(load_from(dir().string(), path("scenes/s.xml")), 0), 8);
+  try {
+    load_from(path("elsewhere"), path("scenes/s.xml"));
+    ADD_FAILURE() << "found from another working directory";
+  } catch (const UserError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.xml:2:"), std::string::npos) << e.what();
+  }
+  // With a confinement root the working directory is not a candidate.
+  try {
+    load_from(dir().string(), path("scenes/s.xml"), path("scenes"));
+    ADD_FAILURE() << "an untrusted scene read the working directory";
+  } catch (const UserError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.xml:2:"), std::string::npos) << e.what();
+  }
+  // Beside the scene file wins over the working directory.
+  std::filesystem::create_directories(path("scenes/meshes"));
+  write_triangle("scenes/meshes/m.obj", 9);
+  EXPECT_EQ(first_x(load_from(dir().string(), path("scenes/s.xml")), 0), 9);
 }
 
 TEST_F(Mitsuba3XmlTest, PathFoldersMustExistAndStayInsideRoot) {
@@ -338,7 +380,7 @@ TEST_F(Mitsuba3XmlTest, FocalLengthAndPrincipalPoint) {
   EXPECT_NEAR(centroid_x(R"(<float name="principal_point_offset_x" value="0.25"/>)"), 8, 0.5);
 }
 
-TEST_F(Mitsuba3XmlTest, FilmFormatsAndFiltersOutsideOurOutputAreWarnings) {
+TEST_F(Mitsuba3XmlTest, FilmFormatsOutsideOurOutputAreWarnings) {
   write_text(path("s.xml"), clip_scene("", R"(
     <string name="pixel_format" value="rgb"/><string name="component_format" value="float32"/>
     <string name="file_format" value="openexr"/><rfilter type="box"/>)"));
@@ -355,9 +397,8 @@ TEST_F(Mitsuba3XmlTest, FilmFormatsAndFiltersOutsideOurOutputAreWarnings) {
             std::string::npos) << all;
   EXPECT_NE(all.find("s.xml:5: film component_format 'float16' not supported; written as float32"),
             std::string::npos) << all;
-  EXPECT_NE(all.find("s.xml:6: rfilter 'gaussian' not supported; used box"), std::string::npos)
-      << all;
-  EXPECT_EQ(scene.warnings.size(), 3u) << all;
+  EXPECT_EQ(scene.warnings.size(), 2u) << all;  // the gaussian filter is read as it is
+  EXPECT_FLOAT_EQ(scene.filter.stddev, 0.3f);
 }
 
 }  // namespace

@@ -61,7 +61,7 @@ TEST_F(ParserTest, UnknownParametersAndApproximationsAreWarningsWithLines) {
   <sensor type="perspective">
     <sampler type="ldsampler"><integer name="sampleCount" value="8"/></sampler>
     <film type="hdrfilm"><integer name="width" value="4"/><integer name="height" value="4"/>
-      <rfilter type="gaussian"/></film>
+      <rfilter type="gaussian"><float name="radius" value="3"/></rfilter></film>
   </sensor>
   <shape type="sphere">
     <float name="wobble" value="2"/>
@@ -72,7 +72,9 @@ TEST_F(ParserTest, UnknownParametersAndApproximationsAreWarningsWithLines) {
   for (const std::string& w : scene.warnings) all += w + "\n";
   EXPECT_NE(all.find("s.xml:3: sampler 'ldsampler' rendered with Owen-scrambled Sobol"), std::string::npos)
       << all;
-  EXPECT_NE(all.find("s.xml:5: rfilter 'gaussian' not supported; used box"), std::string::npos)
+  // gaussian is read (pixel_filter_test.cpp); a parameter it does not have is reported.
+  EXPECT_NE(all.find("s.xml:5: rfilter 'gaussian': parameter 'radius' is not supported"),
+            std::string::npos)
       << all;
   EXPECT_NE(all.find("s.xml:8: shape 'sphere': parameter 'wobble' is not supported"),
             std::string::npos)

@@ -38,7 +38,7 @@ std::string scene_xml(int width, int height, const std::string& origin, const st
     <float name="fov" value="{}"/>
     <transform name="{}"><{} origin="{}" target="{}" up="{}"/></transform>
     <sampler type="independent"><integer name="{}" value="4"/></sampler>
-    <film type="hdrfilm"><integer name="width" value="{}"/><integer name="height" value="{}"/></film>
+    <film type="hdrfilm"><integer name="width" value="{}"/><integer name="height" value="{}"/><rfilter type="box"/></film>
   </sensor>
 {}
 </scene>

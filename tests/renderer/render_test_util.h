@@ -18,7 +18,8 @@ std::string load_error(const std::string& file,
                        const std::map<std::string, std::string>& defines = {},
                        const std::string& root = {});
 
-// A complete scene file: a sensor (perspective, fov degrees, lookAt) with a film of w x h,
+// A complete scene file: a sensor (perspective, fov degrees, lookAt) with a film of w x h (and a
+// box pixel filter: each pixel its own square),
 // followed by `body` (shapes, BSDFs, emitters); a 0.6 file, or with `mitsuba3` a 3.0 one
 // (snake_case names: the body must then use them too).
 std::string scene_xml(int width, int height, const std::string& origin, const std::string& target,
