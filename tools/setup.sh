@@ -13,9 +13,10 @@ packages=(
   libjpeg62-turbo-dev
   libfreetype-dev libfontconfig-dev fonts-dejavu-core  # the contact sheet's labels (tonemap --sheet)
   slurm-wlm munge parallel  # darkroom-submit's backends; the cluster tests run a one-node Slurm
+  openimageio-tools  # iinfo: tools/mitsuba_suite.sh reads the references' sizes
 )
 if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(pfstools pfstmo luminance-hdr gnuplot-nox time hyperfine openimageio-tools
+  packages+=(pfstools pfstmo luminance-hdr gnuplot-nox time hyperfine
     blender  # Cycles 3.4: tools/cycles/ (independent reference renders)
     octave octave-image octave-statistics)  # tools/verify_tmqi.sh runs the TMQI reference
 fi

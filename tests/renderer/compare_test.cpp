@@ -140,6 +140,100 @@ TEST_F(CompareTest, NonFiniteAndZeroVarianceAndMitsubasStatistic) {
   EXPECT_NEAR(z2 / z1, std::sqrt(2.0), 1e-9);
 }
 
+// Mitsuba's layout: a plain reference (no darkroom:samples) and its per-sample variance as a
+// separate RGB image. Built from our own reference's moment2, the test must give the same z as
+// the moment2 path does with the reference's noise left out.
+TEST_F(CompareTest, VarianceImageGivesTheMoment2Statistic) {
+  Scene box = scene(kBox, 4);
+  const MergePart reference = part(box, 512, 1), ours = part(box, 64, 2);
+  const Image& r = reference.image;
+  const double m = double(reference.header.info.samples);
+  MergePart plain, variance;
+  plain.image = Image::rgb(r.width, r.height);
+  variance.image = Image::rgb(r.width, r.height);
+  plain.header.name = "ref.exr";
+  variance.header.name = "ref_var.exr";
+  plain.header.plain = variance.header.plain = true;
+  for (int y = 0; y < r.height; ++y)
+    for (int x = 0; x < r.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const double mean = r.at(x, y, c), m2 = r.at(x, y, r.channel_index(kMoment2Channels[c]));
+        plain.image.at(x, y, c) = float(mean);
+        variance.image.at(x, y, c) = float(std::max(0.0, m2 - mean * mean) * m / (m - 1));
+      }
+  CompareParams params;
+  params.reference_noise = false;
+  params.worst_count = 1000;
+  const CompareResult from_moments = compare_to_reference(ours, reference, params);
+  const CompareResult from_image = compare_to_reference(ours, plain, params, 0, &variance);
+  EXPECT_EQ(from_image.reference_samples, 0);
+  EXPECT_EQ(from_image.passing, from_moments.passing);
+  EXPECT_EQ(from_image.floored, from_moments.floored);
+  ASSERT_EQ(from_image.worst.size(), from_moments.worst.size());
+  for (std::size_t i = 0; i < from_image.worst.size(); ++i)
+    EXPECT_NEAR(from_image.worst[i].z, from_moments.worst[i].z, 1e-5 * from_moments.worst[i].z);
+  // The reference's noise cannot be added without its sample count: asked for, it is left out.
+  params.reference_noise = true;
+  EXPECT_NEAR(compare_to_reference(ours, plain, params, 0, &variance).worst[0].z,
+              from_moments.worst[0].z, 1e-5 * from_moments.worst[0].z);
+  // Without a variance image a plain reference is refused, naming it.
+  EXPECT_THROW(compare_to_reference(ours, plain, params), UserError);
+  MergePart cropped = variance;
+  cropped.image = crop(variance.image, Window{0, 0, 6, 12});
+  EXPECT_THROW(compare_to_reference(ours, plain, params, 0, &cropped), UserError);
+}
+
+// Mitsuba's X, Y, Z: on one pixel the statistic by hand. Ours (1, 0, 0) against a black
+// reference of per-sample variance (v, v, v), n = 100: X = 0.412453, Y = 0.212671,
+// Z = 0.019334; the variance converted as a colour gives v times the matrix's row sums
+// (0.950456, 1, 1.088754), floored after the conversion.
+TEST_F(CompareTest, XyzChannelsAsMitsubaConvertsThem) {
+  auto one_pixel = [](const char* name, float r, float g, float b) {
+    MergePart p;
+    p.header.name = name;
+    p.header.plain = true;
+    p.image = Image::rgb(1, 1);
+    p.image.at(0, 0, 0) = r;
+    p.image.at(0, 0, 1) = g;
+    p.image.at(0, 0, 2) = b;
+    return p;
+  };
+  const MergePart ours = one_pixel("ours.exr", 1, 0, 0), black = one_pixel("ref.exr", 0, 0, 0);
+  CompareParams params = mitsuba_compare_params();
+  params.worst_count = 3;
+  const MergePart unit = one_pixel("var.exr", 1, 1, 1);
+  CompareResult r = compare_to_reference(ours, black, params, 100, &unit);
+  ASSERT_EQ(r.worst.size(), 3u);
+  const double row_sums[3] = {0.950456, 1.0, 1.088754};
+  const double xyz[3] = {0.412453, 0.212671, 0.019334};
+  for (const PixelComparison& pc : r.worst) {
+    EXPECT_NEAR(pc.ours, xyz[pc.channel], 1e-7);
+    EXPECT_NEAR(pc.z, xyz[pc.channel] * std::sqrt(100 / row_sums[pc.channel]), 1e-6);
+  }
+  EXPECT_EQ(r.floored, 0);
+  // v = 1e-5: each converted variance is below the floor 1e-4 and raised to it.
+  const MergePart tiny = one_pixel("var.exr", 1e-5f, 1e-5f, 1e-5f);
+  r = compare_to_reference(ours, black, params, 100, &tiny);
+  EXPECT_EQ(r.floored, 3);
+  EXPECT_NEAR(r.worst[0].z, 0.412453 * std::sqrt(100 / 1e-4), 1e-3);
+  // In R, G, B the same pixel fails in R only, with z = 1 * sqrt(100 / 1).
+  params.xyz = false;
+  r = compare_to_reference(ours, black, params, 100, &unit);
+  EXPECT_EQ(r.worst[0].channel, 0);
+  EXPECT_NEAR(r.worst[0].z, 10, 1e-9);
+  EXPECT_EQ(r.worst[1].z, 0);
+}
+
+TEST_F(CompareTest, MeanRatio) {
+  Scene s = plane();
+  const MergePart reference = part(s, 256, 1);
+  MergePart ours = part(s, 256, 2);
+  const double same = compare_to_reference(ours, reference, {}).mean_ratio();
+  EXPECT_NEAR(same, 1, 2e-3);
+  scale(ours, 1.01f);
+  EXPECT_NEAR(compare_to_reference(ours, reference, {}).mean_ratio(), 1.01 * same, 1e-6);
+}
+
 TEST_F(CompareTest, SidakLevelAndRefusals) {
   Scene s = plane();
   const MergePart reference = part(s, 8, 1);

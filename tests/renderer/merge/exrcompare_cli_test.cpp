@@ -53,5 +53,44 @@ TEST_F(ExrcompareCli, PassFailAndUsage) {
   EXPECT_CONTAINS(out, "--alpha 2");
 }
 
+// Mitsuba's files: a plain reference and its variance image, tested in X, Y, Z. Mitsuba's
+// statistic leaves the reference's noise out, so the reference has 7 times our samples.
+TEST_F(ExrcompareCli, MitsubaReferenceAndVarianceImage) {
+  PartSpec plain_spec{"ref.exr", 0, 896};
+  plain_spec.moments = false;
+  Image reference = make_part_image(samples, plain_spec);
+  Image variance = Image::rgb(reference.width, reference.height);
+  const std::vector<SampleRange> range{{0, 896}};
+  for (int y = 0; y < reference.height; ++y)
+    for (int x = 0; x < reference.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const int p = y * reference.width + x;
+        const double mean = samples.mean(p, c, range);
+        variance.at(x, y, c) = float(samples.mean(p, c, range, true) - mean * mean);
+      }
+  reference.attributes.clear();  // as another renderer writes it: no darkroom:* fields
+  write_image(path("plain_ref.exr"), reference);
+  write_image(path("plain_ref_var.exr"), variance);
+  const std::string ours = write_part({"ours.exr", 896, 1024});
+  const std::string args = " " + path("plain_ref.exr") + " --reference-variance " +
+                           path("plain_ref_var.exr");
+  std::string out;
+  EXPECT_EQ(exrcompare("--mitsuba " + ours + args, &out), 0) << out;
+  EXPECT_CONTAINS(out, "PASS: 90 of 90 pixel channels pass");
+  EXPECT_CONTAINS(out, "128 vs the reference's variance image samples");
+  EXPECT_CONTAINS(out, "mean ratio ");
+  const std::string bright = write_part({"bright.exr", 896, 1024}, 1.2f);
+  EXPECT_EQ(exrcompare("--mitsuba " + bright + args, &out), 1) << out;
+  const std::size_t at = out.find("mean ratio ");
+  ASSERT_NE(at, std::string::npos) << out;
+  EXPECT_NEAR(std::stod(out.substr(at + 11)), 1.2, 0.02) << out;
+  // The worst pixels name X, Y, Z channels.
+  EXPECT_TRUE(out.find(") X: ") != std::string::npos || out.find(") Y: ") != std::string::npos ||
+              out.find(") Z: ") != std::string::npos)
+      << out;
+  EXPECT_EQ(exrcompare("--mitsuba " + ours + " " + path("plain_ref.exr"), &out), 2) << out;
+  EXPECT_CONTAINS(out, "or a variance image");
+}
+
 }  // namespace
 }  // namespace darkroom::testing
