@@ -33,6 +33,7 @@ add_library(darkroom_renderer
   bsdf/mitsuba_plastic.cpp
   bsdf/mitsuba_phong.cpp
   bsdf/rough_plastic.cpp
+  bsdf/shading_frame.cpp
   shape/triangle_mesh.cpp
   shape/sphere.cpp
   shape/disk.cpp

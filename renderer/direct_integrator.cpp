@@ -4,6 +4,7 @@
 // n_l, n_b samples per technique). No indirect light; unbiased for the one-bounce integral.
 #include <cmath>
 
+#include "renderer/bsdf/shading_frame.h"
 #include "renderer/integrator.h"
 #include "renderer/sampling.h"
 
@@ -48,7 +49,7 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng,
   result.albedo = bsdf_albedo(bsdf, sp.texture_coords());
   result.normal = sp.ns;
 
-  const Frame frame(sp.ns);
+  const ShadingFrame frame = shading_frame(bsdf, sp, wo_world);
   const V3f wo = frame.to_local(wo_world);
   const float n_light = float(settings.emitter_samples), n_bsdf = float(settings.bsdf_samples);
   // A delta BSDF reflects no light-sampled direction: all its light comes from BSDF samples.

@@ -299,6 +299,8 @@ SurfacePoint EmbreeScene::surface(const RayHit& hit, const V3f& o, const V3f& d)
                           transform_vector(instance.world_to_group, d));
     const M44f normal_to_world = instance.world_to_group.transposed();
     sp.p = transform_point(instance.to_world, sp.p);
+    sp.dpdu = transform_vector(instance.to_world, sp.dpdu);
+    sp.dpdv = transform_vector(instance.to_world, sp.dpdv);
     V3f ng, ns;
     normal_to_world.multDirMatrix(sp.ng, ng);
     normal_to_world.multDirMatrix(sp.ns, ns);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "renderer/bsdf/shading_frame.h"
 #include "renderer/sampling.h"
 
 namespace darkroom {
@@ -90,7 +91,7 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng,
     }
     if (max_depth >= 0 && depth >= max_depth) break;
 
-    Frame frame(sp.ns);
+    const ShadingFrame frame = shading_frame(bsdf, sp, wo_world);
     V3f wo = frame.to_local(wo_world);
 
     // Next-event estimation: a path one segment longer, allowed since depth + 1 <= max_depth.

@@ -176,6 +176,10 @@ struct SurfacePoint {
   V3f ng;  // geometric normal of the front side
   V3f ns;  // shading normal, on the side of ng
   V2f uv;
+  // Mitsuba's dp_du and dp_dv: the position's derivatives along the uv parameterisation (for a
+  // mesh without uvs, Duff et al.'s basis around the face normal), world space. The shading
+  // frame's tangent (shading_frame.h) and bump maps follow them.
+  V3f dpdu{0, 0, 0}, dpdv{0, 0, 0};
   V3f p_object{0, 0, 0};  // p in the shape's object space (EmbreeScene::surface fills it)
   TextureCoords texture_coords() const { return {uv, p_object}; }
 };

@@ -26,6 +26,7 @@ struct Roughness {
   MicrofacetType type = MicrofacetType::Beckmann;
   Texture alpha_u{ConstantTexture{Color(0.1f)}};
   Texture alpha_v{ConstantTexture{Color(0.1f)}};
+  bool anisotropic = false;  // alpha_u and alpha_v given apart: the frame's tangent matters
 };
 
 // The distribution at a surface point; alphas clamped to >= 1e-4 as Mitsuba does.

@@ -76,10 +76,11 @@ Roughness read_roughness(BuildContext& ctx, SceneObject& o) {
     if ((!o.has("alpha_u") && o.children_with("texture", "alpha_u").empty()) ||
         (!o.has("alpha_v") && o.children_with("texture", "alpha_v").empty()))
       fail_at(o.where, "both 'alpha_u' and 'alpha_v' must be given");
-    r.alpha_u = build_texture_parameter(ctx, o, "alpha_u", Color(0.1f));
-    r.alpha_v = build_texture_parameter(ctx, o, "alpha_v", Color(0.1f));
+    r.alpha_u = build_scalar_texture_parameter(ctx, o, "alpha_u", 0.1f);
+    r.alpha_v = build_scalar_texture_parameter(ctx, o, "alpha_v", 0.1f);
+    r.anisotropic = true;
   } else {
-    r.alpha_u = r.alpha_v = build_texture_parameter(ctx, o, "alpha", Color(0.1f));
+    r.alpha_u = r.alpha_v = build_scalar_texture_parameter(ctx, o, "alpha", 0.1f);
   }
   return r;
 }

@@ -54,6 +54,9 @@ int build_bsdf(BuildContext& ctx, SceneObject& object);
 // A colour parameter that may also be a nested or referenced <texture name="...">.
 Texture build_texture_parameter(BuildContext& ctx, SceneObject& owner, const std::string& name,
                                 const Color& fallback);
+// The same for a parameter Mitsuba reads as a scalar (the texture's eval_1), e.g. a roughness.
+Texture build_scalar_texture_parameter(BuildContext& ctx, SceneObject& owner,
+                                       const std::string& name, float fallback);
 // A shape, or for an instance the records of its shapegroup's shapes, into ctx.scene.
 void build_shape(BuildContext& ctx, SceneObject& object);
 // A shape that is neither a shapegroup nor an instance, in the space its to_world leads to (the

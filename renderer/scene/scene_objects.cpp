@@ -221,6 +221,17 @@ Texture build_texture_parameter(BuildContext& ctx, SceneObject& owner, const std
   return ConstantTexture{owner.get_color(name, fallback)};
 }
 
+Texture build_scalar_texture_parameter(BuildContext& ctx, SceneObject& owner,
+                                       const std::string& name, float fallback) {
+  Texture texture = build_texture_parameter(ctx, owner, name, Color(fallback));
+  // Mitsuba 3's checkerboard.cpp gives a scalar lookup (eval_1: roughness, opacity, weights)
+  // color0 where the colour lookup (eval) gives color1 and vice versa; Mitsuba 3 files are
+  // written against that.
+  auto* checks = std::get_if<CheckerboardTexture>(&texture);
+  if (checks && owner.mitsuba3) std::swap(checks->color0, checks->color1);
+  return texture;
+}
+
 int build_bsdf(BuildContext& ctx, SceneObject& object) {
   auto cached = ctx.bsdf_index.find(&object);
   if (cached != ctx.bsdf_index.end()) return cached->second;
@@ -233,7 +244,7 @@ int build_bsdf(BuildContext& ctx, SceneObject& object) {
       bsdf.two_sided = true;
     } else {
       if (bsdf.opacity) fail_at(model->where, "a mask inside a mask is not supported");
-      bsdf.opacity = build_texture_parameter(ctx, *model, "opacity", Color(0.5f));
+      bsdf.opacity = build_scalar_texture_parameter(ctx, *model, "opacity", 0.5f);
     }
     SceneObject& inner = inner_bsdf(*model);
     model->report_unused(ctx.scene.warnings);

@@ -94,6 +94,17 @@ SurfacePoint disk_surface(const Disk& disk, const V3f& near_point, bool flip) {
   }
   if (phi < 0) phi += 2 * kPi;
   sp.uv = V2f(std::min(r, 1.0f), phi / (2 * kPi));
+  // Mitsuba 3's disk.cpp: dp/du = to_world (cos phi, sin phi, 0), dp/dv = to_world (-sin phi,
+  // cos phi, 0) (dp/dv without the 2 pi of v's range, as Mitsuba has it).
+  const float c = std::cos(phi), s = std::sin(phi);
+  if (disk.circular) {
+    const V3f y_axis = cross(disk.normal, disk.x_axis);
+    sp.dpdu = (disk.x_axis * c + y_axis * s) * disk.radius;
+    sp.dpdv = (y_axis * c - disk.x_axis * s) * disk.radius;
+  } else {
+    sp.dpdu = transform_vector(disk.to_world, V3f(c, s, 0));
+    sp.dpdv = transform_vector(disk.to_world, V3f(-s, c, 0));
+  }
   return sp;
 }
 

@@ -17,6 +17,12 @@ SurfacePoint sphere_surface(const Sphere& sphere, const V3f& near_point, bool fl
   float phi = std::atan2(n.y, n.x);
   if (phi < 0) phi += 2 * kPi;
   sp.uv = V2f(phi / (2 * kPi), std::acos(std::clamp(n.z, -1.0f, 1.0f)) / kPi);
+  // Mitsuba 3's sphere.cpp: dp/du = 2 pi r (-y, x, 0), dp/dv = pi r (z cos phi, z sin phi, -rd),
+  // rd = sqrt(x^2 + y^2); at the poles dp/dv = pi r (1, 0, 0).
+  const float rd = std::sqrt(n.x * n.x + n.y * n.y);
+  sp.dpdu = V3f(-n.y, n.x, 0) * (2 * kPi * sphere.radius);
+  sp.dpdv = (rd > 0 ? V3f(n.z * n.x / rd, n.z * n.y / rd, -rd) : V3f(1, 0, 0)) *
+            (kPi * sphere.radius);
   return sp;
 }
 

@@ -23,10 +23,28 @@ SurfacePoint mesh_surface(const TriangleMesh& mesh, std::uint32_t triangle, floa
       sp.ns = dot(n, sp.ng) < 0 ? -n : n;
     }
   }
+  // Mitsuba 3 (mesh.cpp, up to 3.7): dp/du and dp/dv of the triangle's uv map where it has
+  // one, else the face normal's orthonormal basis.
+  bool tangents = false;
   if (!mesh.uvs.empty()) {
-    sp.uv = mesh.uvs[idx[0]] * w + mesh.uvs[idx[1]] * u + mesh.uvs[idx[2]] * v;
+    const V2f &uv0 = mesh.uvs[idx[0]], &uv1 = mesh.uvs[idx[1]], &uv2 = mesh.uvs[idx[2]];
+    sp.uv = uv0 * w + uv1 * u + uv2 * v;
+    const V2f duv1 = uv1 - uv0, duv2 = uv2 - uv0;
+    const float det = duv1.x * duv2.y - duv1.y * duv2.x;
+    if (det != 0) {
+      const V3f dp1 = p1 - p0, dp2 = p2 - p0;
+      const float inv = 1 / det;
+      sp.dpdu = (dp1 * duv2.y - dp2 * duv1.y) * inv;
+      sp.dpdv = (dp2 * duv1.x - dp1 * duv2.x) * inv;
+      tangents = true;
+    }
   } else {
     sp.uv = V2f(u, v);
+  }
+  if (!tangents) {
+    const Frame basis(flip ? -sp.ng : sp.ng);
+    sp.dpdu = basis.s;
+    sp.dpdv = basis.t;
   }
   return sp;
 }

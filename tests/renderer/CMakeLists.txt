@@ -27,6 +27,7 @@ darkroom_add_gtest(renderer_test LABELS unit
     instance_test.cpp
     sampler_test.cpp
     compare_test.cpp
+    shading_frame_test.cpp
     mitsuba3_scene_test.cpp
     sun_floor_test.cpp
     radiance_experiment_test.cpp

@@ -179,5 +179,35 @@ TEST_F(BsdfParserTest, WrappersTwosidedAndMask) {
   EXPECT_NE(e.find("s.xml:3: twosided cannot wrap 'dielectric'"), std::string::npos) << e;
 }
 
+// Mitsuba 3's checkerboard gives a scalar lookup (roughness, opacity) color0 where a colour
+// lookup gives color1: in Mitsuba 3 files the scalar uses get the colours swapped, in 0.6 files
+// and colour uses they stay.
+TEST_F(BsdfParserTest, CheckerboardAsAScalarSwapsItsColoursInMitsuba3Files) {
+  const std::string checks =
+      "<texture type=\"checkerboard\" name=\"{}\"><float name=\"color0\" value=\"0.05\"/>"
+      "<float name=\"color1\" value=\"0.3\"/></texture>";
+  auto colours = [](const Texture& t) {
+    const auto& c = std::get<CheckerboardTexture>(t);
+    return std::make_pair(c.color0.x, c.color1.x);
+  };
+  Bsdf b = load("<bsdf type=\"roughconductor\">" + fmt::format(fmt::runtime(checks), "alpha_u") +
+                fmt::format(fmt::runtime(checks), "alpha_v") + "</bsdf>");
+  const auto& rough = std::get<RoughConductorBsdf>(b.model).roughness;
+  EXPECT_EQ(colours(rough.alpha_u), std::make_pair(0.3f, 0.05f));
+  EXPECT_EQ(colours(rough.alpha_v), std::make_pair(0.3f, 0.05f));
+  EXPECT_TRUE(rough.anisotropic);
+  b = load("<bsdf type=\"mask\">" + fmt::format(fmt::runtime(checks), "opacity") +
+           "<bsdf type=\"diffuse\">" + fmt::format(fmt::runtime(checks), "reflectance") +
+           "</bsdf></bsdf>");
+  EXPECT_EQ(colours(*b.opacity), std::make_pair(0.3f, 0.05f));
+  EXPECT_EQ(colours(std::get<DiffuseBsdf>(b.model).reflectance), std::make_pair(0.05f, 0.3f));
+  b = load("<bsdf type=\"roughconductor\">" + fmt::format(fmt::runtime(checks), "alpha") +
+               "</bsdf>",
+           "0.6.0");
+  EXPECT_EQ(colours(std::get<RoughConductorBsdf>(b.model).roughness.alpha_u),
+            std::make_pair(0.05f, 0.3f));
+  EXPECT_FALSE(std::get<RoughConductorBsdf>(b.model).roughness.anisotropic);
+}
+
 }  // namespace
 }  // namespace darkroom::testing
