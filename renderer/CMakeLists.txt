@@ -34,6 +34,9 @@ add_library(darkroom_renderer
   bsdf/mitsuba_phong.cpp
   bsdf/rough_plastic.cpp
   bsdf/shading_frame.cpp
+  bsdf/principled_lobes.cpp
+  bsdf/principled.cpp
+  bsdf/principled_thin.cpp
   shape/triangle_mesh.cpp
   shape/sphere.cpp
   shape/disk.cpp

@@ -21,6 +21,8 @@ bool to_front(const Bsdf& bsdf, V3f& wo, V3f& wi) {
   return wo.z > 0 && wi.z > 0;
 }
 
+V3f mirrored(const V3f& w) { return V3f(w.x, w.y, -w.z); }
+
 float opacity_at(const Bsdf& bsdf, const TextureCoords& uv) {
   if (!bsdf.opacity) return 1;
   return std::clamp(luminance(eval_texture(*bsdf.opacity, uv)), 0.0f, 1.0f);
@@ -31,6 +33,8 @@ Color model_eval(const Bsdf& bsdf, const V3f& wo_in, const V3f& wi_in, const Tex
       [&](const auto& m) -> Color {
         if constexpr (kTransmitsV<std::decay_t<decltype(m)>>) {
           if (wo_in.z == 0 || wi_in.z == 0) return Color(0);
+          if (bsdf.two_sided && wo_in.z < 0)  // a principled without transmission
+            return eval(m, mirrored(wo_in), mirrored(wi_in), uv);
           return eval(m, wo_in, wi_in, uv);
         } else {
           V3f wo = wo_in, wi = wi_in;
@@ -46,6 +50,7 @@ float model_pdf(const Bsdf& bsdf, const V3f& wo_in, const V3f& wi_in, const Text
       [&](const auto& m) -> float {
         if constexpr (kTransmitsV<std::decay_t<decltype(m)>>) {
           if (wo_in.z == 0 || wi_in.z == 0) return 0;
+          if (bsdf.two_sided && wo_in.z < 0) return pdf(m, mirrored(wo_in), mirrored(wi_in), uv);
           return pdf(m, wo_in, wi_in, uv);
         } else {
           V3f wo = wo_in, wi = wi_in;
@@ -62,8 +67,10 @@ std::optional<BsdfSample> model_sample(const Bsdf& bsdf, const V3f& wo_in, const
       [&](const auto& m) -> std::optional<BsdfSample> {
         if (wo_in.z == 0) return std::nullopt;
         if constexpr (kTransmitsV<std::decay_t<decltype(m)>>) {
-          auto s = sample(m, wo_in, uv, u, u_lobe);
+          const bool flipped = bsdf.two_sided && wo_in.z < 0;
+          auto s = sample(m, flipped ? mirrored(wo_in) : wo_in, uv, u, u_lobe);
           if (!s || s->wi.z == 0 || s->pdf <= 0) return std::nullopt;
+          if (flipped) s->wi = mirrored(s->wi);
           return s;
         } else {
           V3f wo = wo_in;
@@ -115,6 +122,8 @@ bool bsdf_is_delta(const Bsdf& bsdf) {
 }
 
 bool bsdf_transmits(const BsdfModel& model) {
+  if (const auto* principled = std::get_if<PrincipledBsdf>(&model))
+    return principled->spec_trans_given;
   return std::visit([](const auto& m) { return kTransmitsV<std::decay_t<decltype(m)>>; }, model);
 }
 
@@ -123,6 +132,8 @@ Color bsdf_albedo(const Bsdf& bsdf, const TextureCoords& uv) {
       [&](const auto& m) -> Color {
         if constexpr (requires { m.diffuse; })
           return eval_texture(m.diffuse, uv);
+        else if constexpr (requires { m.base_color; })
+          return eval_texture(m.base_color, uv);
         else if constexpr (requires { m.reflectance; })
           return eval_texture(m.reflectance, uv);
         else

@@ -4,8 +4,9 @@
 // path (towards the camera), wi is the sampled direction (towards the light): Mitsuba's si.wi is
 // our wo. Reflection-only models see the front side only: the dispatchers below take care of
 // sides (Mitsuba's convention: a BSDF is black seen from the back unless wrapped in `twosided`)
-// and of reflection-only (wi on wo's side). Models with kTransmits (the dielectrics) are
-// two-sided by nature and get wo and wi on either side, as Mitsuba's dielectrics.
+// and of reflection-only (wi on wo's side). Models with kTransmits (the dielectrics, the
+// principled ones) get wo and wi on either side, as Mitsuba's dielectrics, and see sides
+// themselves.
 //   eval   -> f(wo, wi), the BSDF value *without* the cosine. Reflection: eval(wo, wi) ==
 //             eval(wi, wo). Transmission carries Mitsuba's radiance scaling (1/eta^2 on entering
 //             a denser medium), so there eval(wo, wi) / n(wo)^2 == eval(wi, wo) / n(wi)^2, n the
@@ -162,11 +163,53 @@ struct RoughPlasticBsdf {
 void prepare(MitsubaPlasticBsdf& plastic);
 void prepare(RoughPlasticBsdf& plastic);
 
+// Mitsuba 3's `principled`: Burley's Disney BSDF in Mitsuba's parameterisation (principled.cpp
+// there): a diffuse lobe with retro-reflection, flatness and sheen, weighted (1 - metallic)
+// (1 - spec_trans); a GGX specular lobe whose Fresnel blends the dielectric's (eta) with
+// Schlick's of the base colour (metallic) and of its tint (spec_tint); GGX transmission of
+// weight (1 - metallic) spec_trans tinted by sqrt(base_color); a GTR1 clearcoat. Every scalar is
+// a texture read as Mitsuba's eval_1; defaults are Mitsuba's. eta comes from `specular`
+// (2 / (1 - sqrt(0.08 specular)) - 1) unless given.
+struct PrincipledBsdf {
+  static constexpr bool kTransmits = true;  // the back side sees the interface only
+  Texture base_color{ConstantTexture{Color(0.5f)}};
+  Texture roughness{ConstantTexture{Color(0.5f)}};
+  Texture anisotropic{ConstantTexture{Color(0)}}, metallic{ConstantTexture{Color(0)}};
+  Texture spec_trans{ConstantTexture{Color(0)}}, spec_tint{ConstantTexture{Color(0)}};
+  Texture sheen{ConstantTexture{Color(0)}}, sheen_tint{ConstantTexture{Color(0)}};
+  Texture flatness{ConstantTexture{Color(0)}};
+  Texture clearcoat{ConstantTexture{Color(0)}}, clearcoat_gloss{ConstantTexture{Color(0)}};
+  float eta = 1.5f;  // Mitsuba's specular = 0.5
+  // Mitsuba's lobe sampling rates (relative weights of the lobes' choice).
+  float specular_rate = 1, clearcoat_rate = 1, diffuse_rate = 1;
+  bool anisotropic_given = false;  // the scene names `anisotropic`: the tangent frame matters
+  bool spec_trans_given = false;   // it names `spec_trans`: it transmits (twosided refuses it)
+};
+
+// Mitsuba 3's `principledthin`: the same lobes on a thin sheet seen alike from both sides
+// (principledthin.cpp there): diffuse reflection and transmission (diff_trans in [0, 2]),
+// GGX reflection and a GGX "transmission" through the sheet (reflected and mirrored to the
+// other side, its roughness scaled by 0.65 eta - 0.35; Burley 2015, fig. 15), weighted by
+// spec_trans; no clearcoat, no metallic.
+struct PrincipledThinBsdf {
+  static constexpr bool kTransmits = true;
+  Texture base_color{ConstantTexture{Color(0.5f)}};
+  Texture roughness{ConstantTexture{Color(0.5f)}};
+  Texture anisotropic{ConstantTexture{Color(0)}}, spec_trans{ConstantTexture{Color(0)}};
+  Texture spec_tint{ConstantTexture{Color(0)}}, sheen{ConstantTexture{Color(0)}};
+  Texture sheen_tint{ConstantTexture{Color(0)}}, flatness{ConstantTexture{Color(0)}};
+  Texture diff_trans{ConstantTexture{Color(0)}};
+  Texture eta{ConstantTexture{Color(1.5f)}};
+  float specular_reflectance_rate = 1, specular_transmittance_rate = 1;
+  float diffuse_reflectance_rate = 1, diffuse_transmittance_rate = 1;
+  bool anisotropic_given = false;
+};
+
 using BsdfModel =
     std::variant<DiffuseBsdf, MirrorBsdf, PlasticBsdf, PhongBsdf, BlinnPhongBsdf,
                  BlinnMicrofacetBsdf, DielectricBsdf, ThinDielectricBsdf, RoughDielectricBsdf,
                  ConductorBsdf, RoughConductorBsdf, MitsubaPlasticBsdf, RoughPlasticBsdf,
-                 MitsubaPhongBsdf>;
+                 MitsubaPhongBsdf, PrincipledBsdf, PrincipledThinBsdf>;
 
 struct Bsdf {
   BsdfModel model;
@@ -230,6 +273,8 @@ DARKROOM_DECLARE_BSDF(RoughConductorBsdf)
 DARKROOM_DECLARE_BSDF(MitsubaPlasticBsdf)
 DARKROOM_DECLARE_BSDF(RoughPlasticBsdf)
 DARKROOM_DECLARE_BSDF(MitsubaPhongBsdf)
+DARKROOM_DECLARE_BSDF(PrincipledBsdf)
+DARKROOM_DECLARE_BSDF(PrincipledThinBsdf)
 #undef DARKROOM_DECLARE_BSDF
 // Probability that sample() picks the delta coat lobe of Mitsuba's plastic for this wo.
 float plastic_specular_probability(const MitsubaPlasticBsdf&, float cos_wo);
@@ -241,7 +286,8 @@ std::optional<BsdfSample> bsdf_sample(const Bsdf& bsdf, const V3f& wo, const Tex
                                       float u_lobe);
 // True when the BSDF has only delta lobes (light sampling cannot help).
 bool bsdf_is_delta(const Bsdf& bsdf);
-// True when the model refracts or passes light to the other side (not allowed in `twosided`).
+// True when the model refracts or passes light to the other side (not allowed in `twosided`;
+// a principled without spec_trans is reflective and may be two-sided).
 bool bsdf_transmits(const BsdfModel& model);
 // A colour for the albedo AOV: the model's reflectance parameter at uv.
 Color bsdf_albedo(const Bsdf& bsdf, const TextureCoords& uv);

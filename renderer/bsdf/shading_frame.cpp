@@ -22,6 +22,8 @@ bool bsdf_is_anisotropic(const Bsdf& bsdf) {
       [](const auto& m) {
         if constexpr (requires { m.roughness.anisotropic; })
           return m.roughness.anisotropic;
+        else if constexpr (requires { m.anisotropic_given; })
+          return m.anisotropic_given;
         else
           return false;
       },

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 
 #include "renderer/bsdf/ior.h"
 #include "renderer/scene/scene_builder.h"
@@ -128,6 +129,75 @@ T read_dielectric(BuildContext& ctx, SceneObject& o, bool must_differ) {
   return b;
 }
 
+// Mitsuba's get_flag (principledhelpers.h): a lobe is on when the scene names its parameter,
+// unless as the number 0.
+bool names_lobe(SceneObject& o, const std::string& name) {
+  if (!o.children_with("texture", name).empty()) return true;
+  Property* p = o.find(name);
+  return p && !(std::holds_alternative<double>(p->value) && std::get<double>(p->value) == 0);
+}
+
+float sampling_rate(SceneObject& o, const std::string& name) {
+  const double rate = o.get_float(name, 1);
+  if (!(rate >= 0)) fail_at(o.where, fmt::format("'{}' must be >= 0", name));
+  return float(rate);
+}
+
+PrincipledBsdf read_principled(BuildContext& ctx, SceneObject& o) {
+  PrincipledBsdf b;
+  b.base_color = build_texture_parameter(ctx, o, "base_color", Color(0.5f));
+  b.roughness = build_scalar_texture_parameter(ctx, o, "roughness", 0.5f);
+  b.anisotropic_given = names_lobe(o, "anisotropic");
+  b.spec_trans_given = names_lobe(o, "spec_trans");
+  b.anisotropic = build_scalar_texture_parameter(ctx, o, "anisotropic", 0);
+  b.spec_trans = build_scalar_texture_parameter(ctx, o, "spec_trans", 0);
+  b.sheen = build_scalar_texture_parameter(ctx, o, "sheen", 0);
+  b.sheen_tint = build_scalar_texture_parameter(ctx, o, "sheen_tint", 0);
+  b.flatness = build_scalar_texture_parameter(ctx, o, "flatness", 0);
+  b.spec_tint = build_scalar_texture_parameter(ctx, o, "spec_tint", 0);
+  b.metallic = build_scalar_texture_parameter(ctx, o, "metallic", 0);
+  b.clearcoat = build_scalar_texture_parameter(ctx, o, "clearcoat", 0);
+  b.clearcoat_gloss = build_scalar_texture_parameter(ctx, o, "clearcoat_gloss", 0);
+  b.specular_rate = sampling_rate(o, "main_specular_sampling_rate");
+  b.clearcoat_rate = sampling_rate(o, "clearcoat_sampling_rate");
+  b.diffuse_rate = sampling_rate(o, "diffuse_reflectance_sampling_rate");
+  // eta and specular are one parameter in two forms (Mitsuba's principled.cpp).
+  if (o.has("eta") && o.has("specular"))
+    fail_at(o.where, "principled: give either 'eta' or 'specular', not both");
+  if (o.has("eta")) {
+    b.eta = float(o.get_float("eta", 1.5));
+    if (!(b.eta > 0)) fail_at(o.where, "principled: 'eta' must be positive");
+    if (b.spec_trans_given && b.eta == 1) b.eta = 1.001f;  // no interface to refract at
+  } else {
+    double specular = o.get_float("specular", 0.5);
+    if (!(specular >= 0 && specular < 12.5))
+      fail_at(o.where, "principled: 'specular' must be in [0, 12.5)");
+    if (b.spec_trans_given && specular == 0) specular = 1e-3;
+    b.eta = float(2 / (1 - std::sqrt(0.08 * specular)) - 1);
+  }
+  return b;
+}
+
+PrincipledThinBsdf read_principled_thin(BuildContext& ctx, SceneObject& o) {
+  PrincipledThinBsdf b;
+  b.base_color = build_texture_parameter(ctx, o, "base_color", Color(0.5f));
+  b.roughness = build_scalar_texture_parameter(ctx, o, "roughness", 0.5f);
+  b.anisotropic_given = names_lobe(o, "anisotropic");
+  b.anisotropic = build_scalar_texture_parameter(ctx, o, "anisotropic", 0);
+  b.spec_trans = build_scalar_texture_parameter(ctx, o, "spec_trans", 0);
+  b.spec_tint = build_scalar_texture_parameter(ctx, o, "spec_tint", 0);
+  b.sheen = build_scalar_texture_parameter(ctx, o, "sheen", 0);
+  b.sheen_tint = build_scalar_texture_parameter(ctx, o, "sheen_tint", 0);
+  b.flatness = build_scalar_texture_parameter(ctx, o, "flatness", 0);
+  b.diff_trans = build_scalar_texture_parameter(ctx, o, "diff_trans", 0);
+  b.eta = build_scalar_texture_parameter(ctx, o, "eta", 1.5f);
+  b.specular_reflectance_rate = sampling_rate(o, "specular_reflectance_sampling_rate");
+  b.specular_transmittance_rate = sampling_rate(o, "specular_transmittance_sampling_rate");
+  b.diffuse_reflectance_rate = sampling_rate(o, "diffuse_reflectance_sampling_rate");
+  b.diffuse_transmittance_rate = sampling_rate(o, "diffuse_transmittance_sampling_rate");
+  return b;
+}
+
 }  // namespace
 
 std::optional<BsdfModel> build_mitsuba_bsdf(BuildContext& ctx, SceneObject& o) {
@@ -164,6 +234,8 @@ std::optional<BsdfModel> build_mitsuba_bsdf(BuildContext& ctx, SceneObject& o) {
     prepare(b);
     return b;
   }
+  if (type == "principled") return read_principled(ctx, o);
+  if (type == "principledthin") return read_principled_thin(ctx, o);
   if (type == "roughplastic") {
     RoughPlasticBsdf b;
     b.eta = relative_ior(o, "polypropylene", true);

@@ -82,8 +82,9 @@ void fov_tangents(const SceneObject& object, FieldOfView fov, double aspect, flo
 // A free-standing <emitter> (scene_emitters.cpp).
 void build_emitter(BuildContext& ctx, SceneObject& object);
 
-// Mitsuba's dielectric, thindielectric, roughdielectric, conductor, roughconductor, roughplastic
-// and (in Mitsuba 3 files) plastic (bsdf_objects.cpp); nullopt for any other type.
+// Mitsuba's dielectric, thindielectric, roughdielectric, conductor, roughconductor, roughplastic,
+// principled, principledthin and (in Mitsuba 3 files) plastic (bsdf_objects.cpp); nullopt for
+// any other type.
 std::optional<BsdfModel> build_mitsuba_bsdf(BuildContext& ctx, SceneObject& object);
 // An IOR parameter: a number, or one of Mitsuba's names (find_ior); fallback_name when absent.
 double read_ior(SceneObject& object, const std::string& name, const std::string& fallback_name);

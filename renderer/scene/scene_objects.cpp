@@ -204,7 +204,8 @@ BsdfModel build_model(BuildContext& ctx, SceneObject& o) {
   fail_at(o.where,
           fmt::format("bsdf type '{}' is not supported (diffuse, dielectric, thindielectric, "
                       "roughdielectric, conductor, roughconductor, plastic, roughplastic, "
-                      "twosided, mask; torrey's mirror, phong, blinn, blinn_microfacet)",
+                      "principled, principledthin, twosided, mask; torrey's mirror, phong, "
+                      "blinn, blinn_microfacet)",
                       type));
 }
 

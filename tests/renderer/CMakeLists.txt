@@ -18,6 +18,7 @@ darkroom_add_gtest(renderer_test LABELS unit
     envmap_test.cpp
     texture_test.cpp
     bsdf_mitsuba_test.cpp
+    bsdf_principled_test.cpp
     bsdf_parser_test.cpp
     mitsuba3_xml_test.cpp
     direct_integrator_test.cpp

@@ -25,6 +25,10 @@ namespace {
 struct Case {
   std::string name;
   Bsdf bsdf;
+  // Where a model is not energy conserving or reciprocal by its definition (Mitsuba's
+  // principled ones), the bound its albedo keeps and whether transmission is reciprocal.
+  double albedo_bound = 1;
+  bool reciprocal_transmission = true;
 };
 
 Bsdf one_sided(BsdfModel model) { return Bsdf{std::move(model), false, std::nullopt}; }
@@ -84,6 +88,46 @@ std::vector<Case> cases() {
   rough.distribution = Microfacet{ggx, 0.4f, 0.4f};
   prepare(rough);
   list.push_back({"roughplastic_ggx_nonlinear", one_sided(rough)});
+  auto constant = [](float v) { return Texture{ConstantTexture{Color(v)}}; };
+  PrincipledBsdf principled;  // every reflecting lobe at once
+  principled.base_color = grey;
+  principled.roughness = constant(0.3f);
+  principled.metallic = constant(0.3f);
+  principled.spec_tint = constant(0.5f);
+  principled.sheen = constant(0.5f);
+  principled.sheen_tint = constant(0.4f);
+  principled.clearcoat = constant(0.7f);
+  principled.clearcoat_gloss = constant(0.5f);
+  principled.flatness = constant(0.3f);
+  // Burley's model adds its diffuse lobe to the specular one without taking the specular's share
+  // out, and Mitsuba's sheen has no 1/pi (Burley 2012's code has it so too): the albedo passes
+  // 1 at grazing incidence (1.103 at cos 0.22 here; 1.078 without sheen and clearcoat). Where
+  // the model is a microfacet conductor or a Lambertian sheet, bsdf_mitsuba_test holds it to
+  // those exactly.
+  list.push_back({"principled", one_sided(principled), 1.15});
+  list.push_back({"twosided_principled", Bsdf{principled, true, std::nullopt}, 1.15});
+  principled = PrincipledBsdf{};  // transmitting, anisotropic
+  principled.base_color = grey;
+  principled.roughness = constant(0.4f);
+  principled.anisotropic = constant(0.6f);
+  principled.spec_trans = constant(0.7f);
+  principled.metallic = constant(0.1f);
+  principled.eta = 1.4f;
+  principled.spec_trans_given = principled.anisotropic_given = true;
+  list.push_back({"principled_transmitting", one_sided(principled)});
+  PrincipledThinBsdf thin;
+  thin.base_color = grey;
+  thin.roughness = constant(0.6f);
+  thin.anisotropic = constant(0.4f);
+  thin.spec_trans = constant(0.5f);
+  thin.diff_trans = constant(0.8f);
+  thin.sheen = constant(0.6f);
+  thin.spec_tint = constant(0.3f);
+  thin.eta = constant(1.5f);
+  // Mitsuba's thin transmission mirrors wi to wo's side to find the half vector, then checks
+  // each direction's side of the microfacet: swapping wo and wi changes which checks pass near
+  // grazing, so it is not reciprocal there (its reflection is).
+  list.push_back({"principledthin", one_sided(thin), 1, false});
   return list;
 }
 
@@ -92,6 +136,7 @@ float side_ior(const Bsdf& bsdf, const V3f& w) {
   if (w.z >= 0) return 1;
   if (const auto* d = std::get_if<DielectricBsdf>(&bsdf.model)) return d->eta;
   if (const auto* d = std::get_if<RoughDielectricBsdf>(&bsdf.model)) return d->eta;
+  if (const auto* d = std::get_if<PrincipledBsdf>(&bsdf.model)) return d->eta;
   return 1;
 }
 
@@ -158,6 +203,7 @@ TEST(BsdfTest, Reciprocity) {
       V3f a = direction(rng.next_float() * range, rng.next_float() * 6.28f);
       V3f b = direction(rng.next_float() * range, rng.next_float() * 6.28f);
       if (std::fabs(a.z) < 0.02f || std::fabs(b.z) < 0.02f) continue;
+      if (a.z * b.z < 0 && !c.reciprocal_transmission) continue;
       float na = side_ior(c.bsdf, a), nb = side_ior(c.bsdf, b);
       Color fab = bsdf_eval(c.bsdf, a, b, kUv) / (na * na);
       Color fba = bsdf_eval(c.bsdf, b, a, kUv) / (nb * nb);
@@ -226,7 +272,7 @@ TEST(BsdfTest, PdfIntegratesToTheSampledFractionAndEnergyIsConserved) {
         delta_albedo = plastic_specular_probability(*p, wo.z);  // exact: weight 1 per choice
         delta_error = 0;
       }
-      EXPECT_LE(albedo + delta_albedo, 1.0 + 5e-3 + 4 * delta_error)
+      EXPECT_LE(albedo + delta_albedo, c.albedo_bound + 5e-3 + 4 * delta_error)
           << c.name << " wo.z " << wo.z << " smooth " << albedo << " delta " << delta_albedo;
       if (std::holds_alternative<DiffuseBsdf>(c.bsdf.model) && !c.bsdf.opacity) {
         EXPECT_NEAR(albedo, 1.0, 1e-4);
