@@ -128,6 +128,8 @@ SurfacePoint cylinder_surface(const Cylinder& c, const V3f& near_point, bool fli
     float phi = std::atan2(local.y, local.x);
     if (phi < 0) phi += 2 * kPi;
     sp.uv = V2f(phi / (2 * kPi), local.z);
+    sp.dpdu = dp_du * (2 * kPi);
+    sp.dpdv = dp_dv;
     return sp;
   }
   const V3f rel = near_point - c.p0;
@@ -142,6 +144,9 @@ SurfacePoint cylinder_surface(const Cylinder& c, const V3f& near_point, bool fli
   float phi = std::atan2(dot(n, c.y_axis), dot(n, c.x_axis));
   if (phi < 0) phi += 2 * kPi;
   sp.uv = V2f(phi / (2 * kPi), c.length > 0 ? z / c.length : 0);
+  // Mitsuba 3's cylinder.cpp: dp/du = 2 pi r (the tangent around the axis), dp/dv = the axis.
+  sp.dpdu = cross(c.axis, n) * (2 * kPi * c.radius);
+  sp.dpdv = c.axis * c.length;
   return sp;
 }
 

@@ -1,5 +1,5 @@
 // Shading frames as Mitsuba builds them: dp/du and dp/dv of meshes (from their uvs, or the face
-// normal's basis), spheres and disks; the frame's tangent along dp/du for anisotropic models
+// normal's basis), spheres, circular cylinders and disks; the frame's tangent along dp/du for anisotropic models
 // only; and on a render, an anisotropic highlight that turns with the surface's uv map.
 #include "renderer/bsdf/shading_frame.h"
 
@@ -49,7 +49,7 @@ TEST(ShadingFrameTest, MeshDerivativesFollowTheUvMap) {
   expect_near(sp.dpdu, V3f(0, 3, 0), 1e-6f, "flipped dpdu");
 }
 
-TEST(ShadingFrameTest, SphereAndDiskDerivativesAreThoseOfTheirUvMaps) {
+TEST(ShadingFrameTest, AnalyticShapesDerivativesAreThoseOfTheirUvMaps) {
   // Finite differences of the surface point along u and v against dp/du and dp/dv.
   const Sphere sphere{V3f(1, -2, 0.5f), 1.5f};
   auto sphere_at = [&](float u, float v) {
@@ -66,6 +66,27 @@ TEST(ShadingFrameTest, SphereAndDiskDerivativesAreThoseOfTheirUvMaps) {
                 "sphere dpdu");
     expect_near(sp.dpdv, (sphere_at(uv.x, uv.y + h) - sphere_at(uv.x, uv.y - h)) / (2 * h), 2e-2f,
                 "sphere dpdv");
+  }
+  // The circular cylinder: u = phi / 2 pi, v along the axis.
+  Cylinder cylinder;
+  cylinder.p0 = V3f(0.5f, 0, -1);
+  cylinder.axis = normalize(V3f(0, 1, 1));
+  cylinder.x_axis = V3f(1, 0, 0);
+  cylinder.y_axis = cross(cylinder.axis, cylinder.x_axis);
+  cylinder.length = 3;
+  cylinder.radius = 0.7f;
+  auto tube_at = [&](float u, float v) {
+    const float phi = 2 * kPi * u;
+    return cylinder.p0 + cylinder.axis * (v * cylinder.length) +
+           (cylinder.x_axis * std::cos(phi) + cylinder.y_axis * std::sin(phi)) * cylinder.radius;
+  };
+  for (V2f uv : {V2f(0.1f, 0.3f), V2f(0.7f, 0.8f)}) {
+    const SurfacePoint sp = cylinder_surface(cylinder, tube_at(uv.x, uv.y), false);
+    EXPECT_NEAR(sp.uv.x, uv.x, 1e-5f);
+    expect_near(sp.dpdu, (tube_at(uv.x + h, uv.y) - tube_at(uv.x - h, uv.y)) / (2 * h), 2e-2f,
+                "cylinder dpdu");
+    expect_near(sp.dpdv, (tube_at(uv.x, uv.y + h) - tube_at(uv.x, uv.y - h)) / (2 * h), 2e-2f,
+                "cylinder dpdv");
   }
   // The disk: u = r along the radius, dp/dv of unit length in the angle (Mitsuba's scale).
   Disk disk;
