@@ -5,7 +5,8 @@
 # (X, Y, Z; variance floored at 1e-4; two-sided z-test Sidak-corrected at 1%; pass at >= 99.75%
 # of the pixel channels) with the rgb variant's refs/NAME_ref_rgb.exr and its _var.exr, where
 # NAME is the scene file's name without its _INTEGRATOR suffix. Prints one table row per scene:
-# pass fraction, mean ratio ours / reference (sums over all pixel channels, X, Y, Z), result.
+# pass fraction, mean ratio ours / reference (sums over all pixel channels, X, Y, Z) with its
+# standard error (from the reference's variance and our sample count), result.
 # The participating_media folder is left out (render refuses media in one line).
 #
 # Usage: tools/mitsuba_suite.sh [MITSUBA_DATA_DIR] [--only REGEX] [--outdir DIR] [--bin DIR]
@@ -46,7 +47,7 @@ mkdir -p "$outdir"
 outdir=$(cd "$outdir" && pwd)
 scenes=$data/tests/scenes
 
-printf '| scene | pass fraction | mean ratio | result |\n|---|---|---|---|\n'
+printf '| scene | pass fraction | mean ratio ± its standard error | result |\n|---|---|---|---|\n'
 total=0 passed=0
 while IFS= read -r scene; do
   rel=${scene#"$scenes"/}
@@ -81,7 +82,7 @@ while IFS= read -r scene; do
     continue
   fi
   fraction=$(sed -E 's/.*pass \(([0-9.]+%).*/\1/' <<<"$verdict")
-  ratio=$(sed -E 's/.*mean ratio ([0-9.eE+-]+|nan|inf).*/\1/' <<<"$verdict")
+  ratio=$(sed -E 's/.*mean ratio ([0-9.eE+-]+|nan|inf) \+- ([0-9.eE+-]+|nan|inf).*/\1 ± \2/' <<<"$verdict")
   if [[ $status -eq 0 ]]; then
     passed=$((passed + 1))
     printf '| %s | %s | %s | pass |\n' "$id" "$fraction" "$ratio"

@@ -143,7 +143,9 @@ CompareResult compare_to_reference(const MergePart& ours, const MergePart& refer
           v = params.variance_floor;
           ++result.floored;
         }
-        const double spread = std::sqrt(v / n + (reference_noise ? v / m : 0.0));
+        const double spread2 = v / n + (reference_noise ? v / m : 0.0);
+        result.difference_variance += spread2;
+        const double spread = std::sqrt(spread2);
         pc.z = std::fabs(pc.ours - pc.reference) / spread;
         pc.p = std::erfc(pc.z / std::sqrt(2.0));
         if (pc.p > result.corrected_alpha) ++result.passing;

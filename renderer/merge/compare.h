@@ -26,6 +26,7 @@
 // conservative there: it still holds its false-alarm rate, with less power to see a bias.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -65,11 +66,16 @@ struct CompareResult {
   std::int64_t floored = 0;     // whose reference variance was raised to the floor
   double corrected_alpha = 0;   // Sidak's per-test level
   double ours_samples = 0, reference_samples = 0;  // reference_samples 0: unknown (variance image)
-  // Sums of the finite pixel channels tested (both finite), for the ratio of the image means.
-  double ours_sum = 0, reference_sum = 0;
+  // Sums of the finite pixel channels tested (both finite), for the ratio of the image means, and
+  // the variance of ours_sum - reference_sum from the (floored) variances, for its error.
+  double ours_sum = 0, reference_sum = 0, difference_variance = 0;
   std::vector<PixelComparison> worst;  // by decreasing z (non-finite first)
   double passing_fraction() const { return channels ? double(passing) / double(channels) : 0; }
   double mean_ratio() const { return reference_sum != 0 ? ours_sum / reference_sum : 0; }
+  // The standard error of mean_ratio() (independent pixels; the reference's sum taken as exact).
+  double mean_ratio_error() const {
+    return reference_sum != 0 ? std::sqrt(difference_variance) / std::fabs(reference_sum) : 0;
+  }
 };
 
 // `ours` and `reference` as loaded by load_part(). Without `reference_variance`, the reference

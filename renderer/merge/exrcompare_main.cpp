@@ -35,10 +35,11 @@ int run(const std::string& image_path, const std::string& reference_path,
       variance ? "the reference's variance image" : fmt::format("{}", result.reference_samples);
   fmt::print(
       "{}: {} of {} pixel channels pass ({:.4f}%, needed {:.2f}%) at alpha {} Sidak-corrected to "
-      "{:.3g}; {} vs {} samples; mean ratio {:.5f}\n",
+      "{:.3g}; {} vs {} samples; mean ratio {:.5f} +- {:.5f}\n",
       result.passed ? "PASS" : "FAIL", result.passing, result.channels,
       100 * result.passing_fraction(), 100 * params.pass_fraction, params.alpha,
-      result.corrected_alpha, result.ours_samples, reference_samples, result.mean_ratio());
+      result.corrected_alpha, result.ours_samples, reference_samples, result.mean_ratio(),
+      result.mean_ratio_error());
   if (result.non_finite > 0)
     fmt::print("{} pixel channels with a NaN, infinity or no samples (counted as failing)\n",
                result.non_finite);

@@ -228,8 +228,11 @@ TEST_F(CompareTest, MeanRatio) {
   Scene s = plane();
   const MergePart reference = part(s, 256, 1);
   MergePart ours = part(s, 256, 2);
-  const double same = compare_to_reference(ours, reference, {}).mean_ratio();
+  const CompareResult r = compare_to_reference(ours, reference, {});
+  const double same = r.mean_ratio();
   EXPECT_NEAR(same, 1, 2e-3);
+  EXPECT_GT(r.mean_ratio_error(), 0);
+  EXPECT_LT(std::fabs(same - 1), 4 * r.mean_ratio_error());
   scale(ours, 1.01f);
   EXPECT_NEAR(compare_to_reference(ours, reference, {}).mean_ratio(), 1.01 * same, 1e-6);
 }
