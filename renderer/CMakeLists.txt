@@ -11,6 +11,7 @@ add_library(darkroom_renderer
   color.cpp
   texture.cpp
   texture/perlin_noise.cpp
+  texture/mesh_attribute.cpp
   camera.cpp
   pixel_filter.cpp
   sensor/orthographic.cpp
@@ -37,12 +38,14 @@ add_library(darkroom_renderer
   bsdf/principled_lobes.cpp
   bsdf/principled.cpp
   bsdf/principled_thin.cpp
+  bsdf/blend.cpp
   shape/triangle_mesh.cpp
   shape/sphere.cpp
   shape/disk.cpp
   shape/cylinder.cpp
   shape/obj_loader.cpp
   shape/ply_loader.cpp
+  shape/ply_attributes.cpp
   shape/serialized_loader.cpp
   scene/xml_document.cpp
   scene/xml_text.cpp
@@ -53,6 +56,7 @@ add_library(darkroom_renderer
   scene/scene_parser.cpp
   scene/legacy_dialect.cpp
   scene/scene_objects.cpp
+  scene/texture_objects.cpp
   scene/scene_emitters.cpp
   emitter/envmap.cpp
   emitter/projector.cpp

@@ -41,6 +41,7 @@ struct TriangleMesh {
   std::vector<V3f> normals;
   std::vector<V2f> uvs;
   std::vector<std::uint32_t> indices;  // three per triangle, counter-clockwise = front
+  std::vector<MeshAttribute> attributes;  // a PLY file's vertex_* and face_* (texture/)
   std::size_t triangle_count() const { return indices.size() / 3; }
 };
 
@@ -181,7 +182,12 @@ struct SurfacePoint {
   // frame's tangent (shading_frame.h) and bump maps follow them.
   V3f dpdu{0, 0, 0}, dpdv{0, 0, 0};
   V3f p_object{0, 0, 0};  // p in the shape's object space (EmbreeScene::surface fills it)
-  TextureCoords texture_coords() const { return {uv, p_object}; }
+  MeshAttributeSite mesh_site;  // on a mesh with attributes: where they are read
+  TextureCoords texture_coords() const {
+    TextureCoords t(uv, p_object);
+    t.mesh = mesh_site;
+    return t;
+  }
 };
 
 // What an emitting shape sends from its front side at sp (emitted_radiance) or at uv.

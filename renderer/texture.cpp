@@ -71,6 +71,8 @@ Color eval_texture_lookup(const Texture& texture, const TextureCoords& at) {
           return bitmap_lookup(t, at.uv);
         } else if constexpr (std::is_same_v<T, CheckerboardTexture>) {
           return checkerboard_lookup(t, at.uv);
+        } else if constexpr (std::is_same_v<T, MeshAttributeTexture>) {
+          return eval_mesh_attribute(t.name, at.mesh) * t.scale;
         } else {
           return marble(t.marble, at.object_point);
         }
@@ -90,6 +92,8 @@ Color texture_mean(const Texture& texture) {
           return t.texels->empty() ? Color(0) : sum / float(t.texels->size());
         } else if constexpr (std::is_same_v<T, CheckerboardTexture>) {
           return (t.color0 + t.color1) * 0.5f;
+        } else if constexpr (std::is_same_v<T, MeshAttributeTexture>) {
+          return Color(0.5f);
         } else {
           // Over many vein periods: a fixed lattice of 16^3 points through the unit cube of
           // object space (scaled), enough for the light-power estimate it serves.

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "renderer/math.h"
+#include "renderer/texture/mesh_attribute.h"
 #include "renderer/texture/perlin_noise.h"
 
 namespace darkroom {
@@ -19,6 +20,7 @@ namespace darkroom {
 struct TextureCoords {
   V2f uv{0, 0};
   V3f object_point{0, 0, 0};
+  MeshAttributeSite mesh;  // on a mesh: where its attributes are read
   TextureCoords() = default;
   TextureCoords(const V2f& uv_) : uv(uv_) {}  // NOLINT: implicit, a uv is a lookup
   TextureCoords(const V2f& uv_, const V3f& object_point_) : uv(uv_), object_point(object_point_) {}
@@ -60,7 +62,14 @@ struct MarbleTexture {
   MarbleParameters marble;
 };
 
-using Texture = std::variant<ConstantTexture, BitmapTexture, CheckerboardTexture, MarbleTexture>;
+// Mitsuba 3's mesh_attribute: a mesh's attribute `name` (vertex_* or face_*) times scale.
+struct MeshAttributeTexture {
+  std::string name;
+  float scale = 1;
+};
+
+using Texture = std::variant<ConstantTexture, BitmapTexture, CheckerboardTexture, MarbleTexture,
+                             MeshAttributeTexture>;
 
 Color eval_texture_lookup(const Texture& texture, const TextureCoords& at);
 // Inline for the constant colour, which most materials have: no call per BSDF evaluation.
@@ -68,7 +77,9 @@ inline Color eval_texture(const Texture& texture, const TextureCoords& at) {
   if (const auto* constant = std::get_if<ConstantTexture>(&texture)) return constant->value;
   return eval_texture_lookup(texture, at);
 }
-// The texture's mean value (for light power estimates and the albedo of the whole texture).
+// The texture's mean value (for light power estimates and the albedo of the whole texture). A
+// mesh attribute's is unknown without its mesh: 0.5 (the plastics take the mean only to choose
+// between their lobes, which changes the noise, not the expected image).
 Color texture_mean(const Texture& texture);
 
 // Reads an image file into a bitmap texture; UserError naming the file on failure. 8- and 16-bit

@@ -115,6 +115,8 @@ std::optional<BsdfSample> bsdf_sample(const Bsdf& bsdf, const V3f& wo, const Tex
 }
 
 bool bsdf_is_delta(const Bsdf& bsdf) {
+  if (const auto* blend = std::get_if<BlendBsdf>(&bsdf.model))
+    return bsdf_is_delta(*blend->first) && bsdf_is_delta(*blend->second);
   return std::holds_alternative<MirrorBsdf>(bsdf.model) ||
          std::holds_alternative<DielectricBsdf>(bsdf.model) ||
          std::holds_alternative<ThinDielectricBsdf>(bsdf.model) ||
@@ -124,10 +126,16 @@ bool bsdf_is_delta(const Bsdf& bsdf) {
 bool bsdf_transmits(const BsdfModel& model) {
   if (const auto* principled = std::get_if<PrincipledBsdf>(&model))
     return principled->spec_trans_given;
+  if (const auto* blend = std::get_if<BlendBsdf>(&model))
+    return bsdf_transmits(blend->first->model) || bsdf_transmits(blend->second->model);
   return std::visit([](const auto& m) { return kTransmitsV<std::decay_t<decltype(m)>>; }, model);
 }
 
 Color bsdf_albedo(const Bsdf& bsdf, const TextureCoords& uv) {
+  if (const auto* blend = std::get_if<BlendBsdf>(&bsdf.model)) {
+    const float w = std::clamp(luminance(eval_texture(blend->weight, uv)), 0.0f, 1.0f);
+    return bsdf_albedo(*blend->first, uv) * (1 - w) + bsdf_albedo(*blend->second, uv) * w;
+  }
   return std::visit(
       [&](const auto& m) -> Color {
         if constexpr (requires { m.diffuse; })
@@ -136,8 +144,10 @@ Color bsdf_albedo(const Bsdf& bsdf, const TextureCoords& uv) {
           return eval_texture(m.base_color, uv);
         else if constexpr (requires { m.reflectance; })
           return eval_texture(m.reflectance, uv);
-        else
+        else if constexpr (requires { m.specular_reflectance; })
           return eval_texture(m.specular_reflectance, uv);
+        else
+          return Color(0);  // blendbsdf: handled above
       },
       bsdf.model);
 }

@@ -205,11 +205,23 @@ struct PrincipledThinBsdf {
   bool anisotropic_given = false;
 };
 
+struct Bsdf;
+
+// Mitsuba 3's `blendbsdf`: (1 - w) f_first + w f_second, w the weight texture (as a scalar)
+// clamped to [0, 1]. sample() picks one part by w and weighs its direction against the blend's
+// value and pdf (one-sample MIS, as blendbsdf.cpp); a delta direction keeps its part's weight,
+// its probability scaled by the part's. Each part sees the sides as it would alone.
+struct BlendBsdf {
+  static constexpr bool kTransmits = true;  // wo and wi on either side, handed to the parts
+  Texture weight{ConstantTexture{Color(0.5f)}};
+  std::shared_ptr<const Bsdf> first, second;
+};
+
 using BsdfModel =
     std::variant<DiffuseBsdf, MirrorBsdf, PlasticBsdf, PhongBsdf, BlinnPhongBsdf,
                  BlinnMicrofacetBsdf, DielectricBsdf, ThinDielectricBsdf, RoughDielectricBsdf,
                  ConductorBsdf, RoughConductorBsdf, MitsubaPlasticBsdf, RoughPlasticBsdf,
-                 MitsubaPhongBsdf, PrincipledBsdf, PrincipledThinBsdf>;
+                 MitsubaPhongBsdf, PrincipledBsdf, PrincipledThinBsdf, BlendBsdf>;
 
 struct Bsdf {
   BsdfModel model;
@@ -275,6 +287,7 @@ DARKROOM_DECLARE_BSDF(RoughPlasticBsdf)
 DARKROOM_DECLARE_BSDF(MitsubaPhongBsdf)
 DARKROOM_DECLARE_BSDF(PrincipledBsdf)
 DARKROOM_DECLARE_BSDF(PrincipledThinBsdf)
+DARKROOM_DECLARE_BSDF(BlendBsdf)
 #undef DARKROOM_DECLARE_BSDF
 // Probability that sample() picks the delta coat lobe of Mitsuba's plastic for this wo.
 float plastic_specular_probability(const MitsubaPlasticBsdf&, float cos_wo);

@@ -18,6 +18,8 @@ Frame tangent_frame(const SurfacePoint& sp) {
 }
 
 bool bsdf_is_anisotropic(const Bsdf& bsdf) {
+  if (const auto* blend = std::get_if<BlendBsdf>(&bsdf.model))
+    return bsdf_is_anisotropic(*blend->first) || bsdf_is_anisotropic(*blend->second);
   return std::visit(
       [](const auto& m) {
         if constexpr (requires { m.roughness.anisotropic; })

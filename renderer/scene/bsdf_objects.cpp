@@ -1,5 +1,5 @@
-// Mitsuba's dielectric, conductor and rough BSDFs and Mitsuba 3's plastic from their XML
-// objects, each parameter read with Mitsuba's default here. Where torrey (0.6 files) and
+// Mitsuba's dielectric, conductor and rough BSDFs, Mitsuba 3's plastic, principled ones and
+// blendbsdf from their XML objects, each parameter read with Mitsuba's default here. Where torrey (0.6 files) and
 // Mitsuba 3 differ, SceneObject::mitsuba3 picks the meaning.
 #include <fmt/format.h>
 
@@ -198,6 +198,19 @@ PrincipledThinBsdf read_principled_thin(BuildContext& ctx, SceneObject& o) {
   return b;
 }
 
+BlendBsdf read_blend(BuildContext& ctx, SceneObject& o) {
+  auto parts = o.children_with("bsdf");
+  if (parts.size() != 2)
+    fail_at(o.where, fmt::format("blendbsdf needs exactly two nested BSDFs (has {})", parts.size()));
+  if (!o.has("weight") && o.children_with("texture", "weight").empty())
+    fail_at(o.where, "blendbsdf needs a 'weight' (a number or a texture)");
+  BlendBsdf b;
+  b.weight = build_scalar_texture_parameter(ctx, o, "weight", 0.5f);
+  b.first = std::make_shared<const Bsdf>(make_bsdf(ctx, *parts[0]));
+  b.second = std::make_shared<const Bsdf>(make_bsdf(ctx, *parts[1]));
+  return b;
+}
+
 }  // namespace
 
 std::optional<BsdfModel> build_mitsuba_bsdf(BuildContext& ctx, SceneObject& o) {
@@ -235,6 +248,7 @@ std::optional<BsdfModel> build_mitsuba_bsdf(BuildContext& ctx, SceneObject& o) {
     return b;
   }
   if (type == "principled") return read_principled(ctx, o);
+  if (type == "blendbsdf") return read_blend(ctx, o);
   if (type == "principledthin") return read_principled_thin(ctx, o);
   if (type == "roughplastic") {
     RoughPlasticBsdf b;

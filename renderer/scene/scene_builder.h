@@ -36,6 +36,10 @@ struct BuildContext {
   // Mesh files read ahead, by the shape that names them.
   std::map<const SceneObject*, PreloadedMesh> preloaded_meshes;
   DialectChoice dialect;  // how the scene's 0.x files are read (legacy_dialect.h)
+  // The mesh attributes the BSDF being built reads (mesh_attribute textures), and those of
+  // each BSDF built, by index: its shapes must have them.
+  std::vector<std::string> mesh_attribute_names;
+  std::map<int, std::vector<std::string>> bsdf_mesh_attributes;
 };
 
 // A file name of a property, found as Mitsuba's file resolver finds it (resolve_scene_path: the
@@ -50,7 +54,11 @@ void preload_mesh_files(BuildContext& ctx, const std::vector<std::shared_ptr<Sce
 TriangleMesh read_mesh_file(BuildContext& ctx, const SceneObject& shape, const std::string& path,
                             std::int64_t shape_index, const Location& where, bool& face_normals);
 
+// A BSDF with its wrappers, added to Scene::bsdfs once per object; its index.
 int build_bsdf(BuildContext& ctx, SceneObject& object);
+// The same, not added (a part of a blendbsdf).
+Bsdf make_bsdf(BuildContext& ctx, SceneObject& object);
+Texture build_texture(BuildContext& ctx, SceneObject& texture);
 // A colour parameter that may also be a nested or referenced <texture name="...">.
 Texture build_texture_parameter(BuildContext& ctx, SceneObject& owner, const std::string& name,
                                 const Color& fallback);
@@ -83,8 +91,8 @@ void fov_tangents(const SceneObject& object, FieldOfView fov, double aspect, flo
 void build_emitter(BuildContext& ctx, SceneObject& object);
 
 // Mitsuba's dielectric, thindielectric, roughdielectric, conductor, roughconductor, roughplastic,
-// principled, principledthin and (in Mitsuba 3 files) plastic (bsdf_objects.cpp); nullopt for
-// any other type.
+// principled, principledthin, blendbsdf and (in Mitsuba 3 files) plastic (bsdf_objects.cpp);
+// nullopt for any other type.
 std::optional<BsdfModel> build_mitsuba_bsdf(BuildContext& ctx, SceneObject& object);
 // An IOR parameter: a number, or one of Mitsuba's names (find_ior); fallback_name when absent.
 double read_ior(SceneObject& object, const std::string& name, const std::string& fallback_name);

@@ -341,7 +341,7 @@ Scene load_scene(const std::string& path, const std::map<std::string, std::strin
   Scene scene;
   scene.warnings = xml.warnings;
   BuildContext ctx{scene, root, {}, {}, {}, xml.scene_file, xml.search_folders, {}, {},
-                   apply_legacy_dialect(xml, dialect)};
+                   apply_legacy_dialect(xml, dialect), {}, {}};
   preload_mesh_files(ctx, xml.objects);
   bool have_sensor = false, have_background = false;
   for (auto& object : xml.objects) {

@@ -1,7 +1,8 @@
 // A small PLY reader (Turk 1994's format; ascii, binary_little_endian, binary_big_endian):
 // element vertex with x, y, z [, nx, ny, nz] [, u, v | s, t | texture_u, texture_v], element
 // face with a list property vertex_indices (or vertex_index), polygons fanned into triangles;
-// other elements and properties are skipped.
+// the vertex's and face's other properties become mesh attributes as ply_attributes.h groups
+// them (a face's values repeated on each of its triangles); other elements are skipped.
 //
 // Binary files are read in large blocks straight into the mesh's arrays: a vertex is a record of
 // fixed layout, so each wanted property is a load at a known offset (no per-value dispatch), and
@@ -19,6 +20,7 @@
 #include <sstream>
 
 #include "renderer/shape/mesh_io.h"
+#include "renderer/shape/ply_attributes.h"
 
 namespace darkroom {
 
@@ -61,7 +63,7 @@ std::optional<PlyType> parse_type(const std::string& t) {
 }
 
 // What a property of the vertex or face element becomes in the mesh.
-enum class Role { None, X, Y, Z, NX, NY, NZ, U, V, Indices };
+enum class Role { None, X, Y, Z, NX, NY, NZ, U, V, Indices, Attribute };
 
 struct PlyProperty {
   std::string name;
@@ -69,6 +71,7 @@ struct PlyProperty {
   bool list = false;
   PlyType count_type = PlyType::UInt8;
   Role role = Role::None;
+  int attribute = -1, channel = 0;  // Role::Attribute: which of the mesh's attributes, channel
 };
 
 struct PlyElement {
@@ -96,6 +99,7 @@ enum class Format { Ascii, LittleEndian, BigEndian };
 struct PlyHeader {
   Format format = Format::Ascii;
   std::vector<PlyElement> elements;
+  std::vector<MeshAttribute> attributes;  // named and sized, values empty
 };
 
 Role vertex_role(const std::string& name, bool uvs) {
@@ -169,6 +173,20 @@ PlyHeader read_header(std::istream& in, const std::string& path, const Location&
       }
       if (face && p.list && (p.name == "vertex_indices" || p.name == "vertex_index"))
         p.role = Role::Indices;
+    }
+    if (!vertex && !face) continue;
+    // The remaining scalar properties, grouped into attributes (the others named "").
+    std::vector<std::string> names;
+    for (const PlyProperty& p : e.properties)
+      names.push_back(p.list || p.role != Role::None ? std::string() : p.name);
+    for (const PlyAttributeGroup& g : group_ply_attributes(e.name, names, {""})) {
+      for (std::size_t c = 0; c < g.properties.size(); ++c) {
+        PlyProperty& p = e.properties[std::size_t(g.properties[c])];
+        p.role = Role::Attribute;
+        p.attribute = int(header.attributes.size());
+        p.channel = int(c);
+      }
+      header.attributes.push_back(MeshAttribute{g.name, int(g.properties.size()), {}});
     }
   }
   return header;
@@ -292,6 +310,18 @@ struct VertexArrays {
   V3f* positions = nullptr;
   V3f* normals = nullptr;
   V2f* uvs = nullptr;
+  std::vector<MeshAttribute>* attributes = nullptr;  // their values sized for the element
+  std::size_t first_vertex = 0;                      // the element's first, in those values
+  float* first(const PlyProperty& p) const {
+    if (p.role != Role::Attribute) return first(p.role);
+    if (!attributes) return nullptr;
+    MeshAttribute& a = (*attributes)[std::size_t(p.attribute)];
+    return a.values.data() + first_vertex * std::size_t(a.channels) + std::size_t(p.channel);
+  }
+  std::size_t stride(const PlyProperty& p) const {
+    return p.role == Role::Attribute ? std::size_t((*attributes)[std::size_t(p.attribute)].channels)
+                                     : stride(p.role);
+  }
   float* first(Role role) const {
     switch (role) {
       case Role::X:
@@ -326,12 +356,26 @@ class ElementReader {
   void read_records(const PlyElement& e, std::int64_t first, const VertexArrays& vertices,
                     ValueReader& in) {
     std::vector<std::uint32_t> poly;
+    // A face's attribute values, by (attribute, channel), appended once per triangle it makes.
+    std::vector<std::vector<float>> face_values(mesh_.attributes.size());
+    bool face_attributes = false;
+    if (e.name == "face")
+      for (const PlyProperty& prop : e.properties)
+        if (prop.role == Role::Attribute) {
+          const MeshAttribute& a = mesh_.attributes[std::size_t(prop.attribute)];
+          face_values[std::size_t(prop.attribute)].resize(std::size_t(a.channels));
+          face_attributes = true;
+        }
     for (std::int64_t i = first; i < e.count; ++i) {
+      const std::size_t triangles_before = mesh_.indices.size() / 3;
       for (const PlyProperty& prop : e.properties) {
         if (!prop.list) {
           const double v = in.read(prop.type);
-          if (float* dst = vertices.positions ? vertices.first(prop.role) : nullptr)
-            dst[std::size_t(i) * VertexArrays::stride(prop.role)] = float(v);
+          if (face_attributes && prop.role == Role::Attribute) {
+            face_values[std::size_t(prop.attribute)][std::size_t(prop.channel)] = float(v);
+          } else if (float* dst = vertices.positions ? vertices.first(prop) : nullptr) {
+            dst[std::size_t(i) * vertices.stride(prop)] = float(v);
+          }
           continue;
         }
         // Counts and indices are checked as doubles: converting a negative, fractional or
@@ -352,6 +396,11 @@ class ElementReader {
         for (std::size_t k = 2; k < poly.size(); ++k)
           mesh_.indices.insert(mesh_.indices.end(), {poly[0], poly[k - 1], poly[k]});
       }
+      if (!face_attributes) continue;
+      for (std::size_t t = triangles_before; t < mesh_.indices.size() / 3; ++t)
+        for (std::size_t a = 0; a < face_values.size(); ++a)
+          mesh_.attributes[a].values.insert(mesh_.attributes[a].values.end(),
+                                            face_values[a].begin(), face_values[a].end());
     }
   }
 
@@ -368,8 +417,8 @@ class ElementReader {
     std::vector<Field> fields;
     std::size_t record = 0;
     for (const PlyProperty& p : e.properties) {
-      if (float* dst = vertices.first(p.role))
-        fields.push_back({record, p.type, dst, VertexArrays::stride(p.role)});
+      if (float* dst = vertices.first(p))
+        fields.push_back({record, p.type, dst, vertices.stride(p)});
       record += std::size_t(type_size(p.type));
     }
     const auto n = std::size_t(e.count);
@@ -461,6 +510,7 @@ TriangleMesh load_ply(const std::string& path, const Location& where) {
   BlockReader blocks(in, std::size_t(data_bytes), path, where);
   ValueReader values(in, binary ? &blocks : nullptr, swap, path, where);
   TriangleMesh mesh;
+  mesh.attributes = header.attributes;
   ElementReader reader(path, where, mesh);
   for (const PlyElement& e : header.elements) {
     const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
@@ -494,6 +544,13 @@ TriangleMesh load_ply(const std::string& path, const Location& where) {
         mesh.uvs.resize(mesh.uvs.size() + n);
         vertices.uvs = mesh.uvs.data() + mesh.uvs.size() - n;
       }
+      vertices.attributes = &mesh.attributes;
+      vertices.first_vertex = mesh.positions.size() - n;
+      for (const PlyProperty& p : e.properties)
+        if (p.role == Role::Attribute && p.channel == 0) {
+          MeshAttribute& a = mesh.attributes[std::size_t(p.attribute)];
+          a.values.resize((vertices.first_vertex + n) * std::size_t(a.channels));
+        }
     }
     if (binary && is_vertex && e.fixed_size()) {
       reader.read_vertices(e, vertices, blocks, swap);

@@ -46,6 +46,8 @@ SurfacePoint mesh_surface(const TriangleMesh& mesh, std::uint32_t triangle, floa
     sp.dpdu = basis.s;
     sp.dpdv = basis.t;
   }
+  if (!mesh.attributes.empty())
+    sp.mesh_site = MeshAttributeSite{&mesh.attributes, triangle, {idx[0], idx[1], idx[2]}, V2f(u, v)};
   return sp;
 }
 

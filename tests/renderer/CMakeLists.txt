@@ -29,6 +29,7 @@ darkroom_add_gtest(renderer_test LABELS unit
     sampler_test.cpp
     compare_test.cpp
     shading_frame_test.cpp
+    mesh_attribute_test.cpp
     mitsuba3_scene_test.cpp
     sun_floor_test.cpp
     radiance_experiment_test.cpp
@@ -50,3 +51,11 @@ add_dependencies(renderer_cli_test render exrmerge)
 darkroom_add_gtest(renderer_slow_test LABELS slow
   SOURCES slow_test.cpp render_test_util.cpp
   LIBS darkroom_renderer)
+
+# Mitsuba 3's own render-test suite (tools/mitsuba_suite.sh, minutes) on the copy of
+# mitsuba-data the environment's MITSUBA_DATA_DIR names; skipped without one. Not in the default
+# run (label slow): ctest --test-dir build -L mitsuba.
+add_test(NAME mitsuba_suite
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/mitsuba_suite.sh --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+          --outdir ${CMAKE_BINARY_DIR}/mitsuba_suite)
+set_tests_properties(mitsuba_suite PROPERTIES LABELS "mitsuba;slow" SKIP_RETURN_CODE 77)

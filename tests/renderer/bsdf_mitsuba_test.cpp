@@ -193,6 +193,44 @@ TEST(MaskTest, NullLobePassesThroughWithProbabilityOneMinusOpacity) {
   EXPECT_TRUE(bsdf_sample(masked, back, kUv, V2f(0.3f), 0.5f));
 }
 
+// blendbsdf of two diffuse parts is the diffuse of the blended albedo (weight clamped to
+// [0, 1]); a delta part keeps its weight, its probability scaled by its share.
+TEST(BlendTest, DiffusePartsBlendTheirAlbedosAndDeltaPartsKeepTheirWeight) {
+  const Color a(0.2f, 0.4f, 0.6f), b(0.9f, 0.1f, 0.5f);
+  for (float w : {0.0f, 0.3f, 1.0f, 1.7f}) {
+    BlendBsdf blend;
+    blend.weight = ConstantTexture{Color(w)};
+    blend.first = std::make_shared<const Bsdf>(Bsdf{DiffuseBsdf{ConstantTexture{a}}, false, std::nullopt});
+    blend.second = std::make_shared<const Bsdf>(Bsdf{DiffuseBsdf{ConstantTexture{b}}, false, std::nullopt});
+    const Bsdf bsdf{blend, false, std::nullopt};
+    const float wc = std::min(w, 1.0f);
+    const Bsdf reference{DiffuseBsdf{ConstantTexture{a * (1 - wc) + b * wc}}, false, std::nullopt};
+    const V3f wo = direction(0.7f, 0.1f), wi = direction(0.4f, 2.0f);
+    const Color f = bsdf_eval(bsdf, wo, wi, kUv), g = bsdf_eval(reference, wo, wi, kUv);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(f[k], g[k], 1e-6f) << w;
+    EXPECT_NEAR(bsdf_pdf(bsdf, wo, wi, kUv), bsdf_pdf(reference, wo, wi, kUv), 1e-6f);
+    EXPECT_EQ(bsdf_eval(bsdf, V3f(wo.x, wo.y, -wo.z), wi, kUv), Color(0));  // one-sided parts
+  }
+  BlendBsdf glass_and_diffuse;
+  glass_and_diffuse.weight = ConstantTexture{Color(0.25f)};
+  glass_and_diffuse.first = std::make_shared<const Bsdf>(
+      Bsdf{DielectricBsdf{1.5f, kGrey, ConstantTexture{Color(1)}}, false, std::nullopt});
+  glass_and_diffuse.second =
+      std::make_shared<const Bsdf>(Bsdf{DiffuseBsdf{kGrey}, false, std::nullopt});
+  const Bsdf bsdf{glass_and_diffuse, false, std::nullopt};
+  const V3f wo = direction(0.8f, 0.4f);
+  // u_lobe 0.9: the glass (above the weight), its own u_lobe (0.9 - 0.25) / 0.75 = 0.867,
+  // beyond F: refraction of weight 1/eta^2 and probability (1 - F) * 0.75.
+  auto s = bsdf_sample(bsdf, wo, kUv, V2f(0.5f), 0.9f);
+  ASSERT_TRUE(s);
+  EXPECT_TRUE(s->delta);
+  const float f = fresnel_dielectric(wo.z, 1.5f).reflectance;
+  EXPECT_NEAR(s->pdf, (1 - f) * 0.75f, 1e-6f);
+  EXPECT_NEAR(s->weight.x, 1 / 2.25f, 1e-6f);
+  EXPECT_TRUE(bsdf_transmits(bsdf.model));
+  EXPECT_FALSE(bsdf_is_delta(bsdf));
+}
+
 // The visible-normal samplers draw m with density D_w(m): the histogram of sampled normals
 // over cos(theta_m) bands matches the integral of D_w over each band.
 TEST(MicrofacetTest, VisibleNormalSamplesFollowTheirDensity) {

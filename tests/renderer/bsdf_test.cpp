@@ -128,6 +128,21 @@ std::vector<Case> cases() {
   // each direction's side of the microfacet: swapping wo and wi changes which checks pass near
   // grazing, so it is not reciprocal there (its reflection is).
   list.push_back({"principledthin", one_sided(thin), 1, false});
+  // blendbsdf of a glossy and a diffuse part, and of smooth plastic (a delta lobe) with a
+  // two-sided rough conductor.
+  BlendBsdf blend;
+  blend.weight = constant(0.3f);
+  blend.first = std::make_shared<const Bsdf>(
+      one_sided(RoughConductorBsdf{Color(0.2f, 0.92f, 1.1f), Color(3.9f, 2.45f, 2.14f),
+                                   roughness(ggx, 0.25f, 0.25f), white}));
+  blend.second = std::make_shared<const Bsdf>(one_sided(DiffuseBsdf{grey}));
+  list.push_back({"blend_conductor_diffuse", one_sided(blend)});
+  blend.weight = constant(0.6f);
+  blend.first = std::make_shared<const Bsdf>(one_sided(plastic));
+  blend.second = std::make_shared<const Bsdf>(
+      Bsdf{RoughConductorBsdf{Color(0), Color(1), roughness(beckmann, 0.3f, 0.3f), grey}, true,
+           std::nullopt});
+  list.push_back({"blend_plastic_twosided_conductor", one_sided(blend)});
   return list;
 }
 
