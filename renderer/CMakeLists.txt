@@ -1,5 +1,6 @@
 # render and exrmerge. exrmerge lives in merge/ (it needs only common/, not Embree).
 add_subdirectory(merge)
+add_subdirectory(denoise)  # beside the merge code it reuses; needs no Embree either
 
 find_package(embree 3 CONFIG REQUIRED)
 find_package(pugixml CONFIG REQUIRED)

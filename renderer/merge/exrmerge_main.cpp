@@ -50,34 +50,10 @@ std::string describe_part(const PartSummary& part) {
 void run(const Args& args) {
   if (!has_exr_extension(args.output))
     fail("-o {}: the merged image must be an .exr (float32 keeps the samples exact)", args.output);
-  for (std::size_t i = 0; i < args.inputs.size(); ++i) {
-    if (same_file(args.output, args.inputs[i]))
-      fail("-o {}: refusing to write the output over the input {}", args.output, args.inputs[i]);
-    for (std::size_t j = 0; j < i; ++j)
-      if (same_file(args.inputs[i], args.inputs[j]))
-        fail("{} and {} are the same file: its samples would count twice", args.inputs[j],
-             args.inputs[i]);
-  }
+  check_input_files(args.inputs, args.output);
 
   MergeAccumulator accumulator(args.merge);
-  std::size_t skipped = 0;
-  for (const std::string& path : args.inputs) {
-    MergePart part;
-    try {
-      part = load_part(path);
-    } catch (const std::exception& e) {
-      // UserErrors already name the file; anything else from a decoder might not.
-      std::string why = e.what();
-      if (why.find(path) == std::string::npos) why = fmt::format("{}: {}", path, why);
-      if (args.on_bad_part == BadPartPolicy::Fail)
-        fail("bad part: {} (--on-bad-part skip leaves it out)", why);
-      warn(fmt::format("skipping bad part: {}", why));
-      ++skipped;
-      continue;
-    }
-    accumulator.add(part);  // refusals (layout, scene, overlap) are errors whatever the policy
-  }
-  if (accumulator.part_count() == 0) fail("nothing to merge: all {} parts were skipped", skipped);
+  const std::size_t skipped = add_part_files(accumulator, args.inputs, args.on_bad_part, warn);
 
   MergeResult result = accumulator.finish();
   const MergeReport& report = result.report;

@@ -20,6 +20,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -137,5 +138,19 @@ MergeResult merge_parts(const std::vector<MergePart>& parts, const MergeOptions&
 
 // Reads every channel of path and its header. UserError naming the file when unreadable.
 MergePart load_part(const std::string& path);
+
+// An output that is one of the inputs, or an input given twice (its samples would count twice):
+// a UserError naming them.
+void check_input_files(const std::vector<std::string>& inputs, const std::string& output);
+
+// exrmerge's loop over its inputs (denoise runs the same one): loads each file and adds it to
+// `accumulator`. An unreadable or inconsistent part fails the whole run ("bad part: ...") or,
+// under BadPartPolicy::Skip, is left out with a line to `warn`; the merge's refusals
+// (layout, scene, overlap) fail whatever the policy. Each part added is then handed to `keep`,
+// if set. UserError when every part was skipped. Returns how many were.
+std::size_t add_part_files(MergeAccumulator& accumulator, const std::vector<std::string>& inputs,
+                           BadPartPolicy policy,
+                           const std::function<void(const std::string&)>& warn,
+                           const std::function<void(MergePart&&)>& keep = {});
 
 }  // namespace darkroom

@@ -36,6 +36,11 @@ bool is_derived_channel(const std::string& name) {
 PartHeader read_part_header(const std::string& name, const Image& image) {
   PartHeader header;
   header.name = name;
+  // denoise keeps its input's header; its pixels are no longer a mean of samples.
+  if (image.attributes.count("darkroom:denoiser"))
+    fail("{}: a denoised image (darkroom:denoiser), not a partial render: its pixels are no "
+         "mean of samples to merge",
+         name);
   try {
     if (!load_partial_info(image.attributes, header.info)) {
       // No Darkroom attributes: a plain image, i.e. one sample of unknown index.

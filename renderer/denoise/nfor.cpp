@@ -1,0 +1,209 @@
+#include "renderer/denoise/nfor.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include "common/parallel.h"
+#include "renderer/denoise/variance.h"
+
+namespace darkroom::denoise {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Stages {
+  NforResult& result;
+  const ProgressFn& progress;
+  double done = 0, total = 1;
+  Clock::time_point start = Clock::now();
+  // Closes the stage running since the last call; `weight` is its share of the work.
+  void next(const char* name, double weight) {
+    const auto now = Clock::now();
+    result.times.push_back({name, std::chrono::duration<double>(now - start).count()});
+    start = now;
+    done += weight;
+    if (progress) progress(std::min(done / total, 1.0));
+  }
+};
+
+// The per-pixel operations of the pipeline, over all channels.
+template <typename Fn>
+Buffer map(int w, int h, int channels, Fn&& fn) {
+  Buffer out(w, h, channels);
+  const std::size_t n = out.pixel_count();
+  parallel_for_rows(channels, [&](int c0, int c1) {
+    for (int c = c0; c < c1; ++c)
+      for (std::size_t i = 0; i < n; ++i) out.channel(c)[i] = fn(c, i);
+  }, 1);
+  return out;
+}
+
+std::vector<Buffer> filter(const NforParams& p, const std::vector<const Buffer*>& images,
+                           const Buffer& guide, const Buffer& variance, const NlMeansParams& np,
+                           const Buffer& usable) {
+  return p.exact ? nl_means_exact(images, guide, variance, np, &usable)
+                 : nl_means(images, guide, variance, np, &usable);
+}
+
+std::vector<Buffer> regress(const NforParams& p, const RegressionInput& in,
+                            const RegressionParams& rp) {
+  return p.exact ? collaborative_regression_exact(in, rp) : collaborative_regression(in, rp);
+}
+
+// Feature variance of each half from the halves' difference (no feature moments are rendered),
+// summed over 3 x 3 so that one pixel's chance agreement does not claim a noiseless edge.
+std::array<Buffer, 2> feature_variances(const HalfData& a, const HalfData& b) {
+  const int w = a.features.width, h = a.features.height;
+  const Buffer d2 = map(w, h, a.features.channels, [&](int c, std::size_t i) {
+    const float d = a.features.channel(c)[i] - b.features.channel(c)[i];
+    return d * d / 9.0f;
+  });
+  const Buffer smooth = box_sum(d2, 1);
+  return {map(w, h, smooth.channels,
+              [&](int c, std::size_t i) { return float(smooth.channel(c)[i] * b.share); }),
+          map(w, h, smooth.channels,
+              [&](int c, std::size_t i) { return float(smooth.channel(c)[i] * a.share); })};
+}
+
+}  // namespace
+
+NforResult nfor_halves(const HalfData& a, const HalfData& b, const Buffer& usable,
+                       const NforParams& params, const ProgressFn& progress) {
+  NforResult result;
+  const int w = a.colour.width, h = a.colour.height;
+  const float sa = float(a.share), sb = float(b.share);
+  Stages stages{result, progress};
+  stages.total = 1 + 4 + 2 + (params.second_pass ? 2.5 : 0);
+
+  // 5.1: each half's features, weighted by the other half's.
+  Buffer fa = a.features, fb = b.features;
+  if (a.features.channels > 0) {
+    const std::array<Buffer, 2> fvar = feature_variances(a, b);
+    fa = std::move(filter(params, {&a.features}, b.features, fvar[1], params.feature_filter,
+                          usable)[0]);
+    fb = std::move(filter(params, {&b.features}, a.features, fvar[0], params.feature_filter,
+                          usable)[0]);
+  }
+  stages.next("feature prefilter", 1);
+
+  // 5.2: A fitted on B's features, weighted by B's colour; B likewise.
+  std::vector<Buffer> filtered_a =
+      regress(params, {a.colour, b.colour, b.variance, fb, &usable}, params.regression);
+  std::vector<Buffer> filtered_b =
+      regress(params, {b.colour, a.colour, a.variance, fa, &usable}, params.regression);
+  stages.next("regression", 4);
+
+  // 5.3: candidates and their errors. A's result is held against B, which it was never fitted
+  // to: E[(B - F_A)^2] = MSE(F_A) + var B. For the output s_A F_A + s_B F_B:
+  //   MSE = s_A MSE(F_A) + s_B MSE(F_B) - s_A s_B E[(F_A - F_B)^2].
+  std::vector<const Buffer*> cand_a, cand_b;
+  if (params.raw_candidate) {
+    cand_a.push_back(&a.colour);
+    cand_b.push_back(&b.colour);
+  }
+  for (std::size_t k = 0; k < filtered_a.size(); ++k) {
+    cand_a.push_back(&filtered_a[k]);
+    cand_b.push_back(&filtered_b[k]);
+  }
+  const Buffer raw = map(w, h, 3, [&](int c, std::size_t i) {
+    return sa * a.colour.channel(c)[i] + sb * b.colour.channel(c)[i];
+  });
+  const Buffer raw_variance = map(w, h, 3, [&](int c, std::size_t i) {
+    return sa * sa * a.variance.channel(c)[i] + sb * sb * b.variance.channel(c)[i];
+  });
+  std::vector<Buffer> errors;
+  for (std::size_t k = 0; k < cand_a.size(); ++k) {
+    const bool is_raw = params.raw_candidate && k == 0;
+    errors.push_back(map(w, h, 3, [&](int c, std::size_t i) {
+      if (is_raw) return raw_variance.channel(c)[i];
+      const float fa_ = cand_a[k]->channel(c)[i], fb_ = cand_b[k]->channel(c)[i];
+      const float ea = fa_ - b.colour.channel(c)[i], eb = fb_ - a.colour.channel(c)[i];
+      const float mse_a = ea * ea - b.variance.channel(c)[i];
+      const float mse_b = eb * eb - a.variance.channel(c)[i];
+      return sa * mse_a + sb * mse_b - sa * sb * (fa_ - fb_) * (fa_ - fb_);
+    }));
+  }
+  std::vector<const Buffer*> error_ptrs;
+  for (const Buffer& e : errors) error_ptrs.push_back(&e);
+  const std::vector<Buffer> smooth_errors =
+      filter(params, error_ptrs, raw, raw_variance, params.error_filter, usable);
+  // One-hot choice of the least error, smoothed by the same filter into blending weights.
+  std::vector<Buffer> choices(cand_a.size(), Buffer(w, h, 3));
+  for (int c = 0; c < 3; ++c)
+    for (std::size_t i = 0; i < raw.pixel_count(); ++i) {
+      std::size_t best = 0;
+      for (std::size_t k = 1; k < smooth_errors.size(); ++k)
+        if (smooth_errors[k].channel(c)[i] < smooth_errors[best].channel(c)[i]) best = k;
+      choices[best].channel(c)[i] = 1.0f;
+    }
+  std::vector<const Buffer*> choice_ptrs;
+  for (const Buffer& s : choices) choice_ptrs.push_back(&s);
+  const std::vector<Buffer> weights =
+      filter(params, choice_ptrs, raw, raw_variance, params.error_filter, usable);
+  auto blend = [&](const std::vector<const Buffer*>& cands) {
+    return map(w, h, 3, [&](int c, std::size_t i) {
+      float sum = 0, weight_sum = 0;
+      for (std::size_t k = 0; k < cands.size(); ++k) {
+        sum += weights[k].channel(c)[i] * cands[k]->channel(c)[i];
+        weight_sum += weights[k].channel(c)[i];
+      }
+      return sum / weight_sum;
+    });
+  };
+  const Buffer result_a = blend(cand_a), result_b = blend(cand_b);
+  for (const Buffer& wk : weights) {
+    double sum = 0;
+    for (float v : wk.values) sum += v;
+    result.chosen.push_back(sum / double(wk.values.size()));
+  }
+  stages.next("error estimate and selection", 2);
+
+  if (!params.second_pass) {
+    result.colour = map(w, h, 3, [&](int c, std::size_t i) {
+      return sa * result_a.channel(c)[i] + sb * result_b.channel(c)[i];
+    });
+    return result;
+  }
+  // 5.4: merged features and result, each with the variance its halves' difference shows.
+  Buffer features = fa;
+  if (fa.channels > 0) {
+    const Buffer merged = map(w, h, fa.channels, [&](int c, std::size_t i) {
+      return sa * fa.channel(c)[i] + sb * fb.channel(c)[i];
+    });
+    const Buffer merged_variance = map(w, h, fa.channels, [&](int c, std::size_t i) {
+      const float d = fa.channel(c)[i] - fb.channel(c)[i];
+      return sa * sb * d * d;
+    });
+    features = std::move(filter(params, {&merged}, merged, merged_variance,
+                                params.final_feature_filter, usable)[0]);
+  }
+  const Buffer merged = map(w, h, 3, [&](int c, std::size_t i) {
+    return sa * result_a.channel(c)[i] + sb * result_b.channel(c)[i];
+  });
+  const Buffer merged_variance = map(w, h, 3, [&](int c, std::size_t i) {
+    const float d = result_a.channel(c)[i] - result_b.channel(c)[i];
+    return sa * sb * d * d;
+  });
+  RegressionParams final_params = params.regression;
+  final_params.bandwidths = {params.final_bandwidth};
+  result.colour = std::move(
+      regress(params, {merged, merged, merged_variance, features, &usable}, final_params)[0]);
+  stages.next("second pass", 2.5);
+  return result;
+}
+
+NforResult nfor_single(const Buffer& colour, const Buffer& variance, const Buffer& features,
+                       const Buffer& usable, const NforParams& params,
+                       const ProgressFn& progress) {
+  NforResult result;
+  Stages stages{result, progress};
+  RegressionParams final_params = params.regression;
+  final_params.bandwidths = {params.final_bandwidth};
+  result.colour =
+      std::move(regress(params, {colour, colour, variance, features, &usable}, final_params)[0]);
+  stages.next("regression", 1);
+  return result;
+}
+
+}  // namespace darkroom::denoise

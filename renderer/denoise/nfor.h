@@ -1,0 +1,73 @@
+// NFOR: Bitterli, Rousselle, Moon, Iglesias-Guitian, Adler, Mitchell, Jarosz and Novak 2016,
+// "Nonlinearly Weighted First-order Regression for Denoising Monte Carlo Renderings" (Computer
+// Graphics Forum 35(4)), on two halves A and B of the samples:
+//   5.1  features prefiltered: NL-means of each half's features, weighted by the other half's;
+//   5.2  colour of each half regressed on the other half's prefiltered features (regression.h),
+//        weighted by the other half's colour, at every bandwidth;
+//   5.3  the error of each candidate estimated from the halves (A's result against B, which it
+//        never saw), the error maps smoothed by NL-means, the candidate of least error chosen
+//        per pixel and channel, the choice smoothed and blended;
+//   5.4  a second pass: the blended result regressed once more on the merged features, weighted
+//        by itself.
+// Candidates of 5.3: every bandwidth, and — not in NFOR — the raw merged image, whose error is
+// its variance: where no regression beats the noise (glass, mirrors, fine detail the features
+// miss) the raw pixels win rather than the least bad blur.
+// Halves of unequal size: a half's share s of the samples weighs it (the output is
+// s_A F_A + s_B F_B, as the raw merge is), and every error formula below carries the shares.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "renderer/denoise/buffer.h"
+#include "renderer/denoise/nl_means.h"
+#include "renderer/denoise/regression.h"
+
+namespace darkroom::denoise {
+
+struct NforParams {
+  RegressionParams regression;                      // 5.2: 19 x 19 windows, 7 x 7 patches, k 0.5, 1
+  NlMeansParams feature_filter{5, 3, 0.5f};         // 5.1
+  NlMeansParams error_filter{9, 1, 1.0f};           // 5.3: error and selection maps
+  NlMeansParams final_feature_filter{2, 3, 0.5f};   // 5.4
+  float final_bandwidth = 1.0f;                     // 5.4
+  bool raw_candidate = true;                        // the raw image competes in 5.3
+  bool second_pass = true;                          // 5.4
+  bool exact = false;                               // the double-precision references throughout
+};
+
+struct HalfData {
+  Buffer colour;    // 3 channels: the half's mean
+  Buffer variance;  // 3 channels: of that mean
+  Buffer features;  // scaled to unit range (same channels in both halves)
+  double share = 0.5;  // of all samples
+};
+
+struct StageTime {
+  std::string stage;
+  double seconds = 0;
+};
+
+struct NforResult {
+  Buffer colour;
+  std::vector<StageTime> times;
+  // Per candidate (raw first when it competes, then the bandwidths): the mean selection weight.
+  std::vector<double> chosen;
+};
+
+// Fraction done in [0, 1], called from the calling thread between the stages' tiles.
+using ProgressFn = std::function<void(double)>;
+
+// `usable`: 1 channel of 0/1 (0: pixel unusable in both halves: nobody's neighbour, output is
+// its input). Halves' pixels unusable in one half only are the caller's to fill in beforehand.
+NforResult nfor_halves(const HalfData& a, const HalfData& b, const Buffer& usable,
+                       const NforParams& params, const ProgressFn& progress = {});
+
+// One image, no halves (a merged file): 5.4 alone, weighted by the image itself and its
+// variance, on the unfiltered features.
+NforResult nfor_single(const Buffer& colour, const Buffer& variance, const Buffer& features,
+                       const Buffer& usable, const NforParams& params,
+                       const ProgressFn& progress = {});
+
+}  // namespace darkroom::denoise
