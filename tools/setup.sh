@@ -12,6 +12,7 @@ packages=(
   libembree-dev libpugixml-dev libtinyobjloader-dev zlib1g-dev libpng-dev libxxhash-dev
   libjpeg62-turbo-dev
   libfreetype-dev libfontconfig-dev fonts-dejavu-core  # the contact sheet's labels (tonemap --sheet)
+  libeigen3-dev  # denoise: the double-precision reference regression
   slurm-wlm munge parallel  # darkroom-submit's backends; the cluster tests run a one-node Slurm
   openimageio-tools  # iinfo: tools/mitsuba_suite.sh reads the references' sizes
 )

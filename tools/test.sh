@@ -22,7 +22,7 @@ if [[ $asan_all == 1 ]]; then
   cmake --build --preset asan -j 2
   ctest --preset asan
 else
-  part=(common_unit_test common_codecs_test merge_test exrmerge_cli_test)
+  part=(common_unit_test common_codecs_test merge_test exrmerge_cli_test denoise_test)
   cmake --build --preset asan -j 2 --target "${part[@]}"
   # As the asan test preset sets them (CMakePresets.json): OpenImageIO's one known leak suppressed.
   export LSAN_OPTIONS="suppressions=$PWD/tools/lsan.supp" UBSAN_OPTIONS=print_stacktrace=1

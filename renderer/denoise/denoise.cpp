@@ -195,6 +195,16 @@ DenoiseOutput denoise_single(const DenoiseInput& input, const DenoiseParams& par
         "more parts of one render, which it splits into two halves, or one merged render with "
         "its moment2 channels",
         first.name);
+  // Under sobol the moments overstate the mean's error (2.4x at 16 spp, 6x at 64, 10x at 256
+  // on an analytic scene: docs/render.md); weights built on them would blur what they see as
+  // noise. Only the halves measure that error.
+  const std::string& sampler = input.merged.report.parts.front().header.info.sampler;
+  if (!first.plain && sampler != "independent")
+    fail(
+        "{}: one {} render: its moment2 channels overstate its noise (stratified samples), so "
+        "denoise needs the parts it was merged from (two or more: their halves show the noise), "
+        "or a render with --sampler independent",
+        first.name, sampler);
   HalfPlanes h;
   h.colour = planes(merged, {l.colour[0], l.colour[1], l.colour[2]});
   h.moment2 = planes(merged, {l.moment2[0], l.moment2[1], l.moment2[2]});

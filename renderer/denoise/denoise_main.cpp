@@ -8,7 +8,6 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -69,14 +68,6 @@ std::vector<float> parse_bandwidths(const std::string& text) {
   if (out.size() > std::size_t(kMaxBandwidths))
     fail("--bandwidths {}: at most {} bandwidths", text, kMaxBandwidths);
   return out;
-}
-
-bool has_exr_extension(const std::string& path) {
-  if (path.size() < 4) return false;
-  std::string ext = path.substr(path.size() - 4);
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  return ext == ".exr";
 }
 
 // A bar on stderr for runs that last (shown from the first second on), redrawn per percent.

@@ -5,7 +5,6 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <cctype>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -28,14 +27,6 @@ struct Args {
 };
 
 void warn(const std::string& line) { fmt::print(stderr, "exrmerge: warning: {}\n", line); }
-
-bool has_exr_extension(const std::string& path) {
-  if (path.size() < 4) return false;
-  std::string ext = path.substr(path.size() - 4);
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  return ext == ".exr";
-}
 
 std::string describe_part(const PartSummary& part) {
   const PartHeader& h = part.header;

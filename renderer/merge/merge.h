@@ -139,6 +139,9 @@ MergeResult merge_parts(const std::vector<MergePart>& parts, const MergeOptions&
 // Reads every channel of path and its header. UserError naming the file when unreadable.
 MergePart load_part(const std::string& path);
 
+// Whether path ends in .exr (any case): the outputs that must stay float.
+bool has_exr_extension(const std::string& path);
+
 // An output that is one of the inputs, or an input given twice (its samples would count twice):
 // a UserError naming them.
 void check_input_files(const std::vector<std::string>& inputs, const std::string& output);

@@ -2,6 +2,9 @@
 // the loop of exrmerge (and denoise) over its input files.
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cctype>
+
 #include "common/error.h"
 #include "common/image_io.h"
 #include "renderer/merge/merge.h"
@@ -15,6 +18,14 @@ MergePart load_part(const std::string& path) {
   part.image = read_image(path, options);  // its UserError names the file
   part.header = read_part_header(path, part.image);
   return part;
+}
+
+bool has_exr_extension(const std::string& path) {
+  if (path.size() < 4) return false;
+  std::string ext = path.substr(path.size() - 4);
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  return ext == ".exr";
 }
 
 void check_input_files(const std::vector<std::string>& inputs, const std::string& output) {

@@ -98,6 +98,20 @@ TEST_F(DenoiseCli, OneImageNeedsItsMoments) {
   EXPECT_FALSE(fs::exists(path("out.exr")));
 }
 
+TEST_F(DenoiseCli, OneSobolImageIsRefused) {
+  // Its moments overstate the noise of a stratified mean: only parts can show it.
+  render.sampler = "sobol";
+  write_image(path("merged.exr"), render.part(0, 32));
+  std::string output;
+  EXPECT_EQ(denoise(path("merged.exr") + " -o " + path("out.exr"), &output), 1);
+  EXPECT_CONTAINS(output, "merged.exr: one sobol render: its moment2 channels overstate its noise");
+  // The same samples from an independent sampler are denoised from their moments.
+  render.sampler = "independent";
+  write_image(path("merged.exr"), render.part(0, 32));
+  ASSERT_EQ(denoise(path("merged.exr") + " -o " + path("out.exr") + " -v", &output), 0) << output;
+  EXPECT_CONTAINS(output, "one image of 32 samples: noise from its moment2 channels");
+}
+
 TEST_F(DenoiseCli, BadOptionsAreOneLine) {
   const std::string parts = write_parts(8, 2);
   struct Case {

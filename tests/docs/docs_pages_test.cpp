@@ -89,6 +89,7 @@ std::vector<ProgramPage> program_pages() {
   pages.push_back({"exrmerge", "docs/exrmerge.md"});
   pages.push_back({"exrcompare", "docs/exrcompare.md"});
   pages.push_back({"darkroom-submit", "docs/darkroom-submit.md"});
+  pages.push_back({"denoise", "docs/denoise.md"});
 #endif
   return pages;
 }
