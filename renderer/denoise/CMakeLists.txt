@@ -20,6 +20,8 @@ target_link_libraries(darkroom_denoise
 # As for the tone operators (tonemap/CMakeLists.txt): selects vectorise without trapping math,
 # and no FMA contraction, so every CPU clone of a kernel (common/simd.h) rounds alike.
 target_compile_options(darkroom_denoise PRIVATE -fno-trapping-math -ffp-contract=off)
+# The regression's 16-lane vectors cross only always-inline functions: no ABI is involved.
+target_compile_options(darkroom_denoise PRIVATE -Wno-psabi)
 
 add_executable(denoise denoise_main.cpp)
 target_link_libraries(denoise PRIVATE darkroom_denoise darkroom_common CLI11::CLI11 fmt::fmt

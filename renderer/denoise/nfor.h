@@ -28,9 +28,11 @@ namespace darkroom::denoise {
 
 struct NforParams {
   RegressionParams regression;                      // 5.2: 19 x 19 windows, 7 x 7 patches, k 0.5, 1
-  NlMeansParams feature_filter{5, 3, 0.5f};         // 5.1
-  NlMeansParams error_filter{9, 1, 1.0f};           // 5.3: error and selection maps
-  NlMeansParams final_feature_filter{2, 3, 0.5f};   // 5.4
+  // NFOR's radii and bandwidths; weights shared by each feature's three channels and by the
+  // three channels of an error map (NFOR weighs each channel alone: three times the work).
+  NlMeansParams feature_filter{5, 3, 0.5f, 3};        // 5.1
+  NlMeansParams error_filter{9, 1, 1.0f, 3};          // 5.3: error and selection maps
+  NlMeansParams final_feature_filter{2, 3, 0.5f, 3};  // 5.4
   float final_bandwidth = 1.0f;                     // 5.4
   bool raw_candidate = true;                        // the raw image competes in 5.3
   bool second_pass = true;                          // 5.4

@@ -3,6 +3,7 @@
 // neighbours. Each output pixel is computed by its own tile alone, so the result does not depend
 // on the thread count.
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 #include "common/parallel.h"
@@ -27,20 +28,28 @@ struct TileJob {
   std::vector<Buffer>& out;
 };
 
+// Adds every image's neighbours at (dx, dy), weighted, to the tile's sums: the weights of a
+// row first, then one pass per image (both vectorise over the row).
 DARKROOM_PIXEL_KERNEL
 void accumulate_offset(const float* distances, const float* usable, const float* const* sources,
-                       float* const* sums, float* weight_sums, int count, int tw, int row_begin,
-                       int row_end, int x_begin, int x_end, int w, int dx, int dy, float scale) {
+                       float* const* sums, float* weight_sums, float* weights, int count, int tw,
+                       int row_begin, int row_end, int x_begin, int x_end, int w, int dx, int dy,
+                       float scale) {
   for (int y = row_begin; y < row_end; ++y) {
     const float* d = distances + std::size_t(y) * tw;
     float* ws = weight_sums + std::size_t(y) * tw;
+    // q = tile pixel (x, y) + (dx, dy); the callers' pointers are shifted to the tile's origin.
+    const std::size_t q_row = std::size_t(y + dy) * w + std::size_t(dx);
+    const float* u = usable ? usable + q_row : nullptr;
     for (int x = x_begin; x < x_end; ++x) {
-      // q = tile pixel (x, y) + (dx, dy); the callers' pointers are already shifted to it.
-      const std::size_t q = std::size_t(y + dy) * w + std::size_t(x + dx);
-      const float weight =
-          fast::exp2(-std::max(d[x], 0.0f) * scale) * (usable ? usable[q] : 1.0f);
-      ws[x] += weight;
-      for (int i = 0; i < count; ++i) sums[i][std::size_t(y) * tw + x] += weight * sources[i][q];
+      weights[x] = fast::exp2(-std::max(d[x], 0.0f) * scale);
+      if (u) weights[x] *= u[x];
+      ws[x] += weights[x];
+    }
+    for (int i = 0; i < count; ++i) {
+      const float* src = sources[i] + q_row;
+      float* sum = sums[i] + std::size_t(y) * tw;
+      for (int x = x_begin; x < x_end; ++x) sum[x] += weights[x] * src[x];
     }
   }
 }
@@ -53,18 +62,22 @@ void filter_tile(const TileJob& job, int tile_x, int tile_y, PatchScratch& scrat
   const std::size_t n = std::size_t(tw) * th;
   const int images = int(job.images.size());
   const float scale = kLog2e / (job.params.bandwidth * job.params.bandwidth);
-  std::vector<float> distances(n), weight_sums(n), sums(n * images);
-  std::vector<float*> sum_ptrs(images);
-  std::vector<const float*> source_ptrs(images);
+  const int group = job.params.channel_group;
+  const int sources = images * group;  // every image's channels of one group
+  std::vector<float> distances(n), weight_sums(n), sums(n * sources), weights(kTile);
+  std::vector<float*> sum_ptrs(sources);
+  std::vector<const float*> source_ptrs(sources);
 
-  for (int c = 0; c < guide.channels; ++c) {
+  for (int c0 = 0; c0 < guide.channels; c0 += group) {
     std::fill(weight_sums.begin(), weight_sums.end(), 0.0f);
     std::fill(sums.begin(), sums.end(), 0.0f);
-    for (int i = 0; i < images; ++i) {
-      sum_ptrs[i] = sums.data() + std::size_t(i) * n;
-      // Tile coordinates: source (x, y) + shift is image pixel (x0 + x, y0 + y) + shift.
-      source_ptrs[i] = job.images[i]->channel(c) + std::size_t(y0) * w + x0;
-    }
+    for (int i = 0; i < images; ++i)
+      for (int k = 0; k < group; ++k) {
+        const int s = i * group + k;
+        sum_ptrs[s] = sums.data() + std::size_t(s) * n;
+        // Tile coordinates: source (x, y) + shift is image pixel (x0 + x, y0 + y) + shift.
+        source_ptrs[s] = job.images[i]->channel(c0 + k) + std::size_t(y0) * w + x0;
+      }
     const float* usable = job.usable ? job.usable->channel(0) + std::size_t(y0) * w + x0 : nullptr;
     for (int dy = -r; dy <= r; ++dy) {
       const int row_begin = std::max(0, -dy - y0), row_end = std::min(th, h - dy - y0);
@@ -72,11 +85,11 @@ void filter_tile(const TileJob& job, int tile_x, int tile_y, PatchScratch& scrat
       for (int dx = -r; dx <= r; ++dx) {
         const int x_begin = std::max(0, -dx - x0), x_end = std::min(tw, w - dx - x0);
         if (x_begin >= x_end) continue;
-        patch_distances(guide, job.variance, c, c + 1, x0, y0, tw, th, dx, dy,
+        patch_distances(guide, job.variance, c0, c0 + group, x0, y0, tw, th, dx, dy,
                         job.params.patch_radius, distances.data(), scratch);
         accumulate_offset(distances.data(), usable, source_ptrs.data(), sum_ptrs.data(),
-                          weight_sums.data(), images, tw, row_begin, row_end, x_begin, x_end, w,
-                          dx, dy, scale);
+                          weight_sums.data(), weights.data(), sources, tw, row_begin, row_end,
+                          x_begin, x_end, w, dx, dy, scale);
       }
     }
     for (int y = 0; y < th; ++y) {
@@ -85,8 +98,10 @@ void filter_tile(const TileJob& job, int tile_x, int tile_y, PatchScratch& scrat
         const std::size_t p = std::size_t(y0 + y) * w + (x0 + x);
         const bool keep = job.usable && job.usable->channel(0)[p] == 0.0f;
         for (int i = 0; i < images; ++i)
-          job.out[i].channel(c)[p] =
-              keep ? job.images[i]->channel(c)[p] : sums[std::size_t(i) * n + t] / weight_sums[t];
+          for (int k = 0; k < group; ++k)
+            job.out[i].channel(c0 + k)[p] =
+                keep ? job.images[i]->channel(c0 + k)[p]
+                     : sums[std::size_t(i * group + k) * n + t] / weight_sums[t];
       }
     }
   }
@@ -97,6 +112,7 @@ void filter_tile(const TileJob& job, int tile_x, int tile_y, PatchScratch& scrat
 std::vector<Buffer> nl_means(const std::vector<const Buffer*>& images, const Buffer& guide,
                              const Buffer& variance, const NlMeansParams& params,
                              const Buffer* usable) {
+  assert(params.channel_group >= 1 && guide.channels % params.channel_group == 0);
   std::vector<Buffer> out;
   for (const Buffer* image : images) out.emplace_back(guide.width, guide.height, image->channels);
   const int tiles_x = (guide.width + kTile - 1) / kTile;

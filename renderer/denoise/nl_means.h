@@ -15,9 +15,9 @@
 // distance serves every bandwidth: D(k) = D(1) / k^2. Each term is clamped at kDistanceClamp so
 // that a zero-variance neighbour (a black background, eps alone below) cannot overflow a patch.
 //
-// Here every channel is filtered with its own weight (the features and error maps, as NFOR does
-// for each single-channel feature). The regression's weights combine the three colour channels
-// (regression.h). Pixels marked unusable (a 0 in `usable`) give no weight to anything.
+// Channels are weighed one by one or in groups (NlMeansParams::channel_group); the regression's
+// weights combine the three colour channels (regression.h). Pixels marked unusable (a 0 in
+// `usable`) give no weight to anything.
 #pragma once
 
 #include <algorithm>
@@ -31,6 +31,10 @@ struct NlMeansParams {
   int window_radius = 5;   // the neighbours q: |q - p| <= window_radius in x and y
   int patch_radius = 3;    // patches of (2 * patch_radius + 1)^2 pixels
   float bandwidth = 0.5f;  // k
+  // Channels that share one weight, their distances averaged: 1 filters every channel with its
+  // own weight (NFOR's scalar features); 3 weighs an RGB triple (or a normal) as one, for a third
+  // of the work.
+  int channel_group = 1;
 };
 
 inline constexpr float kVarianceFloor = 1e-10f;   // eps, in units of the squared values
@@ -44,8 +48,8 @@ inline T patch_term(T up, T uq, T vp, T vq) {
   return std::min(term, T(kDistanceClamp));
 }
 
-// Filters every channel c of each image by the weights of guide channel c (images, guide and
-// variance have the same size and channel count). `usable` (one channel, 0 or 1, or null for
+// Filters every channel c of each image by the weights of guide channel c's group (images,
+// guide and variance have the same size and channel count, a multiple of the group). `usable` (one channel, 0 or 1, or null for
 // all usable): unusable pixels are nobody's neighbour and keep their own value. Float, tiled,
 // vectorised; deterministic for any thread count.
 std::vector<Buffer> nl_means(const std::vector<const Buffer*>& images, const Buffer& guide,

@@ -11,7 +11,7 @@ std::vector<Buffer> nl_means_exact(const std::vector<const Buffer*>& images, con
                                    const Buffer& variance, const NlMeansParams& params,
                                    const Buffer* usable) {
   const int w = guide.width, h = guide.height, channels = guide.channels;
-  const int r = params.window_radius;
+  const int r = params.window_radius, group = params.channel_group;
   const double inv_k2 = 1.0 / (double(params.bandwidth) * params.bandwidth);
   std::vector<Buffer> out;
   for (const Buffer* image : images) out.emplace_back(w, h, image->channels);
@@ -25,13 +25,16 @@ std::vector<Buffer> nl_means_exact(const std::vector<const Buffer*>& images, con
               out[i].at(px, py, c) = images[i]->at(px, py, c);
             continue;
           }
+          const int c0 = c - c % group;  // the weights: this channel's group, averaged
           double weight_sum = 0;
           std::vector<double> sums(images.size(), 0.0);
           for (int qy = std::max(py - r, 0); qy <= std::min(py + r, h - 1); ++qy) {
             for (int qx = std::max(px - r, 0); qx <= std::min(px + r, w - 1); ++qx) {
               if (!is_usable(qx, qy)) continue;
-              const double d =
-                  exact_patch_distance(guide, variance, c, px, py, qx, qy, params.patch_radius);
+              double d = 0;
+              for (int k = c0; k < c0 + group; ++k)
+                d += exact_patch_distance(guide, variance, k, px, py, qx, qy,
+                                          params.patch_radius) / group;
               const double weight = std::exp(-std::max(d, 0.0) * inv_k2);
               weight_sum += weight;
               for (std::size_t i = 0; i < images.size(); ++i)

@@ -42,16 +42,15 @@ void patch_distances(const Buffer& guide, const Buffer& variance, int c0, int c1
       for (float& t : scratch.terms) t *= channel_scale;
   }
 
-  // Sums over the patch along x, then along y (terms outside the valid region are 0).
+  // Sums over the patch along x, then along y (terms outside the valid region are 0), with the
+  // row innermost so that they vectorise; each sum adds its 2f + 1 terms in the same order.
   const int n = 2 * f + 1;
   for (int y = 0; y < ph; ++y) {
     const float* t = terms + std::size_t(y) * pw;
     float* s = row_sums + std::size_t(y) * tw;
-    for (int x = 0; x < tw; ++x) {
-      float sum = 0;
-      for (int k = 0; k < n; ++k) sum += t[x + k];
-      s[x] = sum;
-    }
+    for (int x = 0; x < tw; ++x) s[x] = t[x];
+    for (int k = 1; k < n; ++k)
+      for (int x = 0; x < tw; ++x) s[x] += t[x + k];
   }
   for (int y = 0; y < th; ++y) {
     // Valid patch pixels of this row's centres along y: [py - f, py + f] within [vy0, vy1).
@@ -59,10 +58,11 @@ void patch_distances(const Buffer& guide, const Buffer& variance, int c0, int c1
     const int cy = std::min(py + f + 1, vy1) - std::max(py - f, vy0);
     const bool row_inside = py >= vy0 && py < vy1;
     float* o = out + std::size_t(y) * tw;
-    for (int x = 0; x < tw; ++x) {
-      float sum = 0;
-      for (int k = 0; k < n; ++k) sum += row_sums[std::size_t(y + k) * tw + x];
-      o[x] = sum;
+    const float* first = row_sums + std::size_t(y) * tw;
+    for (int x = 0; x < tw; ++x) o[x] = first[x];
+    for (int k = 1; k < n; ++k) {
+      const float* s = row_sums + std::size_t(y + k) * tw;
+      for (int x = 0; x < tw; ++x) o[x] += s[x];
     }
     for (int x = 0; x < tw; ++x) {
       const int px = x0 + x;

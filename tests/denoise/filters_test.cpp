@@ -46,16 +46,20 @@ double max_difference(const Buffer& a, const Buffer& b) {
 TEST(NlMeans, FastMatchesTheReference) {
   // Odd sizes: partial tiles on both axes; radii that reach past the borders.
   Inputs in(45, 37, 2, 3);
-  NlMeansParams params{4, 2, 0.7f};
   in.usable.at(10, 10, 0) = 0.0f;  // a pixel nobody may use
   const std::vector<const Buffer*> images{&in.colour, &in.variance};
-  const std::vector<Buffer> fast = nl_means(images, in.guide, in.variance, params, &in.usable);
-  const std::vector<Buffer> exact =
-      nl_means_exact(images, in.guide, in.variance, params, &in.usable);
-  // Float distances and fast::exp2 (3e-7) against double: well under the noise (0.05).
-  EXPECT_LT(max_difference(fast[0], exact[0]), 2e-5);
-  EXPECT_LT(max_difference(fast[1], exact[1]), 2e-6);
-  EXPECT_EQ(fast[0].at(10, 10, 1), in.colour.at(10, 10, 1));  // kept as it was
+  std::vector<Buffer> fast;
+  for (int group : {1, 3}) {
+    SCOPED_TRACE(group);
+    NlMeansParams params{4, 2, 0.7f, group};
+    fast = nl_means(images, in.guide, in.variance, params, &in.usable);
+    const std::vector<Buffer> exact =
+        nl_means_exact(images, in.guide, in.variance, params, &in.usable);
+    // Float distances and fast::exp2 (3e-7) against double: well under the noise (0.05).
+    EXPECT_LT(max_difference(fast[0], exact[0]), 2e-5);
+    EXPECT_LT(max_difference(fast[1], exact[1]), 2e-6);
+    EXPECT_EQ(fast[0].at(10, 10, 1), in.colour.at(10, 10, 1));  // kept as it was
+  }
   // It filtered: the output is nearer the per-pixel truth than the input (noise 0.05-0.15).
   double before = 0, after = 0;
   for (int y = 0; y < 37; ++y)
