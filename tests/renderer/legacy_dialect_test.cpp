@@ -40,7 +40,7 @@ TEST_F(LegacyDialectTest, PlasticIsMitsubasUnlessTheSceneBearsTorreysMark) {
   // A versionless file follows the same rule.
   EXPECT_TRUE(std::holds_alternative<MitsubaPlasticBsdf>(model(scene_of(kPlastic, {}, ""))));
   // Each of torrey's marks makes it torrey's, wherever it is in the scene.
-  for (const std::string mark :
+  for (const std::string& mark :
        {std::string("<background><rgb name=\"radiance\" value=\"0.5\"/></background>"),
         std::string("<bsdf type=\"mirror\" id=\"m\"/>"),
         std::string("<bsdf type=\"blinn_microfacet\" id=\"b\"/>"),
