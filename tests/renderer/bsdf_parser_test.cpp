@@ -141,7 +141,9 @@ TEST_F(BsdfParserTest, RoughnessParameters) {
   Bsdf textured_bsdf = load("<bsdf type=\"roughconductor\"><texture type=\"checkerboard\" name=\"alpha\">"
            "<rgb name=\"color0\" value=\"0.1\"/><rgb name=\"color1\" value=\"0.4\"/></texture></bsdf>");
   const auto& textured = std::get<RoughConductorBsdf>(textured_bsdf.model);
-  EXPECT_NEAR(microfacet_at(textured.roughness, V2f(0.25f, 0.25f)).alpha_u, 0.1f, 1e-5f);
+  // A roughness is a scalar lookup: Mitsuba 3's eval_1 gives color1 where eval gives color0.
+  EXPECT_NEAR(microfacet_at(textured.roughness, V2f(0.25f, 0.25f)).alpha_u, 0.4f, 1e-5f);
+  EXPECT_NEAR(microfacet_at(textured.roughness, V2f(0.75f, 0.25f)).alpha_u, 0.1f, 1e-5f);
   EXPECT_TRUE(std::holds_alternative<CheckerboardTexture>(textured.roughness.alpha_u));
   Bsdf rp_bsdf = load("<bsdf type=\"roughplastic\"><float name=\"alpha\" value=\"0.3\"/></bsdf>");
   const auto& rp = std::get<RoughPlasticBsdf>(rp_bsdf.model);
