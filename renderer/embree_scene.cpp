@@ -2,9 +2,11 @@
 
 #include <embree3/rtcore.h>
 
+#include <atomic>
 #include <cassert>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <mutex>
 
@@ -18,6 +20,7 @@ struct EmbreeScene::Impl {
   std::vector<RTCScene> group_scenes;  // one per Scene::shape_groups entry
   // Per shape: whether its object space is world space (p_object = p, no transform per hit).
   std::vector<bool> object_is_world;
+  std::atomic<std::int64_t> bytes{0}, peak_bytes{0};
   std::mutex error_mutex;
   std::string first_error;  // Embree's callback cannot throw through C code: remembered here
 };
@@ -29,6 +32,17 @@ void embree_error(void* user, RTCError code, const char* message) {
   std::lock_guard<std::mutex> lock(impl->error_mutex);
   if (impl->first_error.empty())
     impl->first_error = fmt::format("Embree error {}: {}", int(code), message ? message : "");
+}
+
+// Embree's memory monitor, called from its building threads before (post false) each allocation
+// and after each release.
+bool count_bytes(void* user, ssize_t bytes, bool /*post*/) {
+  auto* impl = static_cast<EmbreeScene::Impl*>(user);
+  const std::int64_t now = impl->bytes.fetch_add(bytes) + bytes;
+  std::int64_t peak = impl->peak_bytes.load();
+  while (now > peak && !impl->peak_bytes.compare_exchange_weak(peak, now)) {
+  }
+  return true;  // never refuse: running out of memory is the allocator's error to report
 }
 
 // Disks and cylinders are Embree user geometry: one primitive each, intersected in double by
@@ -155,10 +169,12 @@ void attach(RTCScene scene, RTCGeometry geometry, int id) {
 
 EmbreeScene::EmbreeScene(const Scene& scene) : scene_(scene), impl_(std::make_unique<Impl>()) {
   auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
   impl_->device = rtcNewDevice(nullptr);
   if (!impl_->device)
     fail("cannot create the Embree device (error {})", int(rtcGetDeviceError(nullptr)));
   rtcSetDeviceErrorFunction(impl_->device, embree_error, impl_.get());
+  rtcSetDeviceMemoryMonitorFunction(impl_->device, count_bytes, impl_.get());
   // A shapegroup is one scene of its own, committed once, with its shapes' indices as IDs.
   for (const ShapeGroup& group : scene.shape_groups) {
     impl_->group_scenes.push_back(new_scene(impl_->device));
@@ -190,7 +206,11 @@ EmbreeScene::EmbreeScene(const Scene& scene) : scene_(scene), impl_(std::make_un
   rtcCommitScene(impl_->scene);
   if (!impl_->first_error.empty()) fail("{}", impl_->first_error);
   build_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  build_cpu_seconds_ = double(std::clock() - cpu_start) / CLOCKS_PER_SEC;
 }
+
+std::int64_t EmbreeScene::bvh_bytes() const { return impl_->bytes.load(); }
+std::int64_t EmbreeScene::bvh_peak_bytes() const { return impl_->peak_bytes.load(); }
 
 EmbreeScene::~EmbreeScene() {
   if (impl_->scene) rtcReleaseScene(impl_->scene);

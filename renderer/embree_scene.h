@@ -4,6 +4,7 @@
 // by one Embree instance per <instance> (one level, as Mitsuba allows).
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -49,6 +50,12 @@ class EmbreeScene {
   SurfacePoint surface(const RayHit& hit, const V3f& o, const V3f& d) const;
 
   double build_seconds() const { return build_seconds_; }
+  double build_cpu_seconds() const { return build_cpu_seconds_; }  // process CPU, all threads
+  // What Embree holds once built (BVHs and its copies of geometry; the meshes' own arrays, which
+  // it traces in place, are the Scene's), and the most it held while building: its memory
+  // monitor's count.
+  std::int64_t bvh_bytes() const;
+  std::int64_t bvh_peak_bytes() const;
 
   struct Impl;  // Embree handles (public only so the C error callback can name it)
 
@@ -59,7 +66,7 @@ class EmbreeScene {
                                 const V3f& d) const;
   const Scene& scene_;
   std::unique_ptr<Impl> impl_;
-  double build_seconds_ = 0;
+  double build_seconds_ = 0, build_cpu_seconds_ = 0;
 };
 
 }  // namespace darkroom

@@ -7,6 +7,7 @@
 #include <cassert>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -23,6 +24,9 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
+
+// std::clock is the process's CPU time, every thread's (POSIX).
+double cpu_seconds_since(std::clock_t start) { return double(std::clock() - start) / CLOCKS_PER_SEC; }
 
 // The part of the film rendered: --crop, which must lie inside the film, or the whole film.
 Window film_window(const Camera& camera, const std::optional<Window>& requested) {
@@ -110,6 +114,7 @@ struct RenderCounters {
   std::mutex progress_mutex;
   Clock::time_point last_report = Clock::now();
   Clock::time_point start = Clock::now();
+  std::clock_t cpu_start = std::clock();
   double total_paths = 0;  // this run's paths (after a resume)
 
   // Adds one task's counts; reports progress at most every 0.25 s, from one thread at a time.
@@ -148,7 +153,7 @@ class Render {
         packets_(sampler_ != SamplerKind::Independent),
         spans_(crop) {}
 
-  double build_seconds() const { return embree_.build_seconds(); }
+  const EmbreeScene& embree() const { return embree_; }
 
   // Samples [first, first + count) of every pixel of the crop, added to acc.
   void run_pass(std::int64_t first, std::int64_t count, RenderState& acc, RenderCounters& counters,
@@ -354,12 +359,17 @@ RenderOutput render_scene(const Scene& scene, const RenderSettings& settings,
   }
   assert(acc.done > 0);  // a stop or a time limit waits for the first pass
   const double render_seconds = seconds_since(counters.start);
+  const double render_cpu_seconds = cpu_seconds_since(counters.cpu_start);
   const std::int64_t paths = (acc.done - resumed) * pixels;
   if (progress)
     progress(double(acc.done) / double(spp), double(paths) / std::max(render_seconds, 1e-9), 0);
   RenderOutput result = render.output(acc, acc.done, counters.start);
-  result.stats.build_seconds = render.build_seconds();
+  result.stats.build_seconds = render.embree().build_seconds();
+  result.stats.build_cpu_seconds = render.embree().build_cpu_seconds();
+  result.stats.bvh_bytes = render.embree().bvh_bytes();
+  result.stats.bvh_peak_bytes = render.embree().bvh_peak_bytes();
   result.stats.render_seconds = render_seconds;
+  result.stats.render_cpu_seconds = render_cpu_seconds;
   result.stats.paths = paths;
   result.stats.rays = counters.rays.load();
   result.stats.non_finite = counters.non_finite.load();

@@ -53,6 +53,10 @@ struct RenderStats {
   std::int64_t non_finite = 0;  // sample values that were NaN/inf, counted as 0
   double build_seconds = 0;     // Embree BVH
   double render_seconds = 0;    // tracing only
+  // Process CPU seconds (all threads) of the same two phases: against their wall seconds, how
+  // many cores each used, and a cost that other work on the machine inflates less.
+  double build_cpu_seconds = 0, render_cpu_seconds = 0;
+  std::int64_t bvh_bytes = 0, bvh_peak_bytes = 0;  // EmbreeScene::bvh_bytes, bvh_peak_bytes
 };
 
 struct RenderOutput {

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -262,7 +263,7 @@ void finish_checkpoints(const RenderOptions& o, const Checkpoints& c, std::int64
     std::filesystem::remove(c.state_path);
 }
 
-void print_stats(double load_seconds, const RenderStats& st) {
+void print_stats(double load_seconds, double load_cpu_seconds, const RenderStats& st) {
   std::printf(
       "scene_load_s %.4f\nbvh_build_s %.4f\nrender_s %.4f\npaths %lld\npaths_per_s %.4g\nrays "
       "%llu\n"
@@ -270,6 +271,10 @@ void print_stats(double load_seconds, const RenderStats& st) {
       load_seconds, st.build_seconds, st.render_seconds, (long long)st.paths,
       double(st.paths) / std::max(st.render_seconds, 1e-9), (unsigned long long)st.rays,
       double(st.rays) / std::max(st.render_seconds, 1e-9));
+  std::printf("scene_load_cpu_s %.4f\nbvh_build_cpu_s %.4f\nrender_cpu_s %.4f\nbvh_mb %.1f\n"
+              "bvh_peak_mb %.1f\n",
+              load_cpu_seconds, st.build_cpu_seconds, st.render_cpu_seconds, st.bvh_bytes / 1e6,
+              st.bvh_peak_bytes / 1e6);
 }
 
 int run(int argc, char** argv) {
@@ -297,12 +302,14 @@ int run(int argc, char** argv) {
                                                   o.threads);
 
   auto load_start = std::chrono::steady_clock::now();
+  const std::clock_t load_cpu_start = std::clock();
   const LegacyDialect dialect = o.dialect == "torrey"    ? LegacyDialect::Torrey
                                 : o.dialect == "mitsuba" ? LegacyDialect::Mitsuba
                                                          : LegacyDialect::Auto;
   Scene scene = load_scene(o.scene_path, parse_defines(o.define_items), {}, dialect);
   double load_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count();
+  const double load_cpu_seconds = double(std::clock() - load_cpu_start) / CLOCKS_PER_SEC;
   for (const std::string& w : scene.warnings)
     std::fprintf(stderr, "render: warning: %s\n", w.c_str());
 
@@ -333,7 +340,7 @@ int run(int argc, char** argv) {
                  (long long)range.begin, (long long)range.end);
     return 128 + int(stop_signal);  // the shells' status for that signal: the task did not finish
   }
-  if (o.stats) print_stats(load_seconds, result.stats);
+  if (o.stats) print_stats(load_seconds, load_cpu_seconds, result.stats);
   return 0;
 }
 

@@ -15,7 +15,9 @@
 # Environment: BUILD_DIR as for the other benchmarks (tools/bench/bench_lib.sh).
 #
 # What is timed. Ours: `render --stats` (scene_load_s: XML, mesh files, hash; bvh_build_s;
-# render_s: tracing), peak RSS of the process, and its wall time. Cycles: the EXR's
+# render_s: tracing; the same phases' process CPU seconds, all threads, which other work on the
+# machine inflates less than their wall seconds; bvh_mb, what Embree holds), peak RSS of the
+# process, and its wall time. Cycles: the EXR's
 # cycles.ViewLayer.synchronization_time (scene sync and BVH) and render_time (sampling), its own
 # peak memory from its log, and the Blender process's peak RSS; Blender's start-up and the
 # Python import of the PLY files are outside its render job (total_time). Depth 8 (Cycles
@@ -52,7 +54,7 @@ bench_build render heavy_scene bench_rmse
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
 csv=$out/bench_scaling.csv
-echo "section,renderer,triangles,pixels,threads,spp,seed,load_s,bvh_s,trace_s,job_s,wall_s,rss_mb,own_peak_mb,rel_rmse,load" > "$csv"
+echo "section,renderer,triangles,pixels,threads,spp,seed,load_s,bvh_s,trace_s,job_s,wall_s,rss_mb,own_peak_mb,rel_rmse,load,load_cpu_s,bvh_cpu_s,trace_cpu_s,bvh_mb" > "$csv"
 echo "$script: $(nproc) cores; $(uptime); commit $(git -C "$repo" rev-parse --short HEAD)"
 cd "$out"
 
@@ -73,10 +75,11 @@ ours() {
   end=$EPOCHREALTIME
   wall=$(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.3f", b - a }')
   rss=$(awk '{ printf "%.1f", $1 / 1024 }' rss.txt)
-  read -r load_s bvh trace <<< "$(awk '$1 == "scene_load_s" { l = $2 } $1 == "bvh_build_s" { b = $2 }
-    $1 == "render_s" { r = $2 } END { print l, b, r }' stats.txt)"
+  read -r load_s bvh trace load_cpu bvh_cpu trace_cpu bvh_mb <<< "$(awk '{ v[$1] = $2 }
+    END { print v["scene_load_s"], v["bvh_build_s"], v["render_s"], v["scene_load_cpu_s"],
+      v["bvh_build_cpu_s"], v["render_cpu_s"], v["bvh_mb"] }' stats.txt)"
   job=$(awk -v a="$load_s" -v b="$bvh" -v c="$trace" 'BEGIN { printf "%.3f", a + b + c }')
-  echo "$section,ours,$tris,$((res * res)),$threads,$spp,$seed,$load_s,$bvh,$trace,$job,$wall,$rss,,,$l" >> "$csv"
+  echo "$section,ours,$tris,$((res * res)),$threads,$spp,$seed,$load_s,$bvh,$trace,$job,$wall,$rss,,,$l,$load_cpu,$bvh_cpu,$trace_cpu,$bvh_mb" >> "$csv"
 }
 
 # cycles SECTION SCENE RES SPP SEED THREADS: the twin; a CSV row; sets the same variables
@@ -95,21 +98,21 @@ cycles() {
   trace=$(seconds "$(sed -n 's/.*cycles\.ViewLayer\.render_time: "\(.*\)".*/\1/p' <<< "$header")")
   job=$(seconds "$(sed -n 's/.*cycles\.ViewLayer\.total_time: "\(.*\)".*/\1/p' <<< "$header")")
   own=$(grep -o 'Peak:[0-9.]*M' cycles.log | tr -dc '0-9.\n' | sort -n | tail -n 1)
-  echo "$section,cycles,$tris,$((res * res)),$threads,$spp,$seed,,$sync,$trace,$job,$wall,$rss,$own,,$l" >> "$csv"
+  echo "$section,cycles,$tris,$((res * res)),$threads,$spp,$seed,,$sync,$trace,$job,$wall,$rss,$own,,$l,,,," >> "$csv"
 }
 
 # table SECTION: the section's rows, medians over runs
 table() {
-  echo "  renderer triangles pixels threads spp | load_s bvh_s trace_s job_s wall_s | peak_MB (Cycles' own)"
+  echo "  renderer triangles pixels threads spp | load_s bvh_s trace_s job_s wall_s | peak_MB (Cycles' own) | CPU s: load bvh trace | Embree MB"
   awk -F, -v s="$1" '$1 == s { k = $2 " " $3 " " $4 " " $5 " " $6; if (!(k in n)) order[++m] = k; i = ++n[k]
-      for (c = 8; c <= 14; ++c) v[k, c, i] = $c }
+      for (c = 8; c <= 20; ++c) v[k, c, i] = $c }
     function median(k, c,   i, j, a, t, cnt) { cnt = 0
       for (i = 1; i <= n[k]; ++i) if (v[k, c, i] != "") a[++cnt] = v[k, c, i] + 0
       if (cnt == 0) return "-"
       for (i = 1; i <= cnt; ++i) for (j = i + 1; j <= cnt; ++j) if (a[j] < a[i]) { t = a[i]; a[i] = a[j]; a[j] = t }
       return cnt % 2 ? a[(cnt + 1) / 2] : (a[cnt / 2] + a[cnt / 2 + 1]) / 2 }
     END { for (o = 1; o <= m; ++o) { k = order[o]
-      printf "  %-40s | %6s %6s %7s %6s %6s | %7s (%s)\n", k, median(k, 8), median(k, 9), median(k, 10), median(k, 11), median(k, 12), median(k, 13), median(k, 14) } }' "$csv"
+      printf "  %-40s | %6s %6s %7s %6s %6s | %7s (%s) | %s %s %s | %s\n", k, median(k, 8), median(k, 9), median(k, 10), median(k, 11), median(k, 12), median(k, 13), median(k, 14), median(k, 17), median(k, 18), median(k, 19), median(k, 20) } }' "$csv"
 }
 
 heavy=$out/scenes/heavy_2m
@@ -126,12 +129,12 @@ if wants load; then
     done
   done
   for s in load load_compare; do
-    awk -F, -v s="$s" -v mb="$mb" -v t="$tris" '$1 == s { k = $5; i = ++n[k]; l[k, i] = $8; b[k, i] = $9 }
+    awk -F, -v s="$s" -v mb="$mb" -v t="$tris" '$1 == s { k = $5; i = ++n[k]; l[k, i] = $8; b[k, i] = $9; lc[k, i] = $17; bc[k, i] = $18 }
       function med(a, k, n,   i, j, x, tmp) { for (i = 1; i <= n; ++i) x[i] = a[k, i]
         for (i = 1; i <= n; ++i) for (j = i + 1; j <= n; ++j) if (x[j] < x[i]) { tmp = x[i]; x[i] = x[j]; x[j] = tmp }
         return n % 2 ? x[(n + 1) / 2] : (x[n / 2] + x[n / 2 + 1]) / 2 }
-      END { for (k in n) { lm = med(l, k, n[k]); bm = med(b, k, n[k])
-        printf "  %-12s --threads %s: load %.3f s = %.0f MB/s, %.2f M triangles/s; BVH %.3f s = %.2f M triangles/s\n", s, k, lm, mb / lm, t / lm / 1e6, bm, t / bm / 1e6 } }' "$csv"
+      END { for (k in n) { lm = med(l, k, n[k]); bm = med(b, k, n[k]); lcm = med(lc, k, n[k]); bcm = med(bc, k, n[k])
+        printf "  %-12s --threads %s: load %.3f s = %.0f MB/s, %.2f M triangles/s (CPU %.3f s: %.0f MB per CPU-s); BVH %.3f s = %.2f M triangles/s (CPU %.3f s: %.2f M triangles per CPU-s)\n", s, k, lm, mb / lm, t / lm / 1e6, lcm, mb / lcm, bm, t / bm / 1e6, bcm, t / bcm / 1e6 } }' "$csv"
   done
 fi
 

@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 
+#include "renderer/embree_scene.h"
 #include "tests/renderer/render_test_util.h"
 #include "tests/support/test_support.h"
 
@@ -288,6 +289,50 @@ TEST_F(InstanceTest, PacketsAndUvTexturesOfInstancesAreTheFlattenedOnes) {
       }
   EXPECT_LT(lo, 0.3);
   EXPECT_GT(hi, 0.7);
+}
+
+// Memory of N instances of one mesh: the group's mesh is stored and given a BVH once, so the
+// Scene's vertices and Embree's bytes stay those of one copy plus a small record per instance,
+// where N flattened copies take N times both.
+TEST_F(InstanceTest, MemoryDoesNotGrowWithTheInstanceCount) {
+  write_text(path("rock.obj"), lat_long_obj(40, 80, 0.2));  // 6320 triangles
+  const std::vector<Member> members = {
+      {R"(<shape type="obj"><string name="filename" value="rock.obj"/>)", R"(<ref id="grey"/>)",
+       ""}};
+  struct Footprint {
+    std::size_t vertices = 0;
+    std::int64_t bvh_bytes = 0;
+  };
+  auto footprint = [&](int count, bool instanced) {
+    std::vector<std::string> instances;
+    for (int i = 0; i < count; ++i)
+      instances.push_back(fmt::format(R"(<translate value="{}, {}, 0"/>)", 3 * (i % 10), 3 * (i / 10)));
+    const std::string file = fmt::format("{}_{}.xml", instanced ? "inst" : "flat", count);
+    write_text(path(file), scene_xml(8, 8, "0,-30,30", "0,0,0", "0,0,1", 45,
+                                     kMarble + placed(members, instances, instanced), -1, true));
+    const Scene scene = load_scene(path(file));
+    Footprint f;
+    auto add = [&](const std::vector<Shape>& shapes) {
+      for (const Shape& shape : shapes)
+        if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry))
+          f.vertices += mesh->positions.size();
+    };
+    add(scene.shapes);
+    for (const ShapeGroup& group : scene.shape_groups) add(group.shapes);
+    f.bvh_bytes = EmbreeScene(scene).bvh_bytes();
+    return f;
+  };
+  const Footprint one = footprint(1, true), many = footprint(100, true),
+                  flat = footprint(100, false);
+  fmt::print("Embree bytes: 1 instance {}, 100 instances {}, 100 flattened copies {}\n",
+             one.bvh_bytes, many.bvh_bytes, flat.bvh_bytes);
+  EXPECT_EQ(many.vertices, one.vertices);
+  EXPECT_EQ(flat.vertices, 100 * one.vertices);
+  ASSERT_GT(one.bvh_bytes, 0);  // the memory monitor counts
+  // A top-level node and an instance record are tens of bytes each, the mesh's BVH ~64 bytes a
+  // triangle (400 KB here).
+  EXPECT_LT(many.bvh_bytes, one.bvh_bytes + 100 * 1024);
+  EXPECT_GT(flat.bvh_bytes, 50 * one.bvh_bytes);
 }
 
 }  // namespace

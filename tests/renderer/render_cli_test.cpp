@@ -170,7 +170,8 @@ TEST_F(RenderCliTest, StatsAndEmbreeBenchmarkMode) {
   std::string log;
   ASSERT_EQ(render("--spp 2 --stats -q -o " + path("s.exr"), &log), 0) << log;
   for (const char* key :
-       {"scene_load_s", "bvh_build_s", "paths 384\n", "paths_per_s", "rays_per_s"})
+       {"scene_load_s", "bvh_build_s", "paths 384\n", "paths_per_s", "rays_per_s",
+        "bvh_build_cpu_s", "bvh_mb"})
     EXPECT_NE(log.find(key), std::string::npos) << key << " in " << log;
   ASSERT_EQ(render("--spp 1 --bench-embree -q", &log), 0) << log;
   EXPECT_NE(log.find("embree_intersect_rays_per_s"), std::string::npos) << log;
