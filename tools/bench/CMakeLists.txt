@@ -14,3 +14,9 @@ target_link_libraries(bench_noise_bands PRIVATE darkroom_tonemap CLI11::CLI11 fm
 # bench_rmse: a render's RMSE against a reference, for tools/bench_sampler.sh.
 add_executable(bench_rmse bench_rmse.cpp)
 target_link_libraries(bench_rmse PRIVATE darkroom_merge CLI11::CLI11 fmt::fmt darkroom_warnings)
+# denoise_quality: relMSE and SSIM against a two-seed reference, and the variance check, for
+# tools/chart_denoise.sh and tools/denoise_variance.sh.
+if(DARKROOM_BUILD_RENDERER)
+  add_executable(denoise_quality denoise_quality.cpp)
+  target_link_libraries(denoise_quality PRIVATE darkroom_merge darkroom_tonemap CLI11::CLI11 fmt::fmt darkroom_warnings)
+endif()
