@@ -1,7 +1,7 @@
 // What the denoiser must do, on synthetic renders whose truth is known (denoise_fixtures.h):
 // reduce noise where the image is flat, keep edges the features show, leave a converged image
 // alone, keep fireflies and bad pixels where they are, not blur what the features cannot explain
-// beyond what the halves justify, and give the same bits for any thread count. Small images and
+// beyond what the halves justify (a mirror, glass), and give the same bits for any thread count. Small images and
 // reduced windows keep the default run short; tests/denoise/slow_test.cpp has rendered scenes.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -149,6 +149,27 @@ TEST(Denoise, MirrorDetailTheFeaturesMissIsNotBlurredBeyondTheNoise) {
   EXPECT_LE(denoised, raw) << "raw " << raw << " denoised " << denoised;
   // ... while the flat diffuse half is still denoised.
   EXPECT_LT(mse(out.image, truth, 0, 0, 22, 32), mse(merged_raw(parts), truth, 0, 0, 22, 32) / 5);
+}
+
+TEST(Denoise, GlassDetailTheFeaturesMissIsNotBlurredBeyondTheNoise) {
+  // A glass pane over the middle: render's AOVs there are the pane's (albedo 1, one normal), the
+  // colour is a checkerboard seen through it, shrunk to 3-pixel squares and dimmed, at 16
+  // samples (noisier than the mirror's 64). Where the halves show the squares are real, the
+  // denoised error must not exceed the raw error.
+  auto glass = [](double x, double y) {
+    if (x < 16 || x >= 40) return Surface{{0.5f, 0.5f, 0.5f}, {0.6f, 0.6f, 0.6f}, {0, 0, 1}};
+    const bool odd = (int(std::floor(x / 3)) + int(std::floor(y / 3))) % 2 != 0;
+    const float v = odd ? 0.7f : 0.1f;
+    return Surface{{v, v, v}, {1, 1, 1}, {0.2f, 0, 0.98f}};
+  };
+  SyntheticRender render{glass, 56, 36};
+  const std::vector<MergePart> parts = render.parts(16, 4);
+  const Image truth = render.truth();
+  const DenoiseOutput out = run(parts);
+  const double raw = mse(merged_raw(parts), truth, 18, 0, 38, 36);
+  const double denoised = mse(out.image, truth, 18, 0, 38, 36);
+  EXPECT_LE(denoised, raw) << "raw " << raw << " denoised " << denoised;
+  EXPECT_LT(mse(out.image, truth, 0, 0, 14, 36), mse(merged_raw(parts), truth, 0, 0, 14, 36) / 5);
 }
 
 TEST(Denoise, WithoutFeaturesItStillRunsAndSaysSo) {
