@@ -1,8 +1,9 @@
 // What the denoiser must do, on synthetic renders whose truth is known (denoise_fixtures.h):
 // reduce noise where the image is flat, keep edges the features show, leave a converged image
 // alone, keep fireflies and bad pixels where they are, not blur what the features cannot explain
-// beyond what the halves justify (a mirror, glass), and give the same bits for any thread count. Small images and
-// reduced windows keep the default run short; tests/denoise/slow_test.cpp has rendered scenes.
+// (a mirror, glass) beyond what the halves justify, and give the same bits for any thread count.
+// Small images and reduced windows keep the default run short; tools/chart_denoise.sh measures
+// rendered scenes.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
