@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
 # Renders SCENE as PARTS partial renders in parallel (disjoint --sample-offset ranges of one
 # seed, SPP samples per pixel in all) and merges them exactly with exrmerge into OUT.exr.
+# The parts stay in OUT.parts/ (beside OUT.exr, as darkroom-submit keeps them) with the albedo
+# and normal AOVs, so that `denoise OUT.parts/part_*.exr -o clean.exr` can split them into its
+# two halves (PARTS >= 2; an even PARTS gives halves of equal samples).
 # Usage: tools/render_parts.sh SCENE.xml PARTS SPP OUT.exr [render options, e.g. -D res=512]
+#   (--aov LIST among them replaces the default --aov albedo,normal)
 # Environment: BUILD (default build) = the build folder with bin/render and bin/exrmerge;
-#              SEED (default 0); KEEP_PARTS=1 keeps the parts next to OUT.exr.
+#              SEED (default 0); KEEP_PARTS=0 removes the parts after the merge.
 set -euo pipefail
 
 if [[ $# -lt 4 ]]; then
@@ -30,8 +34,9 @@ threads=$(( cores / parts > 0 ? cores / parts : 1 ))
 out_dir=$(dirname "$out")
 mkdir -p "$out_dir"
 work=$(mktemp -d "$out_dir/.render_parts.XXXXXX")
-cleanup() { [[ ${KEEP_PARTS:-0} == 1 ]] || rm -rf "$work"; }
-trap cleanup EXIT
+trap 'rm -rf "$work"' EXIT
+aov=(--aov albedo,normal)
+for option in "$@"; do [[ $option == --aov ]] && aov=(); done
 
 pids=() files=()
 offset=0
@@ -41,7 +46,7 @@ for (( i = 0; i < parts; i++ )); do
   file=$work/part_$i.exr
   files+=("$file")
   "$render" "$scene" --spp "$n" --sample-offset "$offset" --seed "$seed" --threads "$threads" -q \
-    -o "$file" "$@" &
+    -o "$file" "${aov[@]}" "$@" &
   pids+=($!)
   offset=$(( offset + n ))
 done
@@ -55,4 +60,13 @@ if (( status != 0 )); then
   exit 1
 fi
 "$exrmerge" "${files[@]}" -o "$out"
-echo "render_parts: $parts parts, $spp samples per pixel -> $out"
+if [[ ${KEEP_PARTS:-1} == 1 ]]; then
+  kept=${out%.exr}.parts
+  # A previous run's parts would mix with these: they go first.
+  [[ -d $kept ]] && rm -f "$kept"/part_*.exr && rmdir "$kept"
+  chmod 755 "$work"
+  mv "$work" "$kept"
+  echo "render_parts: $parts parts, $spp samples per pixel -> $out (parts in $kept/)"
+else
+  echo "render_parts: $parts parts, $spp samples per pixel -> $out"
+fi

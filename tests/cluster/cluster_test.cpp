@@ -225,7 +225,7 @@ TEST_F(ClusterTest, KillDuringCheckpointWriteKeepsThePreviousCheckpoint) {
   EXPECT_FALSE(fs::exists(part + ".state")) << "a finished render removes its state";
 
   const std::string whole = path("uninterrupted.exr");
-  ASSERT_EQ(run_command(fmt::format("{} {} -D res=128 --spp 48 --seed 0 --threads 2 -q -o {}",
+  ASSERT_EQ(run_command(fmt::format("{} {} -D res=128 --spp 48 --seed 0 --threads 2 --aov albedo,normal -q -o {}",
                                     bin_path("render"), kCornellBox, whole),
                         &log),
             0)
@@ -338,11 +338,17 @@ TEST_F(ClusterTest, SamplerAndStrategyReachEveryTask) {
   EXPECT_LE(max_relative_rgb_difference(merged, read_image(single)), 1e-5);
   // Both defaults differ (mis, and the scene's sampler): the options did change the tasks.
   EXPECT_GT(max_relative_rgb_difference(merged, reference(16, 8)), 1e-3);
+  // The parts hold the AOVs denoise regresses on by default (--aov albedo,normal).
+  ReadOptions every_channel;
+  every_channel.all_channels = true;
+  const Image all = read_image(out, every_channel);
+  EXPECT_GE(all.channel_index("albedo.R"), 0);
+  EXPECT_GE(all.channel_index("normal.X"), 0);
 }
 
 // What render would refuse in every task is refused once, at submission, before any plan exists:
 // --max-depth out of range, or with the direct integrator (which has no depth); --strategy
-// likewise; an unknown --sampler.
+// likewise; an unknown --sampler or --aov.
 TEST_F(ClusterTest, SubmissionRefusesWhatEveryTaskWouldRefuse) {
   const std::string scene = path("direct.xml");
   std::ofstream(scene) << R"(<scene version="3.0.0"><integrator type="direct"/>
@@ -358,6 +364,7 @@ TEST_F(ClusterTest, SubmissionRefusesWhatEveryTaskWouldRefuse) {
       {scene, "--strategy light", "--strategy light: the scene's integrator is 'direct'"},
       {kCornellBox, "--strategy fast", "--strategy fast: must be mis, bsdf or light"},
       {kCornellBox, "--sampler halton", "--sampler halton: must be sobol or independent"},
+      {kCornellBox, "--aov depth", "--aov depth: 'depth' is not albedo or normal"},
   };
   for (const Refusal& r : refusals) {
     std::string log;

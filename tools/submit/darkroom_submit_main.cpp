@@ -2,6 +2,7 @@
 // parallel, merged when done; --resume renders only what is missing, --status says where it is.
 // Options are parsed here; the plan, the scan of the parts and the backends are in this folder.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -31,6 +32,8 @@ struct Args {
   double checkpoint = 0, time_limit = 0;
   int threads = 0, max_depth = -2;
   std::string sampler, strategy;  // render --sampler / --strategy; empty: render's default
+  // render --aov: the features denoise regresses on (docs/denoise.md); "none" for no AOVs.
+  std::string aov = "albedo,normal";
   bool dry_run = false;
   Backend backend = Backend::Parallel;
   std::vector<std::string> backend_args;  // everything after --slurm / --parallel
@@ -144,6 +147,16 @@ int plan_and_launch(const Args& args) {
   }
   if (!args.strategy.empty())
     plan.render_args.insert(plan.render_args.end(), {"--strategy", args.strategy});
+  if (args.aov != "none") {
+    for (std::size_t start = 0; start <= args.aov.size();) {
+      const std::size_t comma = std::min(args.aov.find(',', start), args.aov.size());
+      const std::string item = args.aov.substr(start, comma - start);
+      if (item != "albedo" && item != "normal")
+        fail("--aov {}: '{}' is not albedo or normal (or --aov none)", args.aov, item);
+      start = comma + 1;
+    }
+    plan.render_args.insert(plan.render_args.end(), {"--aov", args.aov});
+  }
   // Loading the scene here finds its errors (and an option every task would refuse) once, not
   // in every task, and gives the hash.
   const Scene scene = load_plan_scene(plan);
@@ -300,6 +313,10 @@ int run(int argc, char** argv) {
   app.add_option("--max-depth", args.max_depth, "render --max-depth for every task");
   app.add_option("--sampler", args.sampler, "render --sampler (sobol|independent) for every task");
   app.add_option("--strategy", args.strategy, "render --strategy (mis|bsdf|light) for every task");
+  app.add_option("--aov", args.aov,
+                 "render --aov for every task: albedo,normal (what denoise regresses on), albedo, "
+                 "normal or none")
+      ->capture_default_str();
   app.add_option("--render", args.render_program,
                  "The render program (default: the one beside darkroom-submit)");
   app.add_option("--resume", args.resume_dir,
