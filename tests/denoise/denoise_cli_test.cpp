@@ -112,6 +112,26 @@ TEST_F(DenoiseCli, OneSobolImageIsRefused) {
   EXPECT_CONTAINS(output, "one image of 32 samples: noise from its moment2 channels");
 }
 
+// The noise estimate follows the sampler (docs/denoise.md#the-noise-estimate): the moments
+// of independent parts, the halves of sobol parts, whose moments are refused.
+TEST_F(DenoiseCli, NoiseEstimateFollowsTheSampler) {
+  std::string output;
+  std::string parts = write_parts(16, 2);
+  ASSERT_EQ(denoise(parts + " -o " + path("i.exr") + " -v", &output), 0) << output;
+  EXPECT_CONTAINS(output, "variance: moments");
+  render.sampler = "sobol";
+  parts = write_parts(16, 2, "s");
+  ASSERT_EQ(denoise(parts + " -o " + path("s.exr") + " -v", &output), 0) << output;
+  EXPECT_CONTAINS(output, "variance: halves");
+  EXPECT_EQ(denoise(parts + " -o " + path("m.exr") + " --variance moments", &output), 1);
+  EXPECT_CONTAINS(output, "--variance moments: the parts are sobol renders, whose moment2 "
+                          "channels overstate their noise");
+  EXPECT_EQ(std::count(output.begin(), output.end(), '\n'), 1) << output;
+  ASSERT_EQ(denoise(parts + " -o " + path("sm.exr") + " --variance scaled-moments -v", &output), 0)
+      << output;
+  EXPECT_CONTAINS(output, "variance: scaled-moments");
+}
+
 TEST_F(DenoiseCli, BadOptionsAreOneLine) {
   const std::string parts = write_parts(8, 2);
   struct Case {
@@ -123,7 +143,7 @@ TEST_F(DenoiseCli, BadOptionsAreOneLine) {
       {"-o " + path("o.exr") + " --bandwidths 0.5,x", "--bandwidths 0.5,x: 'x' is not a number"},
       {"-o " + path("o.exr") + " --bandwidths 0", "is not in (0, 100]"},
       {"-o " + path("o.exr") + " --features albedo,depth", "'depth' is not albedo or normal"},
-      {"-o " + path("o.exr") + " --variance guess", "--variance guess: must be halves"},
+      {"-o " + path("o.exr") + " --variance guess", "--variance guess: must be auto, halves"},
       {"-o " + path("o.exr") + " --window 0", "--window"},
   };
   for (const Case& c : cases) {

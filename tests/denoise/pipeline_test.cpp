@@ -43,12 +43,16 @@ TEST(Denoise, FlatWallNoiseFallsTenfoldAt16Samples) {
   SyntheticRender render{darkroom::testing::flat_wall(0.5f), 48, 48};
   const std::vector<MergePart> parts = render.parts(16, 4);
   const Image truth = render.truth();
-  const DenoiseOutput out = run(parts);
   const double raw = mse(merged_raw(parts), truth, 0, 0, 48, 48);
-  const double denoised = mse(out.image, truth, 0, 0, 48, 48);
   // Exponential samples: relative sigma 1/sqrt(16) = 0.25, mse 0.0156 at 0.5.
   EXPECT_NEAR(raw, 0.25 * 0.25 * 0.25, 0.004);
-  EXPECT_LT(denoised, raw / 10) << "raw " << raw << " denoised " << denoised;
+  // The default estimate (the moments, for independent samples) and the halves' (sobol's).
+  for (const auto estimate : {std::optional<VarianceEstimate>{}, std::optional{VarianceEstimate::Halves}}) {
+    DenoiseParams params;
+    params.variance = estimate;
+    const double denoised = mse(run(parts, params).image, truth, 0, 0, 48, 48);
+    EXPECT_LT(denoised, raw / 10) << "raw " << raw << " denoised " << denoised;
+  }
 }
 
 TEST(Denoise, CheckerboardEdgesStaySharp) {
