@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # How honest is each estimate of a render's noise that denoise could use? Per scene and sample
-# count, the variance of the mean that each estimate predicts, summed over the image, against
-# the squared error the mean really has (against a converged two-seed reference, its own share
-# subtracted), over several seeds (rows of earlier runs for other scenes are kept): from the halves' difference and from the moment2 channels
-# (what one merged file offers); and the relMSE of denoise on each kind of halves under each
-# --variance estimate.
+# count, the variance of the mean that each estimate predicts, summed over the image with
+# relMSE's weights, against the squared error the mean really has (against a converged two-seed
+# reference, its own share subtracted), over several seeds: from the halves' difference and from
+# the moment2 channels (what one merged file offers); and the relMSE of denoise on each kind of
+# halves under each --variance estimate. Rows of earlier runs for other scenes are kept.
 #   sobol-halves   samples [0, N/2) and [N/2, N) of one Sobol sequence (contiguous parts)
 #   sobol-evenodd  even and odd samples (N parts of 1 sample, interleaved into the halves)
 #   two-seeds      [0, N/2) of two seeds (merged, the image is their mean: other noise)

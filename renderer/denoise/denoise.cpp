@@ -233,12 +233,6 @@ DenoiseOutput denoise_single(const DenoiseInput& input, const DenoiseParams& par
 
 }  // namespace
 
-VarianceEstimate default_variance_estimate(const std::string& sampler, bool split_by_seed) {
-  if (sampler == "independent") return VarianceEstimate::Moments;
-  (void)split_by_seed;
-  return VarianceEstimate::Halves;
-}
-
 std::string describe_params(const DenoiseParams& params, const DenoiseReport& report) {
   const NforParams& p = params.nfor;
   const std::string features = report.features_used.empty()
@@ -249,7 +243,7 @@ std::string describe_params(const DenoiseParams& params, const DenoiseReport& re
       "raw candidate {}, second pass {}, {}",
       p.regression.window_radius, p.regression.patch_radius,
       fmt::join(p.regression.bandwidths, ","), p.regression.ridge, features,
-      report.halves ? variance_estimate_name(report.variance) : "moments (one image)",
+      report.halves ? variance_estimate_name(params.variance) : "moments (one image)",
       report.demodulated ? "yes" : "no", p.raw_candidate ? "on" : "off",
       p.second_pass ? "on" : "off", p.exact ? "exact" : "fast");
 }
@@ -267,13 +261,12 @@ DenoiseOutput denoise(const DenoiseInput& input, const DenoiseParams& params,
   const Half& hb = (*input.halves)[1];
   const Layout l = layout_of(merged, params, &report);
   const std::string& sampler = input.merged.report.parts.front().header.info.sampler;
-  report.variance = params.variance.value_or(
-      has_moments(l) ? default_variance_estimate(sampler, input.split_by_seed)
-                     : VarianceEstimate::Halves);
-  if (report.variance != VarianceEstimate::Halves && !has_moments(l))
+  if (params.variance != VarianceEstimate::Halves && !has_moments(l))
     fail("--variance {}: the parts have no moment2.R/G/B channels (use --variance halves)",
-         variance_estimate_name(report.variance));
-  if (report.variance == VarianceEstimate::Moments && sampler != "independent")
+         variance_estimate_name(params.variance));
+  // Measured against converged references (docs/denoise.md#the-noise-estimate): under sobol
+  // the moments predict 1.2-3.7x the mean's squared error, the contiguous halves 1.1-1.5x.
+  if (params.variance == VarianceEstimate::Moments && sampler != "independent")
     fail("--variance moments: the parts are {} renders, whose moment2 channels overstate their "
          "noise (stratified samples); use halves or scaled-moments",
          sampler);
@@ -289,7 +282,7 @@ DenoiseOutput denoise(const DenoiseInput& input, const DenoiseParams& params,
     demodulate(divisor, b.colour, &b.moment2);
   }
   std::array<Buffer, 2> var = half_variances({a.colour, a.moment2, a.count},
-                                             {b.colour, b.moment2, b.count}, report.variance);
+                                             {b.colour, b.moment2, b.count}, params.variance);
 
   // Outliers and unusable pixels take the other half's value; what they held beyond it (none
   // for a pixel without samples) is put back at that pixel after filtering. The variance of

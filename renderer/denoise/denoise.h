@@ -15,7 +15,6 @@
 #pragma once
 
 #include <cstdint>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,9 +33,9 @@ inline constexpr float kAlbedoFloor = 0.02f;
 
 struct DenoiseParams {
   NforParams nfor;
-  // Empty: chosen by the parts' sampler (default_variance_estimate). An estimate the parts
-  // cannot carry honestly is refused (denoise()).
-  std::optional<VarianceEstimate> variance;
+  // The halves by default, for every sampler (docs/denoise.md#the-noise-estimate); the moments
+  // are refused for sobol parts, whose moment2 overstates their noise.
+  VarianceEstimate variance = VarianceEstimate::Halves;
   std::vector<std::string> features{"albedo", "normal"};  // wanted, in this order
   // Filter the colour divided by the albedo (the lighting, smooth across textures), multiply
   // back after: albedo demodulation, as production denoisers do (Bako et al. 2017, "Kernel-
@@ -48,7 +47,6 @@ struct DenoiseParams {
 
 struct DenoiseReport {
   bool halves = false;                      // two halves (else one merged image)
-  VarianceEstimate variance = VarianceEstimate::Halves;  // the halves' estimate used
   bool demodulated = false;                 // the colour was divided by the albedo
   std::vector<std::string> features_used;   // of the wanted ones
   std::vector<std::string> features_missing;
@@ -66,12 +64,6 @@ struct DenoiseOutput {
   Image image;  // R, G, B; the merged input's header plus kDenoiserAttribute, kDenoiseParamsAttribute
   DenoiseReport report;
 };
-
-// The halves' noise estimate for parts of `sampler`, measured against converged references
-// (docs/denoise.md, tools/denoise_variance.sh): independent samples' moment2 is their noise,
-// with far more degrees of freedom than one difference per pixel; a Sobol sequence's moments
-// overstate it, its contiguous halves do not.
-VarianceEstimate default_variance_estimate(const std::string& sampler, bool split_by_seed);
 
 // UserError when the input cannot be denoised honestly (variance.h, docs/denoise.md).
 DenoiseOutput denoise(const DenoiseInput& input, const DenoiseParams& params,

@@ -31,7 +31,7 @@ struct Args {
   DenoiseParams params;
   std::string bandwidths = "0.5,1";
   std::string features = "albedo,normal";
-  std::string variance = "auto";
+  std::string variance = "halves";
   std::string on_bad_part = "fail";
   int threads = 0;
   bool verbose = false, quiet = false;
@@ -97,7 +97,7 @@ void print_report(const Args& args, const DenoiseInput& input, const DenoiseRepo
                  h.ranges.empty() ? "no ranges" : format_ranges(h.ranges), fmt::join(h.parts, ", "));
     }
     if (input.split_by_seed) fmt::print("halves split by seed\n");
-    fmt::print("variance: {}\n", variance_estimate_name(report.variance));
+    fmt::print("variance: {}\n", variance_estimate_name(args.params.variance));
   } else {
     fmt::print("one image of {} samples: noise from its moment2 channels\n",
                input.merged.report.total_samples);
@@ -134,11 +134,10 @@ void run(Args& args) {
   args.params.features.clear();
   if (!args.features.empty() && args.features != "none")
     args.params.features = split_list(args.features);
-  if (args.variance != "auto") {
-    args.params.variance = parse_variance_estimate(args.variance);
-    if (!args.params.variance)
-      fail("--variance {}: must be auto, halves, moments or scaled-moments", args.variance);
-  }
+  const auto variance = parse_variance_estimate(args.variance);
+  if (!variance)
+    fail("--variance {}: must be halves, moments or scaled-moments", args.variance);
+  args.params.variance = *variance;
   args.input.on_bad_part = args.on_bad_part == "skip" ? BadPartPolicy::Skip : BadPartPolicy::Fail;
 
   const auto start = std::chrono::steady_clock::now();
@@ -204,10 +203,9 @@ int main(int argc, char** argv) {
                  "lacks is left out, with a warning)")
       ->capture_default_str();
   app.add_option("--variance", args.variance,
-                 "Noise estimate of each half: auto (moments for independent parts, halves "
-                 "for sobol), halves (their difference), moments (each half's moment2; refused "
-                 "for sobol parts, whose moments overstate their noise) or scaled-moments "
-                 "(moments scaled to the halves' level)")
+                 "Noise estimate of each half: halves (their difference), moments (each half's "
+                 "moment2; refused for sobol parts, whose moments overstate their noise) or "
+                 "scaled-moments (moments scaled to the halves' level)")
       ->capture_default_str();
   app.add_option("--ridge", p.regression.ridge,
                  "Ridge regularisation of the regression (relative to the window's weight; "

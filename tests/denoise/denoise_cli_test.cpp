@@ -112,17 +112,18 @@ TEST_F(DenoiseCli, OneSobolImageIsRefused) {
   EXPECT_CONTAINS(output, "one image of 32 samples: noise from its moment2 channels");
 }
 
-// The noise estimate follows the sampler (docs/denoise.md#the-noise-estimate): the moments
-// of independent parts, the halves of sobol parts, whose moments are refused.
-TEST_F(DenoiseCli, NoiseEstimateFollowsTheSampler) {
+// The halves by default; the moments of independent parts are their noise, sobol parts'
+// moments are refused (docs/denoise.md#the-noise-estimate).
+TEST_F(DenoiseCli, SobolMomentsAreRefused) {
   std::string output;
   std::string parts = write_parts(16, 2);
   ASSERT_EQ(denoise(parts + " -o " + path("i.exr") + " -v", &output), 0) << output;
+  EXPECT_CONTAINS(output, "variance: halves");
+  ASSERT_EQ(denoise(parts + " -o " + path("im.exr") + " --variance moments -v", &output), 0)
+      << output;
   EXPECT_CONTAINS(output, "variance: moments");
   render.sampler = "sobol";
   parts = write_parts(16, 2, "s");
-  ASSERT_EQ(denoise(parts + " -o " + path("s.exr") + " -v", &output), 0) << output;
-  EXPECT_CONTAINS(output, "variance: halves");
   EXPECT_EQ(denoise(parts + " -o " + path("m.exr") + " --variance moments", &output), 1);
   EXPECT_CONTAINS(output, "--variance moments: the parts are sobol renders, whose moment2 "
                           "channels overstate their noise");
@@ -143,7 +144,7 @@ TEST_F(DenoiseCli, BadOptionsAreOneLine) {
       {"-o " + path("o.exr") + " --bandwidths 0.5,x", "--bandwidths 0.5,x: 'x' is not a number"},
       {"-o " + path("o.exr") + " --bandwidths 0", "is not in (0, 100]"},
       {"-o " + path("o.exr") + " --features albedo,depth", "'depth' is not albedo or normal"},
-      {"-o " + path("o.exr") + " --variance guess", "--variance guess: must be auto, halves"},
+      {"-o " + path("o.exr") + " --variance guess", "--variance guess: must be halves"},
       {"-o " + path("o.exr") + " --window 0", "--window"},
   };
   for (const Case& c : cases) {

@@ -46,8 +46,8 @@ TEST(Denoise, FlatWallNoiseFallsTenfoldAt16Samples) {
   const double raw = mse(merged_raw(parts), truth, 0, 0, 48, 48);
   // Exponential samples: relative sigma 1/sqrt(16) = 0.25, mse 0.0156 at 0.5.
   EXPECT_NEAR(raw, 0.25 * 0.25 * 0.25, 0.004);
-  // The default estimate (the moments, for independent samples) and the halves' (sobol's).
-  for (const auto estimate : {std::optional<VarianceEstimate>{}, std::optional{VarianceEstimate::Halves}}) {
+  // The default estimate (the halves) and the moments (honest for these independent samples).
+  for (const VarianceEstimate estimate : {VarianceEstimate::Halves, VarianceEstimate::Moments}) {
     DenoiseParams params;
     params.variance = estimate;
     const double denoised = mse(run(parts, params).image, truth, 0, 0, 48, 48);

@@ -70,14 +70,13 @@ Gains measure() {
 
 TEST(DenoiseTonemap, NoiseAfterDragoAndReinhardLocalIsPinned) {
   const Gains g = measure();
-  // Measured: drago 0.077, reinhard-local 0.067 (16 samples in 4 parts, independent: the
-  // moments' noise estimate; raw: 0.25 relative noise per pixel). Bounds either side: a
-  // denoiser that stopped denoising the ramp, or one that flattened it (its error then no
-  // longer shrinks with the noise), leaves them.
-  EXPECT_LT(g.drago, 0.11);
-  EXPECT_GT(g.drago, 0.04);
-  EXPECT_LT(g.reinhard_local, 0.11);
-  EXPECT_GT(g.reinhard_local, 0.04);
+  // Measured: drago 0.096, reinhard-local 0.091 (16 samples in 4 parts; raw: 0.25 relative
+  // noise per pixel). Bounds either side: a denoiser that stopped denoising the ramp, or one
+  // that flattened it (its error then no longer shrinks with the noise), leaves them.
+  EXPECT_LT(g.drago, 0.13);
+  EXPECT_GT(g.drago, 0.05);
+  EXPECT_LT(g.reinhard_local, 0.13);
+  EXPECT_GT(g.reinhard_local, 0.05);
 }
 
 }  // namespace

@@ -12,8 +12,9 @@
 //
 // With --variance-check HALF_A HALF_B (two halves of IMAGE's samples; IMAGE their merge) it
 // prints instead how well each estimate of the variance of IMAGE's mean predicts its real squared
-// error against the reference, summed over pixels (ratio = estimated / measured, both with the
-// reference's share subtracted from the measured):
+// error against the reference, summed over pixels and R, G, B with relMSE's weights
+// 1 / (ref^2 + 0.01) (so that, as in relMSE, a few bright emitter pixels do not decide it; ratio
+// = estimated / measured, the reference's share subtracted from the measured):
 //   halves   (A - B)^2 nA nB / (nA + nB)^2
 //   moments  IMAGE's moment2: (moment2 - mean^2) / (n - 1)
 #include <fmt/format.h>
@@ -96,13 +97,15 @@ int run(int argc, char** argv) {
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x)
         for (int c = 0; c < 3; ++c) {
-          const double e = image.at(x, y, c) - ref(x, y, c);
-          measured += e * e - ref_error2(x, y, c);
+          const double rv = ref(x, y, c), weight = 1 / (rv * rv + kEpsilon);
+          const double e = image.at(x, y, c) - rv;
+          measured += weight * (e * e - ref_error2(x, y, c));
           const double d = ra.at(x, y, c) - rb.at(x, y, c);
-          by_halves += d * d * na * nb / ((na + nb) * (na + nb));
+          by_halves += weight * d * d * na * nb / ((na + nb) * (na + nb));
           if (m2[c] >= 0) {
             const double mean = image.at(x, y, c);
-            by_moments += std::max(0.0, whole.image.at(x, y, m2[c]) - mean * mean) / (n - 1);
+            by_moments +=
+                weight * std::max(0.0, whole.image.at(x, y, m2[c]) - mean * mean) / (n - 1);
           }
         }
     fmt::print("measured {:.6g} halves {:.6g} moments {:.6g} halves_ratio {:.4f} moments_ratio {:.4f}\n",
