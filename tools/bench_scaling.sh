@@ -54,7 +54,7 @@ bench_build render heavy_scene bench_rmse
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
 csv=$out/bench_scaling.csv
-echo "section,renderer,triangles,pixels,threads,spp,seed,load_s,bvh_s,trace_s,job_s,wall_s,rss_mb,own_peak_mb,rel_rmse,load,load_cpu_s,bvh_cpu_s,trace_cpu_s,bvh_mb" > "$csv"
+echo "section,renderer,triangles,pixels,threads,spp,seed,load_s,bvh_s,trace_s,job_s,wall_s,rss_mb,own_peak_mb,rel_rmse,load,load_cpu_s,bvh_cpu_s,trace_cpu_s,bvh_mb,proc_cpu_s" > "$csv"
 echo "$script: $(nproc) cores; $(uptime); commit $(git -C "$repo" rev-parse --short HEAD)"
 cd "$out"
 
@@ -70,16 +70,16 @@ ours() {
   local section=$1 xml=$2 res=$3 spp=$4 seed=$5 threads=$6 binary=${7:-$bin/render} l start end
   l=$(load)
   start=$EPOCHREALTIME
-  /usr/bin/time -f "%M" -o rss.txt "$binary" "$xml" -D res="$res" --spp "$spp" --seed "$seed" \
+  /usr/bin/time -f "%M %U %S" -o rss.txt "$binary" "$xml" -D res="$res" --spp "$spp" --seed "$seed" \
     --sampler sobol --threads "$threads" -q --stats -o "ours_${res}_${spp}_$seed.exr" > stats.txt
   end=$EPOCHREALTIME
   wall=$(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.3f", b - a }')
-  rss=$(awk '{ printf "%.1f", $1 / 1024 }' rss.txt)
+  read -r rss cpu <<< "$(awk '{ printf "%.1f %.2f", $1 / 1024, $2 + $3 }' rss.txt)"
   read -r load_s bvh trace load_cpu bvh_cpu trace_cpu bvh_mb <<< "$(awk '{ v[$1] = $2 }
     END { print v["scene_load_s"], v["bvh_build_s"], v["render_s"], v["scene_load_cpu_s"],
       v["bvh_build_cpu_s"], v["render_cpu_s"], v["bvh_mb"] }' stats.txt)"
   job=$(awk -v a="$load_s" -v b="$bvh" -v c="$trace" 'BEGIN { printf "%.3f", a + b + c }')
-  echo "$section,ours,$tris,$((res * res)),$threads,$spp,$seed,$load_s,$bvh,$trace,$job,$wall,$rss,,,$l,$load_cpu,$bvh_cpu,$trace_cpu,$bvh_mb" >> "$csv"
+  echo "$section,ours,$tris,$((res * res)),$threads,$spp,$seed,$load_s,$bvh,$trace,$job,$wall,$rss,,,$l,$load_cpu,$bvh_cpu,$trace_cpu,$bvh_mb,$cpu" >> "$csv"
 }
 
 # cycles SECTION SCENE RES SPP SEED THREADS: the twin; a CSV row; sets the same variables
@@ -87,18 +87,17 @@ seconds() { awk -F: '{ s = 0; for (i = 1; i <= NF; ++i) s = s * 60 + $i; printf 
 cycles() {
   local section=$1 xml=$2 res=$3 spp=$4 seed=$5 threads=$6 l header sync total own
   l=$(load)
-  /usr/bin/time -f "%e %M" -o time.txt blender -b --factory-startup --python \
+  /usr/bin/time -f "%e %M %U %S" -o time.txt blender -b --factory-startup --python \
     "$repo/tools/cycles/heavy_scene.py" -- --scene "$xml" --out "cycles_${res}_${spp}_$seed.exr" \
     --spp "$spp" --res "$res" --max-bounces 6 --seed "$seed" --threads "$threads" > cycles.log 2>&1 ||
     { tail -n 5 cycles.log >&2; echo "$script: Cycles failed" >&2; exit 1; }
-  read -r wall rss < time.txt
-  rss=$(awk -v k="$rss" 'BEGIN { printf "%.1f", k / 1024 }')
+  read -r wall rss cpu <<< "$(awk '{ printf "%s %.1f %.2f", $1, $2 / 1024, $3 + $4 }' time.txt)"
   header=$(oiiotool --info -v "cycles_${res}_${spp}_$seed.exr")
   sync=$(seconds "$(sed -n 's/.*cycles\.ViewLayer\.synchronization_time: "\(.*\)".*/\1/p' <<< "$header")")
   trace=$(seconds "$(sed -n 's/.*cycles\.ViewLayer\.render_time: "\(.*\)".*/\1/p' <<< "$header")")
   job=$(seconds "$(sed -n 's/.*cycles\.ViewLayer\.total_time: "\(.*\)".*/\1/p' <<< "$header")")
   own=$(grep -o 'Peak:[0-9.]*M' cycles.log | tr -dc '0-9.\n' | sort -n | tail -n 1)
-  echo "$section,cycles,$tris,$((res * res)),$threads,$spp,$seed,,$sync,$trace,$job,$wall,$rss,$own,,$l,,,," >> "$csv"
+  echo "$section,cycles,$tris,$((res * res)),$threads,$spp,$seed,,$sync,$trace,$job,$wall,$rss,$own,,$l,,,,,$cpu" >> "$csv"
 }
 
 # table SECTION: the section's rows, medians over runs
@@ -171,6 +170,10 @@ fi
 
 if wants heavy; then
   echo "== heavy: 512x512, depth 8, spp $heavy_spps, seeds 1 and 2 each, alternated"
+  if [[ $cycles -eq 1 ]]; then  # what Blender's processes spend before any scene: start and quit
+    /usr/bin/time -f "%e %U %S" -o time.txt blender -b --factory-startup --python-expr "import bpy" > /dev/null 2>&1
+    awk -v l="$(load)" '{ printf "  Blender start-up and exit alone: %.2f s wall, %.2f s CPU (load %s)\n", $1, $2 + $3, l }' time.txt
+  fi
   for spp in $heavy_spps; do
     for seed in 1 2; do
       ours heavy "$heavy/scene.xml" 512 "$spp" "$seed" 2
@@ -188,15 +191,16 @@ if wants heavy; then
   table heavy
   echo "  relative RMSE of one render (from its twin) and the equal-RMSE time ratio ours / Cycles, our"
   echo "  time at Cycles' RMSE by log-log interpolation between our rungs (beyond them, the rate of the"
-  echo "  nearest two); 'job': ours load + BVH + tracing against Cycles' render job; 'proc': both processes"
-  awk -F, '$1 == "heavy" && $7 == 1 { k = $2; i = ++n[k]; spp[k, i] = $6; r[k, i] = log($15); job[k, i] = log($11); proc[k, i] = log($12) }
+  echo "  nearest two); 'job': ours load + BVH + tracing against Cycles' render job; 'proc': both processes;"
+  echo "  'proc CPU': both processes' CPU seconds (Blender's include its start-up and PLY import)"
+  awk -F, '$1 == "heavy" && $7 == 1 { k = $2; i = ++n[k]; spp[k, i] = $6; r[k, i] = log($15); job[k, i] = log($11); proc[k, i] = log($12); cpu[k, i] = log($21) }
     function at(t, lr,   i, j) { j = 1
       for (i = 1; i < n["ours"]; ++i) if ((r["ours", i] - lr) * (r["ours", i + 1] - lr) <= 0) { j = i; break }
       if (i == n["ours"]) j = (lr > r["ours", 1]) ? 1 : n["ours"] - 1
       return exp(t["ours", j] + (lr - r["ours", j]) * (t["ours", j + 1] - t["ours", j]) / (r["ours", j + 1] - r["ours", j])) }
-    END { for (i = 1; i <= n["ours"]; ++i) printf "  ours   %4d spp: rel RMSE %.4f, job %.2f s, process %.2f s\n", spp["ours", i], exp(r["ours", i]), exp(job["ours", i]), exp(proc["ours", i])
+    END { for (i = 1; i <= n["ours"]; ++i) printf "  ours   %4d spp: rel RMSE %.4f, job %.2f s, process %.2f s, process CPU %.2f s\n", spp["ours", i], exp(r["ours", i]), exp(job["ours", i]), exp(proc["ours", i]), exp(cpu["ours", i])
       for (i = 1; i <= n["cycles"]; ++i) {
-        printf "  cycles %4d spp: rel RMSE %.4f, job %.2f s, process %.2f s; ours at that RMSE / Cycles: job %.2f, proc %.2f\n", spp["cycles", i], exp(r["cycles", i]), exp(job["cycles", i]), exp(proc["cycles", i]), at(job, r["cycles", i]) / exp(job["cycles", i]), at(proc, r["cycles", i]) / exp(proc["cycles", i]) } }' "$csv"
+        printf "  cycles %4d spp: rel RMSE %.4f, job %.2f s, process %.2f s, process CPU %.2f s; ours at that RMSE / Cycles: job %.2f, proc %.2f, proc CPU %.2f\n", spp["cycles", i], exp(r["cycles", i]), exp(job["cycles", i]), exp(proc["cycles", i]), exp(cpu["cycles", i]), at(job, r["cycles", i]) / exp(job["cycles", i]), at(proc, r["cycles", i]) / exp(proc["cycles", i]), at(cpu, r["cycles", i]) / exp(cpu["cycles", i]) } }' "$csv"
 fi
 
 if wants instances; then
