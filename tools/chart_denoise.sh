@@ -4,11 +4,13 @@
 # reference; relMSE = mean((x - ref)^2 / (ref^2 + 0.01)) over pixels and R, G, B, the
 # reference's own share subtracted (tools/bench/denoise_quality.cpp), and SSIM after one tone
 # curve, against total time (render, plus denoise for the denoised), log-log, raw and denoised.
-# Then the timing target: the Cornell box at 512^2, 64 spp, render against denoise, alternated.
+# Then the timing target: a scene (--time-scene, default the Cornell box) 512 wide, 64 spp,
+# render against denoise, alternated.
 # A benchmark, not a test.
 #
 # Usage: tools/chart_denoise.sh [--res 256] [--spps "4 8 16 32 64 128 256"] [--ref-spp 4096]
-#          [--parts 4] [--only NAME] [--out DIR] [--time-res 512] [--no-timing] [--replot] [--save]
+#          [--parts 4] [--only NAME] [--out DIR] [--time-res 512] [--time-scene cornell]
+#          [--no-timing] [--replot] [--save]
 #   --ref-spp  samples of the reference, rendered as two seeds of half as many (their
 #              difference is the reference's own error)
 #   --out      where the CSV, PNGs and renders go (default out/chart_denoise)
@@ -21,7 +23,7 @@
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 res=256 spps="4 8 16 32 64 128 256" ref_spp=4096 parts=4 only="" out="$repo/out/chart_denoise"
-time_res=512 timing=1 replot=0 save=0
+time_res=512 time_scene=cornell timing=1 replot=0 save=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --res) res=$2; shift 2 ;;
@@ -31,6 +33,7 @@ while [[ $# -gt 0 ]]; do
     --only) only=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
     --time-res) time_res=$2; shift 2 ;;
+    --time-scene) time_scene=$2; shift 2 ;;
     --no-timing) timing=0; shift ;;
     --replot) replot=1; shift ;;
     --save) save=1; shift ;;
@@ -48,11 +51,18 @@ mkdir -p "$out"
 csv=$out/chart_denoise.csv
 summary=$out/chart_denoise_summary.txt
 
+# The scene's -D options at width W (the bathroom is 4:3).
+defines_for() {  # defines_for NAME W
+  case $1 in
+    bathroom) echo "-D res=$2 -D height=$(($2 * 3 / 4))" ;;
+    *) echo "-D res=$2" ;;
+  esac
+}
 # name|scene|defines
 scenes=(
-  "cornell|scenes/cornell_box.xml|-D res=$res"
-  "veach_mis|scenes/veach_mis.xml|-D res=$res"
-  "bathroom|scenes/bathroom.xml|-D res=$res -D height=$((res * 3 / 4))"
+  "cornell|scenes/cornell_box.xml|$(defines_for cornell "$res")"
+  "veach_mis|scenes/veach_mis.xml|$(defines_for veach_mis "$res")"
+  "bathroom|scenes/bathroom.xml|$(defines_for bathroom "$res")"
 )
 
 # CPU seconds (user + system) and wall seconds of a command, appended to the named variables.
@@ -144,16 +154,22 @@ done
 } > "$summary"
 cat "$summary"
 
-# ---- the timing target: render 64 spp at time_res^2, denoise it, alternated ----
+# ---- the timing target: render 64 spp time_res wide, denoise it, alternated ----
 if [[ $timing == 1 && $replot == 0 ]]; then
+  time_entry=""
+  for entry in "${scenes[@]}"; do [[ ${entry%%|*} == "$time_scene" ]] && time_entry=$entry; done
+  [[ -n $time_entry ]] || { echo "chart_denoise: --time-scene $time_scene is not a chart scene" >&2; exit 2; }
+  IFS='|' read -r _ time_file _ <<< "$time_entry"
+  time_defines=$(defines_for "$time_scene" "$time_res")
   dir=$out/timing
   mkdir -p "$dir"
   {
-    echo "Cornell box ${time_res}^2, 64 spp in 4 parts, --threads 2; two rounds alternated"
+    echo "$time_scene, $time_defines, 64 spp in 4 parts, --threads 2; two rounds alternated"
     for round in 1 2; do
       rc=0 rw=0 dc=0 dw=0 files=()
       for i in 0 1 2 3; do
-        timed rc rw "$bin/render" "$repo/scenes/cornell_box.xml" -D res="$time_res" \
+        # shellcheck disable=SC2086
+        timed rc rw "$bin/render" "$repo/$time_file" $time_defines \
           --sample-offset $((16 * i)) --spp 16 --aov albedo,normal --threads 2 -q -o "$dir/p$i.exr"
         files+=("$dir/p$i.exr")
       done
@@ -161,12 +177,12 @@ if [[ $timing == 1 && $replot == 0 ]]; then
       echo "round $round: render ${rc} CPU-s ${rw} s wall; denoise ${dc} CPU-s ${dw} s wall; ratio CPU $(awk -v a="$dc" -v b="$rc" 'BEGIN{printf "%.3f", a/b}') wall $(awk -v a="$dw" -v b="$rw" 'BEGIN{printf "%.3f", a/b}'); load $(cut -d' ' -f1-3 /proc/loadavg)"
     done
     "$bin/denoise" "${files[@]}" -o "$dir/denoised.exr" --threads 2 -q -v | grep '^time'
-  } | tee "$out/chart_denoise_timing.txt"
+  } | tee "$out/chart_denoise_timing_$time_scene.txt"
 fi
 
 if [[ $save == 1 ]]; then
   cp "$csv" "$summary" "$out"/chart_denoise_*.png "$repo/tools/bench/"
-  [[ -f $out/chart_denoise_timing.txt ]] && cp "$out/chart_denoise_timing.txt" "$repo/tools/bench/"
+  cp "$out"/chart_denoise_timing_*.txt "$repo/tools/bench/" 2>/dev/null || true
   echo "saved: tools/bench/chart_denoise.csv, chart_denoise_summary.txt, chart_denoise_*.png"
 fi
 echo "chart_denoise: $(uptime)"
