@@ -36,6 +36,8 @@ add_library(darkroom_renderer
   bsdf/mitsuba_phong.cpp
   bsdf/rough_plastic.cpp
   bsdf/shading_frame.cpp
+  bsdf/bump_map.cpp
+  bsdf/normal_map.cpp
   bsdf/principled_lobes.cpp
   bsdf/principled.cpp
   bsdf/principled_thin.cpp

@@ -61,7 +61,8 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng,
       const LightSample ls = ctx.lights.sample(sp.p, u.choice, u.point);
       if (!(ls.pdf > 0) || is_black(ls.radiance)) continue;
       const V3f wi = frame.to_local(ls.wi);
-      const Color f = bsdf_eval(bsdf, wo, wi, sp.texture_coords()) * std::fabs(wi.z);
+      const Color f =
+          bsdf_eval(bsdf, wo, wi, sp.texture_coords()) * (std::fabs(wi.z) * frame.weight(ls.wi));
       if (is_black(f)) continue;
       const V3f origin = offset_ray_origin(sp.p, dot(ls.wi, sp.ng) > 0 ? sp.ng : -sp.ng);
       // Lights at infinity: the shadow ray is unbounded.
@@ -85,6 +86,7 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng,
     const auto s = bsdf_sample(bsdf, wo, sp.texture_coords(), u.point, u.choice);
     if (!s || is_black(s->weight)) continue;
     const V3f dir = normalize(frame.to_world(s->wi));
+    const Color sample_weight = s->weight * frame.weight(dir);
     const V3f origin = offset_ray_origin(sp.p, dot(dir, sp.ng) > 0 ? sp.ng : -sp.ng);
     RayHit next;
     ++result.rays;
@@ -95,7 +97,7 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng,
         if (is_black(e.radiance)) continue;
         const float weight =
             s->delta || !light_sampling ? 1 : mis_weight(n_bsdf, s->pdf, n_light, e.pdf);
-        result.radiance += s->weight * e.radiance * (weight / n_bsdf);
+        result.radiance += sample_weight * e.radiance * (weight / n_bsdf);
       }
       continue;
     }
@@ -107,7 +109,7 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng,
                              ? 1
                              : mis_weight(n_bsdf, s->pdf, n_light,
                                           ctx.lights.pdf(next.shape, origin, lp));
-    result.radiance += s->weight * emitted_radiance(light, lp) * (weight / n_bsdf);
+    result.radiance += sample_weight * emitted_radiance(light, lp) * (weight / n_bsdf);
   }
   return result;
 }

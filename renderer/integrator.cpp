@@ -100,7 +100,8 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng,
       LightSample ls = ctx.lights.sample(sp.p, u.choice, u.point);
       if (ls.pdf > 0 && !is_black(ls.radiance)) {
         V3f wi = frame.to_local(ls.wi);
-        Color f = bsdf_eval(bsdf, wo, wi, sp.texture_coords()) * std::fabs(wi.z);
+        Color f =
+            bsdf_eval(bsdf, wo, wi, sp.texture_coords()) * (std::fabs(wi.z) * frame.weight(ls.wi));
         if (!is_black(f)) {
           V3f origin = offset_ray_origin(sp.p, dot(ls.wi, sp.ng) > 0 ? sp.ng : -sp.ng);
           // Lights at infinity: the shadow ray is unbounded.
@@ -123,11 +124,11 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng,
     const Sampler::ChoiceAndPoint u = rng.next_choice_and_point();
     auto s = bsdf_sample(bsdf, wo, sp.texture_coords(), u.point, u.choice);
     if (!s) break;
-    throughput *= s->weight;
+    d = normalize(frame.to_world(s->wi));
+    throughput *= s->weight * frame.weight(d);
     if (is_black(throughput)) break;
     previous_delta = s->delta;
     previous_pdf = s->pdf;
-    d = normalize(frame.to_world(s->wi));
     o = offset_ray_origin(sp.p, dot(d, sp.ng) > 0 ? sp.ng : -sp.ng);
     // The light pdf of whatever this ray hits is taken from where the ray really starts: from
     // sp.p the hit of a grazing ray lies in a slightly different direction than d, which on

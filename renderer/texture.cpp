@@ -49,6 +49,31 @@ Color bitmap_lookup(const BitmapTexture& t, const V2f& uv_in) {
          (texel(x0, y0 + 1) * (1 - fx) + texel(x0 + 1, y0 + 1) * fx) * fy;
 }
 
+// d luminance / d(u, v) of the bilinear interpolation at uv_in: the four texels' differences
+// weighted by the other axis's bilinear weights, per texel, times the resolution and to_uv.
+V2f bitmap_gradient(const BitmapTexture& t, const V2f& uv_in) {
+  if (t.width == 0 || t.height == 0 || t.filter == TextureFilter::Nearest) return V2f(0, 0);
+  const V2f uv = apply_to_uv(t.to_uv, uv_in);
+  if (!(std::fabs(uv.x) < 1e6f && std::fabs(uv.y) < 1e6f)) return V2f(0, 0);
+  auto texel = [&](int xi, int yi) {
+    return luminance((*t.texels)[std::size_t(wrap_index(yi, t.height, t.wrap)) * t.width +
+                                 wrap_index(xi, t.width, t.wrap)]);
+  };
+  const float x = uv.x * float(t.width) - 0.5f, y = uv.y * float(t.height) - 0.5f;
+  const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+  const float fx = x - float(x0), fy = y - float(y0);
+  const float f00 = texel(x0, y0), f10 = texel(x0 + 1, y0), f01 = texel(x0, y0 + 1),
+              f11 = texel(x0 + 1, y0 + 1);
+  // Per texel along x and y...
+  const float dx = (1 - fy) * (f10 - f00) + fy * (f11 - f01);
+  const float dy = (1 - fx) * (f01 - f00) + fx * (f11 - f10);
+  // ...then per unit of to_uv's image, and back through its linear part (row vectors:
+  // u' = u m00 + v m10 + ..., v' = u m01 + v m11 + ...).
+  const float du_ = dx * float(t.width), dv_ = dy * float(t.height);
+  const M44f& m = t.to_uv;
+  return V2f(du_ * m[0][0] + dv_ * m[0][1], du_ * m[1][0] + dv_ * m[1][1]);
+}
+
 Color checkerboard_lookup(const CheckerboardTexture& t, const V2f& uv_in) {
   V2f uv = apply_to_uv(t.to_uv, uv_in);
   auto upper_half = [&](float x) {
@@ -78,6 +103,12 @@ Color eval_texture_lookup(const Texture& texture, const TextureCoords& at) {
         }
       },
       texture);
+}
+
+V2f eval_texture_gradient(const Texture& texture, const TextureCoords& at) {
+  if (const auto* bitmap = std::get_if<BitmapTexture>(&texture))
+    return bitmap_gradient(*bitmap, at.uv);
+  return V2f(0, 0);
 }
 
 Color texture_mean(const Texture& texture) {

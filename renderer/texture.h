@@ -77,6 +77,13 @@ inline Color eval_texture(const Texture& texture, const TextureCoords& at) {
   if (const auto* constant = std::get_if<ConstantTexture>(&texture)) return constant->value;
   return eval_texture_lookup(texture, at);
 }
+// The gradient of the texture's luminance in (u, v), as Mitsuba 3's eval_1_grad (bitmap.cpp):
+// a bilinear bitmap's exact derivative within its texel square (through to_uv's linear part), 0
+// for nearest lookups and piecewise constant textures. Bump maps take only bitmaps and constants.
+// (Mitsuba multiplies by the resolution after to_uv's linear part, not before: the same unless
+// a non-square bitmap's to_uv rotates or shears.)
+V2f eval_texture_gradient(const Texture& texture, const TextureCoords& at);
+
 // The texture's mean value (for light power estimates and the albedo of the whole texture). A
 // mesh attribute's is unknown without its mesh: 0.5 (the plastics take the mean only to choose
 // between their lobes, which changes the noise, not the expected image).

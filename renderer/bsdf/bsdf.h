@@ -223,12 +223,40 @@ using BsdfModel =
                  ConductorBsdf, RoughConductorBsdf, MitsubaPlasticBsdf, RoughPlasticBsdf,
                  MitsubaPhongBsdf, PrincipledBsdf, PrincipledThinBsdf, BlendBsdf>;
 
+// Mitsuba 3's `bumpmap` (bumpmap.cpp): the surface displaced along its shading normal by
+// scale times the height texture; the shading normal is that of the displaced surface, from the
+// texture's uv gradient (bump_map.cpp).
+struct BumpMap {
+  Texture height;
+  float scale = 1;
+};
+
+// Mitsuba 3's `normalmap` (normalmap.cpp): the shading normal read from an RGB texture as
+// 2 rgb - 1 in the unperturbed shading frame (x along dp/du), normalised (normal_map.cpp).
+struct NormalMap {
+  Texture normals;
+};
+
+// A bump or normal map: the BSDF is evaluated in the frame it gives (shading_frame.h), with
+// Mitsuba's two options.
+struct ShadingPerturbation {
+  std::variant<BumpMap, NormalMap> map;
+  // A perturbed normal facing away from wo is mirrored about the unperturbed one.
+  bool flip_invalid_normals = true;
+  // Estevez et al. 2019's shadowing of the perturbed facets (the bump terminator).
+  bool shadowing = true;
+};
+
 struct Bsdf {
+  Bsdf(BsdfModel model_ = DiffuseBsdf{}, bool two_sided_ = false,
+       std::optional<Texture> opacity_ = std::nullopt)
+      : model(std::move(model_)), two_sided(two_sided_), opacity(std::move(opacity_)) {}
   BsdfModel model;
   bool two_sided = false;  // Mitsuba's `twosided` wrapper: the front-side model on both sides
   // Mitsuba's `mask`: with probability 1 - opacity (its luminance, clamped to [0, 1]) the path
   // passes straight through (a delta "null" lobe of weight 1), else the model scatters.
   std::optional<Texture> opacity;
+  std::optional<ShadingPerturbation> perturbation;  // a bumpmap or normalmap wrapper
 };
 
 struct BsdfSample {

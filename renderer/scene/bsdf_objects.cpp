@@ -208,6 +208,10 @@ BlendBsdf read_blend(BuildContext& ctx, SceneObject& o) {
   b.weight = build_scalar_texture_parameter(ctx, o, "weight", 0.5f);
   b.first = std::make_shared<const Bsdf>(make_bsdf(ctx, *parts[0]));
   b.second = std::make_shared<const Bsdf>(make_bsdf(ctx, *parts[1]));
+  for (const auto& part : {b.first, b.second})
+    if (part->perturbation)
+      fail_at(o.where, "a bumpmap or normalmap inside blendbsdf is not supported (wrap the "
+                       "blendbsdf in it instead)");
   return b;
 }
 

@@ -32,6 +32,31 @@ void check_mesh_attributes(const BuildContext& ctx, const SceneObject& o, const 
   }
 }
 
+// Mitsuba 3's bumpmap (a height texture, any name, and scale) or normalmap (texture
+// `normalmap`), with their flip_invalid_normals and use_shadowing_function (both true).
+ShadingPerturbation read_perturbation(BuildContext& ctx, SceneObject& o) {
+  ShadingPerturbation p;
+  if (o.type == "bumpmap") {
+    auto textures = o.children_with("texture");
+    if (textures.size() != 1) fail_at(o.where, "bumpmap needs exactly one nested <texture>");
+    BumpMap bump;
+    bump.height = build_texture(ctx, *textures[0]);
+    if (!std::holds_alternative<BitmapTexture>(bump.height) &&
+        !std::holds_alternative<ConstantTexture>(bump.height))
+      fail_at(textures[0]->where,
+              "bumpmap: the height must be a bitmap (a texture whose gradient is known)");
+    bump.scale = float(o.get_float("scale", 1));
+    p.map = bump;
+  } else {
+    auto textures = o.children_with("texture", "normalmap");
+    if (textures.empty()) fail_at(o.where, "normalmap needs a <texture name=\"normalmap\">");
+    p.map = NormalMap{build_texture(ctx, *textures[0])};
+  }
+  p.flip_invalid_normals = o.get_boolean("flip_invalid_normals", true);
+  p.shadowing = o.get_boolean("use_shadowing_function", true);
+  return p;
+}
+
 // The single nested or referenced BSDF of a wrapper (twosided).
 SceneObject& inner_bsdf(SceneObject& o) {
   auto inner = o.children_with("bsdf");
@@ -129,8 +154,8 @@ BsdfModel build_model(BuildContext& ctx, SceneObject& o) {
   fail_at(o.where,
           fmt::format("bsdf type '{}' is not supported (diffuse, dielectric, thindielectric, "
                       "roughdielectric, conductor, roughconductor, plastic, roughplastic, "
-                      "principled, principledthin, blendbsdf, twosided, mask; torrey's "
-                      "mirror, phong, blinn, blinn_microfacet)",
+                      "principled, principledthin, blendbsdf, twosided, mask, bumpmap, "
+                      "normalmap; torrey's mirror, phong, blinn, blinn_microfacet)",
                       type));
 }
 
@@ -154,11 +179,17 @@ int build_bsdf(BuildContext& ctx, SceneObject& object) {
 Bsdf make_bsdf(BuildContext& ctx, SceneObject& object) {
   Bsdf bsdf;
   SceneObject* model = &object;
-  // The wrappers, in either order: twosided (both faces) and mask (opacity).
-  while (model->type == "twosided" || model->type == "mask") {
+  // The wrappers, in any order: twosided (both faces), mask (opacity), bumpmap and normalmap
+  // (the shading frame).
+  while (model->type == "twosided" || model->type == "mask" || model->type == "bumpmap" ||
+         model->type == "normalmap") {
     if (model->type == "twosided") {
       if (bsdf.two_sided) fail_at(model->where, "a twosided inside a twosided");
       bsdf.two_sided = true;
+    } else if (model->type == "bumpmap" || model->type == "normalmap") {
+      if (bsdf.perturbation)
+        fail_at(model->where, "one bumpmap or normalmap per BSDF (they are not combined)");
+      bsdf.perturbation = read_perturbation(ctx, *model);
     } else {
       if (bsdf.opacity) fail_at(model->where, "a mask inside a mask is not supported");
       bsdf.opacity = build_scalar_texture_parameter(ctx, *model, "opacity", 0.5f);

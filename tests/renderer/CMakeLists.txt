@@ -29,6 +29,7 @@ darkroom_add_gtest(renderer_test LABELS unit
     sampler_test.cpp
     compare_test.cpp
     shading_frame_test.cpp
+    bump_normal_map_test.cpp
     mesh_attribute_test.cpp
     mitsuba3_scene_test.cpp
     sun_floor_test.cpp

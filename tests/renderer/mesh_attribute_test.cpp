@@ -81,9 +81,38 @@ end_header
 3 1 4 2 0.75
 )";
 
+// kPly in binary_little_endian: the vertices as fixed-size records (read in blocks), the faces
+// value by value.
+std::string binary_ply() {
+  std::string out = std::string(kPly).substr(0, std::string(kPly).find("end_header"));
+  out.replace(out.find("ascii"), 5, "binary_little_endian");
+  out += "end_header\n";
+  auto put_float = [&](float v) { out.append(reinterpret_cast<const char*>(&v), 4); };
+  auto put_int = [&](std::int32_t v) { out.append(reinterpret_cast<const char*>(&v), 4); };
+  const float vertices[5][6] = {{0, 0, 0, 1, 0, 0}, {1, 0, 0, 0, 1, 0}, {1, 1, 0, 0, 0, 1},
+                                {0, 1, 0, 1, 1, 1}, {2, 0, 0, 0.5f, 0.5f, 0.5f}};
+  for (const auto& v : vertices)
+    for (float f : v) put_float(f);
+  out += char(4);
+  for (int i : {0, 1, 2, 3}) put_int(i);
+  put_float(0.25f);
+  out += char(3);
+  for (int i : {1, 4, 2}) put_int(i);
+  put_float(0.75f);
+  return out;
+}
+
 TEST_F(MeshAttributeTest, PlyLoaderKeepsVertexAndFaceAttributes) {
   write_text(path("m.ply"), kPly);
+  write_text(path("b.ply"), binary_ply());
+  const TriangleMesh binary = load_ply(path("b.ply"), Location{"s.xml", 1});
   const TriangleMesh mesh = load_ply(path("m.ply"), Location{"s.xml", 1});
+  ASSERT_EQ(binary.attributes.size(), mesh.attributes.size());
+  for (std::size_t a = 0; a < mesh.attributes.size(); ++a) {
+    EXPECT_EQ(binary.attributes[a].name, mesh.attributes[a].name);
+    EXPECT_EQ(binary.attributes[a].values, mesh.attributes[a].values) << mesh.attributes[a].name;
+  }
+  EXPECT_EQ(binary.positions, mesh.positions);
   ASSERT_EQ(mesh.triangle_count(), 3u);
   ASSERT_EQ(mesh.attributes.size(), 2u);
   const MeshAttribute* color = find_mesh_attribute(mesh.attributes, "vertex_color");
