@@ -1,7 +1,9 @@
 // Mitsuba's envmap emitter: its latitude-longitude convention (a map with one bright texel shows
 // it where Mitsuba 3 puts it, also through to_world), its sampling (pdf consistent, integrating
 // to 1) and a furnace-style analytic check: a diffuse plane under a map lit mostly by one "sun"
-// texel, for every light strategy. Test maps are small EXRs written here.
+// texel, for every light strategy; a plane under a map of one bright texel against the closed
+// form of its irradiance (which tells the texel placement apart from half a texel off). Test
+// maps are small EXRs written here.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -215,6 +217,75 @@ TEST_F(EnvmapTest, DiffusePlaneUnderAnEnvironmentForEveryStrategy) {
     EXPECT_NEAR(s.mean, exact, 4 * s.standard_error + 2e-4 * exact) << int(strategy);
   }
   }
+}
+
+// The irradiance a map of one bright texel gives a plane, in closed form. Bilinear between texel
+// sample points, the texel's radiance is L0 tent(phi - phi0; 2 pi / W) tent(theta - theta0;
+// pi / (H - 1)) (Mitsuba 3's placement); with n.d > 0 over that support,
+//   E = L0 [n.x A_s B_s + n.y A_c B_1 - n.z A_s B_c],  d = (sin t sin p, cos t, -sin t cos p),
+// where B_1 = h_p, B_s = h_p sin(phi0) S(h_p / 2), B_c = h_p cos(phi0) S(h_p / 2), A_s = h_t / 2 -
+// h_t cos(2 theta0) S(h_t) / 2, A_c = h_t sin(2 theta0) S(h_t) / 2, S(y) = (sin y / y)^2 (the
+// tent's Fourier transform: the integral of tent(x - x0; h) cos(k x) is h cos(k x0) S(k h / 2)).
+// A white diffuse plane facing n then shows E / pi. Half a texel off in u or v, or a map turned
+// the other way, moves the result by several percent (the test checks it would see that).
+double one_texel_irradiance(double phi0, double theta0, double hp, double ht, double l0,
+                            const V3f& n) {
+  auto s = [](double y) { return std::pow(std::sin(y) / y, 2); };
+  const double b1 = hp, bs = hp * std::sin(phi0) * s(hp / 2), bc = hp * std::cos(phi0) * s(hp / 2);
+  const double as = ht / 2 - ht * std::cos(2 * theta0) * s(ht) / 2;
+  const double ac = ht * std::sin(2 * theta0) * s(ht) / 2;
+  return l0 * (n.x * as * bs + n.y * ac * b1 - n.z * as * bc);
+}
+
+TEST_F(EnvmapTest, PlaneUnderOneBrightTexelSeesTheClosedFormIrradiance) {
+  const int w = 64, h = 33, bi = 21, bj = 12;
+  const float l0 = 2000;
+  write_map("texel.exr", w, h, [&](int i, int j) { return Color(i == bi && j == bj ? l0 : 0.0f); });
+  // The plane's normal 70 degrees off the texel's direction, tilted along the diagonal of its
+  // theta and phi directions: the texel's support (+-5.6 degrees) stays above the horizon, and
+  // the cosine changes fast across it, so that a shift of half a texel either way shows.
+  const V3f d0 = mitsuba_texel_direction(bi, bj, w, h);
+  const double theta_0 = kPiD * bj / (h - 1), phi_0 = 2 * kPiD * (bi + 0.5) / w;
+  const V3f e_theta(float(std::cos(theta_0) * std::sin(phi_0)), float(-std::sin(theta_0)),
+                    float(-std::cos(theta_0) * std::cos(phi_0)));
+  const V3f e_phi(float(std::cos(phi_0)), 0, float(std::sin(phi_0)));
+  const V3f side = normalize(e_theta + e_phi);
+  const float tilt = 70 * kPi / 180;
+  const V3f n = normalize(d0 * std::cos(tilt) + side * std::sin(tilt));
+  const double hp = 2 * kPiD / w, ht = kPiD / (h - 1);
+  const double phi0 = 2 * kPiD * (bi + 0.5) / w, theta0 = kPiD * bj / (h - 1);
+  const double exact = one_texel_irradiance(phi0, theta0, hp, ht, l0, n) / kPiD;
+  // What the test can tell apart: the texel at Mitsuba 0.6's row (j + 1/2) / h, or at a column
+  // centre half a texel off (i / w, the corner convention).
+  const double row_centred = one_texel_irradiance(phi0, kPiD * (bj + 0.5) / h, hp, ht, l0, n) / kPiD;
+  const double column_corner = one_texel_irradiance(phi0 - hp / 2, theta0, hp, ht, l0, n) / kPiD;
+  const V3f eye = n * 40.0f + side * 5.0f;
+  const std::string body = fmt::format(R"(
+  <shape type="rectangle"><transform name="to_world"><scale value="100"/>
+      <lookat origin="0,0,0" target="{},{},{}" up="{},{},{}"/></transform>
+    <bsdf type="diffuse"><rgb name="reflectance" value="1"/></bsdf></shape>
+  <emitter type="envmap"><string name="filename" value="texel.exr"/></emitter>)",
+                                       n.x, n.y, n.z, side.x, side.y, side.z);
+  write_text(path("plane.xml"), scene_xml(3, 3, fmt::format("{},{},{}", eye.x, eye.y, eye.z),
+                                          "0,0,0", fmt::format("{},{},{}", n.x, n.y, n.z), 0.01f,
+                                          body, 2, true));
+  const Scene scene = load_scene(path("plane.xml"));
+  double mis_error = 0;
+  for (LightStrategy strategy : {LightStrategy::Mis, LightStrategy::LightOnly, LightStrategy::BsdfOnly}) {
+    RenderSettings settings;
+    settings.spp = 65536;
+    settings.strategy = strategy;
+    settings.crop = Window{1, 1, 1, 1};
+    const ChannelStats s = channel_stats(render_scene(scene, settings).image, 0);
+    fmt::print("one bright texel, plane 70 degrees off it, strategy {}: {:.5f} +- {:.5f} (closed "
+               "form {:.5f}; rows at cell centres {:.5f}, columns at corners {:.5f})\n",
+               int(strategy), s.mean, s.standard_error, exact, row_centred, column_corner);
+    EXPECT_NEAR(s.mean, exact, 4 * s.standard_error + 2e-4 * exact) << int(strategy);
+    if (strategy == LightStrategy::Mis) mis_error = s.standard_error;
+  }
+  // The other placements lie far outside that tolerance (measured: 8 and 26 standard errors).
+  EXPECT_GT(std::fabs(row_centred - exact), 6 * mis_error);
+  EXPECT_GT(std::fabs(column_corner - exact), 6 * mis_error);
 }
 
 }  // namespace
