@@ -3,9 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <random>
+#include <string>
 
 #include "common/error.h"
+#include "tonemap/display_encoding.h"
 #include "tonemap/luminance.h"
 
 namespace darkroom {
@@ -122,6 +125,146 @@ Image noise_band_probe(int width, int height, double stops) {
       p[2] = float(level * (0.75 + 0.25 * std::cos(hue + 2.1)));
     }
   return image;
+}
+
+DarkBandNoise dark_band_noise(const Image& input, const Image& encoded, double fraction,
+                              const std::vector<float>* snr) {
+  if (encoded.width != input.width || encoded.height != input.height || encoded.channels < 3 ||
+      input.channels < 3)
+    fail("dark band noise: the picture is {}x{} with {} channels, its input {}x{} with {}",
+         encoded.width, encoded.height, encoded.channels, input.width, input.height,
+         input.channels);
+  if (!(fraction > 0 && fraction <= 1)) fail("dark band noise: fraction must be in (0, 1]");
+  if (snr && snr->size() != input.pixel_count())
+    fail("dark band noise: {} SNR values for {} pixels", snr->size(), input.pixel_count());
+  const std::vector<float> lum = luminance(input, kReinhardWeights);
+  std::vector<std::size_t> order(lum.size());
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  const std::size_t n =
+      std::min(order.size(), std::size_t(std::ceil(fraction * double(lum.size()))));
+  DarkBandNoise d;
+  if (n == 0) return d;
+  std::nth_element(
+      order.begin(), order.begin() + std::ptrdiff_t(n - 1), order.end(),
+      [&](std::size_t a, std::size_t b) { return lum[a] < lum[b] || (lum[a] == lum[b] && a < b); });
+  std::vector<bool> dark(lum.size(), false);
+  for (std::size_t i = 0; i < n; ++i) dark[order[i]] = true;
+  const int w = encoded.width, h = encoded.height, c = encoded.channels;
+  auto code = [&](int x, int y, int k) {
+    return double(quantize_8bit(encoded.pixels[(std::size_t(y) * w + x) * c + k]));
+  };
+  double level = 0, power = 0;
+  std::size_t clean = 0;
+  for (int y = 1; y + 1 < h; ++y)
+    for (int x = 1; x + 1 < w; ++x) {
+      if (!dark[std::size_t(y) * w + x]) continue;
+      ++d.pixels;
+      if (snr && (*snr)[std::size_t(y) * w + x] >= 10) ++clean;
+      for (int k = 0; k < 3; ++k) {
+        double mean = 0;
+        for (int j = -1; j <= 1; ++j)
+          for (int i = -1; i <= 1; ++i) mean += code(x + i, y + j, k);
+        const double v = code(x, y, k), high = v - mean / 9.0;
+        level += v;
+        power += high * high;
+      }
+    }
+  if (d.pixels) {
+    d.level = level / (3.0 * double(d.pixels));
+    d.noise = std::sqrt(power / (3.0 * double(d.pixels)));
+    d.snr10_fraction = double(clean) / double(d.pixels);
+  }
+  return d;
+}
+
+std::vector<float> render_snr(const Image& reference, int spp) {
+  if (spp < 1) fail("render SNR: spp must be >= 1 (got {})", spp);
+  int mean[3], moment[3];
+  const char* names[3] = {"R", "G", "B"};
+  for (int k = 0; k < 3; ++k) {
+    const auto at = [&](const std::string& name) {
+      const auto it = std::find(reference.channel_names.begin(), reference.channel_names.end(), name);
+      if (it == reference.channel_names.end())
+        fail("render SNR: the reference has no channel {} (a render's output has R, G, B and "
+             "moment2.R/G/B)", name);
+      return int(it - reference.channel_names.begin());
+    };
+    mean[k] = at(names[k]);
+    moment[k] = at(std::string("moment2.") + names[k]);
+  }
+  std::vector<float> snr(reference.pixel_count());
+  for (std::size_t i = 0; i < snr.size(); ++i) {
+    const float* p = reference.pixels.data() + i * std::size_t(reference.channels);
+    double lowest = INFINITY;
+    for (int k = 0; k < 3; ++k) {
+      const double m = p[mean[k]], variance = std::max(0.0, double(p[moment[k]]) - m * m);
+      const double sigma = std::sqrt(variance / spp);
+      lowest = std::min(lowest, sigma > 0 ? m / sigma : (m > 0 ? INFINITY : 0.0));
+    }
+    snr[i] = float(lowest);
+  }
+  return snr;
+}
+
+std::vector<float> local_snr(const Image& input) {
+  const int w = input.width, h = input.height, c = input.channels;
+  if (c < 3) fail("local SNR: the input has {} channels, not RGB", c);
+  auto value = [&](int x, int y, int k) {
+    x = std::clamp(x, 0, w - 1), y = std::clamp(y, 0, h - 1);
+    const float v = input.pixels[(std::size_t(y) * w + x) * c + k];
+    return std::isfinite(v) ? double(v) : 0.0;
+  };
+  std::vector<float> snr(input.pixel_count(), INFINITY);
+  std::vector<double> high(input.pixel_count());
+  for (int k = 0; k < 3; ++k) {
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        double mean = 0;
+        for (int j = -1; j <= 1; ++j)
+          for (int i = -1; i <= 1; ++i) mean += value(x + i, y + j, k);
+        high[std::size_t(y) * w + x] = value(x, y, k) - mean / 9.0;
+      }
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        double signal = 0, power = 0;
+        for (int j = -2; j <= 2; ++j)
+          for (int i = -2; i <= 2; ++i) {
+            signal += value(x + i, y + j, k);
+            const double hp = high[std::size_t(std::clamp(y + j, 0, h - 1)) * w +
+                                   std::size_t(std::clamp(x + i, 0, w - 1))];
+            power += hp * hp;
+          }
+        signal /= 25.0;
+        const double noise = std::sqrt(power / 25.0 * 9.0 / 8.0);
+        const double ratio = noise > 0 ? signal / noise : (signal > 0 ? INFINITY : 0.0);
+        float& s = snr[std::size_t(y) * w + x];
+        s = std::min(s, float(std::max(0.0, ratio)));
+      }
+  }
+  return snr;
+}
+
+CodeChange largest_code_change(const Image& a, const Image& b, const std::vector<float>& snr,
+                               double threshold) {
+  if (a.width != b.width || a.height != b.height || a.channels < 3 || b.channels < 3 ||
+      snr.size() != a.pixel_count())
+    fail("code change: the pictures are {}x{} and {}x{} with {} and {} channels, the SNR map "
+         "has {} pixels", a.width, a.height, b.width, b.height, a.channels, b.channels,
+         snr.size());
+  CodeChange change;
+  for (std::size_t i = 0; i < snr.size(); ++i) {
+    if (!(snr[i] >= threshold)) continue;
+    ++change.pixels;
+    int largest = 0;
+    for (int k = 0; k < 3; ++k)
+      largest = std::max(
+          largest,
+          std::abs(int(quantize_8bit(a.pixels[i * std::size_t(a.channels) + std::size_t(k)])) -
+                   int(quantize_8bit(b.pixels[i * std::size_t(b.channels) + std::size_t(k)]))));
+    change.largest = std::max(change.largest, largest);
+    if (largest > 2) ++change.over_two;
+  }
+  return change;
 }
 
 }  // namespace darkroom

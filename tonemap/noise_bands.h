@@ -42,6 +42,42 @@ std::vector<BandNoise> noise_by_band(const Image& clean_in, const Image& noisy_i
 Image add_sensor_noise(const Image& clean, double floor_stops = 16.0, double shot = 0.01,
                        std::uint32_t seed = 1);
 
+// What a viewer sees where a picture's input is darkest, with no clean reference (a photograph
+// and any tool's picture of it): over the darkest `fraction` of the input's pixels (Reinhard
+// luminance; ties by index; the image's border pixels left out after the ranking), the mean
+// 8-bit code of R, G, B and the rms high-pass of the codes, each code minus the mean of its 3×3
+// neighbourhood. `encoded`: display-encoded values in [0, 1] (what read_image gives for an 8-bit
+// file), quantised to 8-bit codes here; same size as `input`.
+// With `snr` (one per pixel, local_snr or render_snr below): also the fraction of those pixels
+// whose signal is at least ten times its noise.
+struct DarkBandNoise {
+  std::size_t pixels = 0;
+  double level = 0, noise = 0, snr10_fraction = 0;
+};
+DarkBandNoise dark_band_noise(const Image& input, const Image& encoded, double fraction = 0.1,
+                              const std::vector<float>* snr = nullptr);
+
+// Per-pixel signal-to-noise ratio of an input, the smallest of R's, G's and B's, for "nothing
+// changes where the signal is ten times its noise" (largest_code_change below).
+// render_snr: from a converged render of the same scene read with all its channels (R, G, B,
+// moment2.R/G/B, as render writes them): signal = its mean, noise = sqrt(per-sample variance /
+// spp), the noise of an `spp`-sample render with independent samples.
+std::vector<float> render_snr(const Image& reference, int spp);
+// local_snr, without a reference (a photograph): signal = the 5×5 mean of the channel, noise =
+// the rms over the same 5×5 of each pixel's high-pass (value minus its 3×3 mean) times √(9/8)
+// (white noise keeps 8/9 of its variance in that high-pass). Texture and edges count as noise
+// too, so the ratio understates the SNR where the image is textured: a lower bound.
+std::vector<float> local_snr(const Image& input);
+// The largest difference of an 8-bit code of R, G or B between two encoded pictures (values in
+// [0, 1], quantised here) over the pixels whose snr >= threshold, how many pixels those are, and
+// how many of them change by more than 2 codes.
+struct CodeChange {
+  std::size_t pixels = 0, over_two = 0;
+  int largest = 0;
+};
+CodeChange largest_code_change(const Image& a, const Image& b, const std::vector<float>& snr,
+                               double threshold = 10);
+
 // A clean probe for noise_by_band: a grey-and-colour ramp falling over `stops` stops from 1 at
 // the left, with a gentle vertical variation (no black pixel).
 Image noise_band_probe(int width = 768, int height = 64, double stops = 24.0);

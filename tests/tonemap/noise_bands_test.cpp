@@ -4,9 +4,13 @@
 // The figures the README publishes come from tools/bench/bench_noise_bands.cpp.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <random>
+#include <vector>
 
+#include "common/error.h"
 #include "tonemap/noise_bands.h"
 #include "tonemap/tone_operators.h"
 
@@ -90,6 +94,38 @@ TEST(NoiseBands, DurandsBaseFloorKeepsTheNoiseFloorAsDarkAsTheGlobalOperators) {
   }
   // Where the probe is well exposed the floor changes little: the top 8 stops keep their noise low.
   for (int b = 0; b < 4; ++b) EXPECT_LT(floored[b].code_noise, 3) << "band " << b;
+}
+
+TEST(SignalToNoise, LocalEstimateOfWhiteNoiseAndARendersFromItsMoments) {
+  // A flat field of 1 with 5% white noise per channel: SNR 20 (the smallest of three channels'
+  // estimates over 25 pixels, a little below).
+  Image flat = Image::rgb(128, 128);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (float& v : flat.pixels) v = float(1.0 + 0.05 * normal(rng));
+  std::vector<float> snr = local_snr(flat);
+  std::nth_element(snr.begin(), snr.begin() + snr.size() / 2, snr.end());
+  EXPECT_NEAR(snr[snr.size() / 2], 20.0, 3.0);
+  // A render's mean 2 and second moment 5 (per-sample variance 1): at 4 spp σ = 0.5, SNR 4.
+  Image render(2, 1, {"R", "G", "B", "moment2.B", "moment2.G", "moment2.R"});
+  for (int i = 0; i < 2; ++i)
+    for (int k = 0; k < 6; ++k) render.pixels[std::size_t(6 * i + k)] = k < 3 ? 2.0f : 5.0f;
+  render.pixels[6 + 5] = 4.0f;  // the second pixel's R has no variance: its G and B decide
+  for (float s : render_snr(render, 4)) EXPECT_FLOAT_EQ(s, 4.0f);
+  EXPECT_THROW(render_snr(Image::rgb(2, 1), 4), UserError);
+}
+
+TEST(SignalToNoise, LargestCodeChangeCountsOnlyPixelsAtTheThreshold) {
+  Image a = Image::rgb(3, 1), b = Image::rgb(3, 1);
+  std::fill(a.pixels.begin(), a.pixels.end(), 0.5f);
+  b = a;
+  b.pixels[1] += 3.0f / 255;  // pixel 0, G: 3 codes at SNR 10
+  b.pixels[5] += 9.0f / 255;  // pixel 1, B: 9 codes at SNR 9.9
+  const CodeChange c = largest_code_change(a, b, {10.0f, 9.9f, 50.0f});
+  EXPECT_EQ(c.pixels, 2u);
+  EXPECT_EQ(c.largest, 3);
+  EXPECT_EQ(c.over_two, 1u);
+  EXPECT_EQ(largest_code_change(a, b, {10.0f, 10.0f, 50.0f}).largest, 9);
 }
 
 }  // namespace

@@ -20,3 +20,6 @@ if(DARKROOM_BUILD_RENDERER)
   add_executable(denoise_quality denoise_quality.cpp)
   target_link_libraries(denoise_quality PRIVATE darkroom_merge darkroom_tonemap CLI11::CLI11 fmt::fmt darkroom_warnings)
 endif()
+# dark_noise: the noise of 8-bit outputs over the darkest pixels of their input (tools/dark_noise.sh).
+add_executable(dark_noise dark_noise.cpp)
+target_link_libraries(dark_noise PRIVATE darkroom_tonemap CLI11::CLI11 fmt::fmt darkroom_warnings)
