@@ -10,6 +10,7 @@
 #include "common/error.h"
 #include "common/parallel.h"
 #include "common/simd.h"
+#include "tonemap/detail_noise.h"
 #include "tonemap/fast_math.h"
 #include "tonemap/percentiles.h"
 
@@ -39,6 +40,8 @@ void validate(const DurandParams& p) {
     fail("durand: --base-floor must be >= 0 stops (got {})", p.base_floor_stops);
   if (!(p.floor_percentile >= 0 && p.floor_percentile <= 100))
     fail("durand: --base-floor-percentile must be in [0, 100] (got {})", p.floor_percentile);
+  if (!(p.noise_snr >= 0 && std::isfinite(p.noise_snr)))
+    fail("durand: --noise-snr must be >= 0 (got {})", p.noise_snr);
   if (p.exact && !positive(p.exact_window))
     fail("durand: exact window must be > 0 sigmas (got {})", p.exact_window);
 }
@@ -262,6 +265,28 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
     });
   }
   const bool planes = !log_f.empty();
+  // The detail's noise per base band (detail_noise.h), gathered where the base is first read.
+  const bool estimate_noise = params.noise_snr > 0;
+  const Range log_range = !estimate_noise ? Range{}
+                          : planes        ? finite_range(log_i, width, height)
+                                          : log_intensity_range(image, weights);
+  DetailNoise noise(log_range.min, log_range.max);
+  // Pixel rows y … y + 3 for the noise estimate.
+  const auto rgb_rows = [&](int y, const float** rows) {
+    for (int k = 0; k < DetailNoise::kRows; ++k)
+      rows[k] = image.pixels.data() + std::size_t(y + k) * w * image.channels;
+  };
+  if (estimate_noise && planes) {
+    parallel_for_rows(height / DetailNoise::kRows, [&](int j0, int j1) {
+      for (int j = j0; j < j1; ++j) {
+        const float *rgb[DetailNoise::kRows], *base[DetailNoise::kRows];
+        rgb_rows(DetailNoise::kRows * j, rgb);
+        for (int k = 0; k < DetailNoise::kRows; ++k)
+          base[k] = log_f.data() + std::size_t(DetailNoise::kRows * j + k) * width;
+        noise.add_rows(rgb, image.channels, base, width);
+      }
+    });
+  }
   Range r;
   if (params.robust_range) {
     const double p[2] = {params.robust_low_percentile, params.robust_high_percentile};
@@ -270,21 +295,33 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
   } else if (planes) {
     r = finite_range(log_f, width, height);
   } else {
+    // By groups of rows, the blocks of the noise estimate.
+    constexpr int kGroup = DetailNoise::kRows;
     r = parallel_reduce_rows(
-        height, Range{},
-        [&](int y0, int y1) {
+        (height + kGroup - 1) / kGroup, Range{},
+        [&](int j0, int j1) {
           std::vector<float> l, f;
-          if (!park) l.resize(w), f.resize(w);
+          if (!park) l.resize(kGroup * w), f.resize(kGroup * w);
           float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-          for (int y = y0; y < y1; ++y) {
-            float* lr = park ? parked(y) : l.data();
-            float* fr = park ? parked(y) + w : f.data();
-            base_row(y, lr, fr);
-            finite_range_row(fr, width, lo, hi);
+          for (int j = j0; j < j1; ++j) {
+            float *lr[kGroup], *fr[kGroup];
+            const int rows = std::min(kGroup, height - kGroup * j);
+            for (int k = 0; k < rows; ++k) {
+              const int y = kGroup * j + k;
+              lr[k] = park ? parked(y) : l.data() + k * w;
+              fr[k] = park ? parked(y) + w : f.data() + k * w;
+              base_row(y, lr[k], fr[k]);
+              finite_range_row(fr[k], width, lo, hi);
+            }
+            if (estimate_noise && rows == kGroup) {
+              const float* rgb[kGroup];
+              rgb_rows(kGroup * j, rgb);
+              noise.add_rows(rgb, image.channels, fr, width);
+            }
           }
           return lo <= hi ? Range{lo, hi} : Range{};
         },
-        Range::merge);
+        Range::merge, /*grain=*/2);
   }
   const bool any = r.min <= r.max && std::isfinite(r.min);  // false: every pixel is black
   // Ours, against dark noise: the paper maps min to max of the base onto 1/contrast … 1, so a
@@ -303,7 +340,16 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
   }
   const bool floored = r.min < floor_at && floor_at < r.max - kConstantBaseRange;
   if (floored) r.min = floor_at;
-  const float floor = floored ? float(r.min) : kAbsent;
+  // The noise floor (ours, detail_noise.h): below the base level where the detail's noise
+  // reaches 1/noise_snr of the signal the base keeps slope 1 too, but γ stays the range's, so
+  // that everything above that level is mapped exactly as without it. Measured
+  // (tools/dark_noise.sh, high-pass noise over the darkest tenth): oei_CandleGlass as RGB 11.9
+  // -> 8.3 codes (reinhard 4.3); the still life of durand_noise_test.cpp 72.1 -> 28.5
+  // (reinhard 26.5).
+  const double noise_floor = estimate_noise && any ? noise.floor(params.noise_snr)
+                                                   : -std::numeric_limits<double>::infinity();
+  float floor = floored ? float(r.min) : kAbsent;
+  if (noise_floor > r.min && float(noise_floor) > floor) floor = float(noise_floor);
   const double base_range = any ? r.max - r.min : 0.0;
   // Sect. 6: γ = log10(contrast) / (max log F − min log F); a constant base gets γ = 1.
   const double gamma =
@@ -347,6 +393,12 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
   }
   a["durand:baseFloorStops"] = params.base_floor_stops;
   a["durand:baseFloorPercentile"] = params.floor_percentile;
+  a["durand:noiseSnr"] = params.noise_snr;
+  if (noise_floor > r.min) {
+    a["durand:noiseFloor"] = noise_floor;
+  } else {
+    a["durand:noiseFloor"] = std::string("none");
+  }
   a["durand:baseMinMeasured"] = any ? measured_min : 0.0;
   a["durand:baseMin"] = any ? r.min : 0.0;
   a["durand:baseMax"] = anchor;

@@ -31,7 +31,7 @@ darkroom_add_gtest(tonemap_local_reinhard_test LABELS unit
 # Durand & Dorsey 2002 and its bilateral filters (exact and grid). The slow binary holds the fast
 # path against the exact one on every shared photograph (256x256 crops); the unit one on a few.
 darkroom_add_gtest(tonemap_durand_test LABELS unit
-  SOURCES durand_test.cpp bilateral_test.cpp bilateral_accuracy_test.cpp
+  SOURCES durand_test.cpp durand_noise_test.cpp bilateral_test.cpp bilateral_accuracy_test.cpp
   LIBS darkroom_tonemap)
 darkroom_add_gtest(tonemap_durand_slow_test LABELS slow SOURCES bilateral_accuracy_test.cpp LIBS darkroom_tonemap)
 target_compile_definitions(tonemap_durand_slow_test PRIVATE DARKROOM_DURAND_ALL_PHOTOS)
