@@ -144,6 +144,21 @@ void expect_no_rim(const OperatorSettings& settings, const char* path) {
   }
 }
 
+// The measure sees a rim where there is one: reinhard-local without its centre guard (the paper's
+// scan, --centre-ratio 0) draws the ring around the sky's sun, on both paths.
+TEST(EdgeRim, ThePapersScanDrawsARimTheMeasureSees) {
+  const EdgeCase c = sky();
+  for (bool exact : {false, true}) {
+    OperatorSettings paper;
+    paper.reinhard_local.centre_ratio = 0;
+    paper.reinhard_local.exact = exact;
+    const RimDepth r = rim_depth(c, ToneOperator::reinhard_local, paper);
+    std::printf("[ measured ] reinhard-local --centre-ratio 0%s on the sky: rim %d codes\n",
+                exact ? " --exact" : "", r.depth());
+    EXPECT_GT(r.depth(), 4 * kMaxRimCodes);
+  }
+}
+
 TEST(EdgeRim, NoDarkRimAroundABrightSourceFastPaths) { expect_no_rim({}, "fast"); }
 
 TEST(EdgeRim, NoDarkRimAroundABrightSourceExactPaths) { expect_no_rim(exact_settings(), "exact"); }
