@@ -4,11 +4,13 @@
 # a sweep of each operator's main parameter, on the photographs of ../shared/hdr. A benchmark, not
 # a test: it writes a CSV and a PNG (gnuplot) and prints the table of the defaults' Q.
 #
-# Usage: tools/chart_tmqi.sh [--out DIR] [--no-setup] [--plot-only] [PHOTO...]
-#   --out DIR    where chart_tmqi.csv and chart_tmqi.png go (default docs/)
-#   --no-setup   skip tools/setup.sh --bench (the peers must then be installed already)
-#   --plot-only  redraw the PNG and the table from the CSV already in DIR
-#   PHOTO...     default: the shared photographs below
+# Usage: tools/chart_tmqi.sh [--out DIR] [--resize WxH] [--no-setup] [--plot-only] [PHOTO...]
+#   --out DIR     where chart_tmqi.csv and chart_tmqi.png go (default docs/)
+#   --resize WxH  every photograph resized to exactly W x H first (oiiotool --resize, aspect not
+#                 kept); the files are then chart_tmqi_WxH.csv and .png
+#   --no-setup    skip tools/setup.sh --bench (the peers must then be installed already)
+#   --plot-only   redraw the PNG and the table from the CSV already in DIR
+#   PHOTO...      default: the shared photographs below
 # Environment: BUILD_DIR as for the benchmarks; DARKROOM_SHARED_DIR as for the tests.
 #
 # Sweeps (the default marked *): ours reinhard and reinhard-local --key 0.09 0.18* 0.36 0.72, durand
@@ -17,7 +19,10 @@
 # drago --tmoDrgBias 0.7 0.85* 0.95 (-G 2.2, as tools/bench_e2e.sh runs it); pfstmo reinhard02
 # --key 0.09 0.18* 0.36, drago03 -b 0.7 0.85* 0.95 and durand02 at its defaults (it takes seconds),
 # through pfsgamma -g 2.2 into an 8-bit PNG. Every tool reads the same float EXR, the photograph's
-# RGB with negative samples set to 0 (luminance-hdr-cli aborts on them). Time: one run, wall clock
+# RGB (a luminance-only file's Y in all three) with negative samples set to 0 (luminance-hdr-cli
+# aborts on them); where oiiotool cannot read the photograph (subsampled chroma), every tool gets
+# the original file. A command that fails or writes nothing is a CSV row with Q "failed" (and is
+# counted so in the table). Time: one run, wall clock
 # of the whole command (read, operator, 8-bit PNG write), from the shell's microsecond clock; the
 # load average is printed beside it. TMQI rewards over-enhancement: read the chart beside the
 # pictures, and never tune on it alone.
@@ -28,28 +33,34 @@ script=chart_tmqi.sh
 cd "$repo"
 source tools/bench/bench_lib.sh
 
-out="$repo/docs" setup=1 plot_only=0 photos=()
+out="$repo/docs" setup=1 plot_only=0 photos=() resize=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --out) out=$(realpath "${2:?--out needs a folder}"); shift 2 ;;
     --no-setup) setup=0; shift ;;
     --plot-only) plot_only=1; shift ;;
-    -h|--help) sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --resize) resize=${2:?--resize needs WxH}; shift 2
+      [[ $resize =~ ^[1-9][0-9]*x[1-9][0-9]*$ ]] || { echo "$script: --resize takes WxH, e.g. 704x462" >&2; exit 2; } ;;
+    -h|--help) sed -n '2,29p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "$script: unknown option '$1' (see --help)" >&2; exit 2 ;;
     *) photos+=("$(realpath "$1")"); shift ;;
   esac
 done
 shared=${DARKROOM_SHARED_DIR:-$repo/../shared}
 if [[ ${#photos[@]} -eq 0 ]]; then
+  # The photographs of MANIFEST.tsv (exr_comp_rle and exr_comp_dwaa_v2 hold exr_comp_none's
+  # picture again; the synthetic images and the CG render are left out).
   for f in ph_quarry_01_1k.hdr ph_venice_sunset_1k.hdr ph_moonless_golf_1k.hdr ph_forest.exr \
-           oei_MtTamWest.exr oei_GoldenGate.exr oei_Desk.exr oei_Cannon.exr; do
+           oei_MtTamWest.exr oei_GoldenGate.exr oei_Desk.exr oei_Cannon.exr oei_CandleGlass.exr \
+           oei_MtTamNorth.exr oei_Garden.exr exr_comp_none.exr; do
     [[ -f "$shared/hdr/$f" ]] && photos+=("$shared/hdr/$f")
   done
 fi
 [[ ${#photos[@]} -gt 0 ]] || { echo "$script: no photographs (../shared/hdr is absent and none were named)" >&2; exit 1; }
 mkdir -p "$out"
 
-csv="$out/chart_tmqi.csv"
+stem=chart_tmqi${resize:+_$resize}
+csv="$out/$stem.csv"
 if [[ $plot_only -eq 0 ]]; then
 if [[ $setup -eq 1 ]]; then tools/setup.sh --bench; fi
 bench_require_tools oiiotool luminance-hdr-cli pfsin pfstmo_durand02 pfstmo_drago03 pfstmo_reinhard02 pfsgamma pfsoutimgmagick gnuplot
@@ -61,7 +72,7 @@ echo "load average (1 min) at start: $(load) on $(nproc) cores; commit $(git -C 
 
 echo "photo,tool,operator,parameter,value,default,seconds,load,Q,S,N" > "$csv"
 # run TOOL OPERATOR PARAMETER VALUE DEFAULT PICTURE COMMAND...: times COMMAND, remembers the picture.
-declare -a pending=()
+declare -a pending=() failed=()
 run() {
   local tool=$1 op=$2 param=$3 value=$4 default=$5 picture=$6; shift 6
   local t0=$EPOCHREALTIME
@@ -70,53 +81,62 @@ run() {
     pending+=("$tool,$op,$param,$value,$default,$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }'),$(load),$picture")
   else
     echo "  $tool $op $param=$value failed"; rm -f "$picture"
+    failed+=("$tool,$op,$param,$value,$default,,$(load),failed,,")
   fi
 }
 
 for src in "${photos[@]}"; do
   name=$(basename "${src%.*}")
-  oiiotool "$src" --ch R,G,B --clamp:min=0 -d float -o "$name.exr"
+  channels=R,G,B
+  [[ $(oiiotool --info -v "$src" 2>/dev/null | sed -n 's/^ *channel list: //p') == Y ]] && channels=R=Y,G=Y,B=Y
+  input="$name.exr"
+  if ! oiiotool "$src" --ch $channels --clamp:min=0 ${resize:+--resize $resize} -d float -o "$input" 2>/dev/null; then
+    [[ -z $resize ]] || { echo "== $name: oiiotool cannot read it, so it cannot be resized: left out"; continue; }
+    input=$src
+    echo "  oiiotool cannot read $name: every tool gets the original file"
+  fi
   echo "== $name (load $(load))"
-  pending=()
+  pending=() failed=()
   for key in 0.09 0.18 0.36 0.72; do
     d=$([[ $key == 0.18 ]] && echo 1 || echo 0)
     for op in reinhard reinhard-local; do
-      run ours "$op" key $key $d "$name.$op.k$key.png" "$tm" "$name.exr" --op $op --key $key -o "$name.$op.k$key.png"
+      run ours "$op" key $key $d "$name.$op.k$key.png" "$tm" "$input" --op $op --key $key -o "$name.$op.k$key.png"
     done
   done
   for c in 3 5 8 12; do
-    run ours durand contrast $c $([[ $c == 5 ]] && echo 1 || echo 0) "$name.durand.c$c.png" "$tm" "$name.exr" --op durand --contrast $c -o "$name.durand.c$c.png"
+    run ours durand contrast $c $([[ $c == 5 ]] && echo 1 || echo 0) "$name.durand.c$c.png" "$tm" "$input" --op durand --contrast $c -o "$name.durand.c$c.png"
   done
   for b in 0.7 0.85 0.95; do
-    run ours drago bias $b $([[ $b == 0.85 ]] && echo 1 || echo 0) "$name.drago.b$b.png" "$tm" "$name.exr" --op drago --bias $b -o "$name.drago.b$b.png"
+    run ours drago bias $b $([[ $b == 0.85 ]] && echo 1 || echo 0) "$name.drago.b$b.png" "$tm" "$input" --op drago --bias $b -o "$name.drago.b$b.png"
   done
   for ev in -4 -2 0 2 4; do
     for op in agx pbr-neutral aces; do
-      run ours "$op" view-exposure $ev $([[ $ev == 0 ]] && echo 1 || echo 0) "$name.$op.e$ev.png" "$tm" "$name.exr" --op $op --view-exposure $ev -o "$name.$op.e$ev.png"
+      run ours "$op" view-exposure $ev $([[ $ev == 0 ]] && echo 1 || echo 0) "$name.$op.e$ev.png" "$tm" "$input" --op $op --view-exposure $ev -o "$name.$op.e$ev.png"
     done
   done
   for key in 0.09 0.18 0.36; do
     d=$([[ $key == 0.18 ]] && echo 1 || echo 0)
-    run luminance-hdr reinhard tmoR02Key $key $d "$name.lhdr_reinhard.k$key.png" luminance-hdr-cli -l "$name.exr" --tmo reinhard02 --tmoR02Key $key -G 2.2 -o "$name.lhdr_reinhard.k$key.png"
-    run pfstmo reinhard key $key $d "$name.pfstmo_reinhard.k$key.png" bash -c "pfsin '$name.exr' | pfstmo_reinhard02 --key $key | pfsgamma -g 2.2 | pfsoutimgmagick --bit-depth 8 '$name.pfstmo_reinhard.k$key.png'"
+    run luminance-hdr reinhard tmoR02Key $key $d "$name.lhdr_reinhard.k$key.png" luminance-hdr-cli -l "$input" --tmo reinhard02 --tmoR02Key $key -G 2.2 -o "$name.lhdr_reinhard.k$key.png"
+    run pfstmo reinhard key $key $d "$name.pfstmo_reinhard.k$key.png" bash -c "pfsin '$input' | pfstmo_reinhard02 --key $key | pfsgamma -g 2.2 | pfsoutimgmagick --bit-depth 8 '$name.pfstmo_reinhard.k$key.png'"
   done
   for c in 3 5 8; do
-    run luminance-hdr durand tmoDurBase $c $([[ $c == 5 ]] && echo 1 || echo 0) "$name.lhdr_durand.c$c.png" luminance-hdr-cli -l "$name.exr" --tmo durand --tmoDurBase $c -G 2.2 -o "$name.lhdr_durand.c$c.png"
+    run luminance-hdr durand tmoDurBase $c $([[ $c == 5 ]] && echo 1 || echo 0) "$name.lhdr_durand.c$c.png" luminance-hdr-cli -l "$input" --tmo durand --tmoDurBase $c -G 2.2 -o "$name.lhdr_durand.c$c.png"
   done
   for b in 0.7 0.85 0.95; do
     d=$([[ $b == 0.85 ]] && echo 1 || echo 0)
-    run luminance-hdr drago tmoDrgBias $b $d "$name.lhdr_drago.b$b.png" luminance-hdr-cli -l "$name.exr" --tmo drago --tmoDrgBias $b -G 2.2 -o "$name.lhdr_drago.b$b.png"
-    run pfstmo drago bias $b $d "$name.pfstmo_drago.b$b.png" bash -c "pfsin '$name.exr' | pfstmo_drago03 -b $b | pfsgamma -g 2.2 | pfsoutimgmagick --bit-depth 8 '$name.pfstmo_drago.b$b.png'"
+    run luminance-hdr drago tmoDrgBias $b $d "$name.lhdr_drago.b$b.png" luminance-hdr-cli -l "$input" --tmo drago --tmoDrgBias $b -G 2.2 -o "$name.lhdr_drago.b$b.png"
+    run pfstmo drago bias $b $d "$name.pfstmo_drago.b$b.png" bash -c "pfsin '$input' | pfstmo_drago03 -b $b | pfsgamma -g 2.2 | pfsoutimgmagick --bit-depth 8 '$name.pfstmo_drago.b$b.png'"
   done
-  run pfstmo durand defaults - 1 "$name.pfstmo_durand.png" bash -c "pfsin '$name.exr' | pfstmo_durand02 | pfsgamma -g 2.2 | pfsoutimgmagick --bit-depth 8 '$name.pfstmo_durand.png'"
+  run pfstmo durand defaults - 1 "$name.pfstmo_durand.png" bash -c "pfsin '$input' | pfstmo_durand02 | pfsgamma -g 2.2 | pfsoutimgmagick --bit-depth 8 '$name.pfstmo_durand.png'"
   pictures=()
   for p in "${pending[@]}"; do pictures+=("${p##*,}"); done
-  "$tm" "$name.exr" --tmqi-of "${pictures[@]}" > scores.txt || true
+  "$tm" "$input" --tmqi-of "${pictures[@]}" > scores.txt || true
   for p in "${pending[@]}"; do
     picture=${p##*,}
     score=$(grep -F "$picture: " scores.txt | sed -E 's/.*Q=([0-9.]+) S=([0-9.]+) N=([0-9.]+)/\1,\2,\3/' || true)
     [[ -n $score ]] && echo "$name,${p%,*},$score" >> "$csv"
   done
+  for f in "${failed[@]}"; do echo "$name,$f" >> "$csv"; done
   rm -f "$name".*.png
 done
 echo "wrote $csv (load average now $(load))"
@@ -133,7 +153,7 @@ n=${#photos[@]}
 cols=$(( n < 2 ? n : (n <= 4 ? 2 : 4) )); rows=$(( (n + cols - 1) / cols ))
 {
   echo "set terminal pngcairo size $((cols * 640)),$((rows * 480)) font 'DejaVu Sans,9' noenhanced"
-  echo "set output '$out/chart_tmqi.png'"
+  echo "set output '$out/$stem.png'"
   echo "set datafile separator ','"
   echo "set multiplot layout $rows,$cols title 'TMQI Q against wall time per picture (sweeps of each operator''s main parameter; filled: default)'"
   echo "set logscale x; set xlabel 'seconds (whole command)'; set ylabel 'TMQI Q'; set key bottom right font ',7'; set grid"
@@ -157,7 +177,7 @@ cols=$(( n < 2 ? n : (n <= 4 ? 2 : 4) )); rows=$(( (n + cols - 1) / cols ))
   echo "unset multiplot"
 } > "$gp"
 gnuplot "$gp"
-echo "wrote $out/chart_tmqi.png"
+echo "wrote $out/$stem.png"
 
 echo
 echo "== TMQI Q of each tool's default, per photograph (ours | luminance-hdr-cli | pfstmo)"
@@ -169,7 +189,10 @@ awk -F, 'NR > 1 && $6 == 1 { q[$1, $2, $3] = $9; photos[$1] = 1; ops[$3] = 1 }
       for (o in ops) {
         cell = ""
         split("ours luminance-hdr pfstmo", tools, " ")
-        for (t = 1; t <= 3; ++t) cell = cell (t > 1 ? " / " : "") (((p, tools[t], o) in q) ? sprintf("%.3f", q[p, tools[t], o]) : "-")
+        for (t = 1; t <= 3; ++t) {
+          k = (p SUBSEP tools[t] SUBSEP o)
+          cell = cell (t > 1 ? " / " : "") (!(k in q) ? "-" : q[k] == "failed" ? "failed" : sprintf("%.3f", q[k]))
+        }
         printf " %s |", cell
       }
       printf "\n"
