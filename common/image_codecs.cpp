@@ -43,6 +43,13 @@ int png_filter_mask(const std::string& name) {
   return it == masks.end() ? -1 : it->second;
 }
 
+std::optional<PngStrategy> png_strategy(const std::string& name) {
+  if (name == "sampled") return PngStrategy::sampled;
+  if (name == "rle") return PngStrategy::rle;
+  if (name == "filtered") return PngStrategy::filtered;
+  return std::nullopt;
+}
+
 void check_write_options(const std::string& path, Format format, const WriteOptions& options) {
   if ((format == Format::Png || format == Format::Tiff) && options.bits != 8 && options.bits != 16)
     fail("cannot write {}: {} bits per channel (use 8 or 16)", path, options.bits);
@@ -53,6 +60,9 @@ void check_write_options(const std::string& path, Format format, const WriteOpti
   if (format == Format::Png && png_filter_mask(options.png_filter) < 0)
     fail("cannot write {}: unknown PNG filter '{}' (use none, sub, up, avg, paeth or adaptive)", path,
          options.png_filter);
+  if (format == Format::Png && !png_strategy(options.png_strategy))
+    fail("cannot write {}: unknown PNG strategy '{}' (use sampled, rle or filtered)", path,
+         options.png_strategy);
   const std::string& space = options.colour_space;
   if (!space.empty() && space != "sRGB" && space != "linear" &&
       !(space.rfind("GammaCorrected", 0) == 0 && space.size() > 14 &&

@@ -14,11 +14,13 @@
 #include <cstdint>
 #include <cstdio>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/image.h"
 #include "common/image_io.h"
+#include "common/png_idat.h"
 
 namespace darkroom {
 
@@ -32,6 +34,9 @@ void check_write_options(const std::string& path, Format format, const WriteOpti
 
 // libpng's PNG_FILTER_* mask for a filter name (none, sub, up, avg, paeth, adaptive), or -1.
 int png_filter_mask(const std::string& name);
+
+// The PNG deflate strategy of a name (sampled, rle, filtered), or none.
+std::optional<PngStrategy> png_strategy(const std::string& name);
 
 // Attributes that describe the encoding rather than the picture (see image_io.h): never written.
 bool encoding_attribute(const std::string& name);

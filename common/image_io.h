@@ -77,6 +77,10 @@ struct WriteOptions {
   // VMs hdrgen's 4096² sky writes in 0.21 s against 0.27 s with adaptive; a 16.8-Mpx photograph
   // takes 2.4 s either way (0.6% smaller with adaptive).
   std::string png_filter = "avg";
+  // PNG deflate strategy (png_idat.h): sampled (per 2-MB segment, whichever of rle and filtered
+  // deflates a sample of it smaller), rle (zlib's Z_RLE) or filtered (zlib's LZ77 search,
+  // libpng's choice).
+  std::string png_strategy = "sampled";
   // Tags the display encoding the caller applied (OpenImageIO colour-space names): "sRGB" (PNG
   // sRGB chunk), "linear" or "GammaCorrected<g>", e.g. "GammaCorrected2.2" (PNG gAMA chunk).
   // Empty: no tag. The pixels are never converted here.

@@ -97,6 +97,41 @@ struct Segment {
 
 constexpr std::size_t kHeaderBytes = 2, kTrailerBytes = 4;  // RFC 1950's frame
 
+// Room for a segment's raw deflate stream: zlib's bound for one call, and a margin for the
+// sampled strategy's extra sync flush (an empty stored block and a new block header).
+std::size_t deflate_room(std::size_t length) { return compressBound(uLong(length)) + 64; }
+
+// One raw deflate stream (no zlib frame: encode_png_idat writes it), fed in one or two calls.
+class Deflater {
+ public:
+  Deflater(int level, int strategy, const unsigned char* dictionary, std::size_t dictionary_size) {
+    if (deflateInit2(&z_, level, Z_DEFLATED, -15, 8, strategy) != Z_OK)
+      fail("PNG: zlib could not start (level {})", level);
+    if (dictionary_size > 0) deflateSetDictionary(&z_, dictionary, uInt(dictionary_size));
+  }
+  ~Deflater() { deflateEnd(&z_); }
+  Deflater(const Deflater&) = delete;
+  Deflater& operator=(const Deflater&) = delete;
+
+  // Deflates n bytes into out (room bytes), ending with `flush` (Z_SYNC_FLUSH: byte-aligned, no
+  // final bit; Z_FINISH: the final block); returns the bytes written.
+  std::size_t run(const unsigned char* input, std::size_t n, unsigned char* out, std::size_t room, int flush) {
+    z_.next_in = const_cast<Bytef*>(input);
+    z_.avail_in = uInt(n);
+    z_.next_out = out;
+    z_.avail_out = uInt(room);
+    const int status = deflate(&z_, flush);
+    const bool done = flush == Z_FINISH ? status == Z_STREAM_END
+                                        : status == Z_OK && z_.avail_in == 0 && z_.avail_out > 0;
+    assert(done);  // room holds compressBound's worst case
+    (void)done;
+    return room - z_.avail_out;
+  }
+
+ private:
+  z_stream z_{};
+};
+
 class IdatEncoder {
  public:
   IdatEncoder(const Image& image, const std::vector<int>& channels, const PngIdatSettings& settings)
@@ -112,6 +147,12 @@ class IdatEncoder {
     adaptive_ = types > 1;
     for (int t = kNone; t <= kPaeth; ++t)
       if (settings.filter_mask & kMaskOf[t]) single_ = FilterType(t);
+  }
+
+  // zlib's strategy: Z_FILTERED as libpng chooses it (the default strategy for unfiltered rows).
+  int zlib_strategy(PngStrategy strategy) const {
+    if (strategy == PngStrategy::rle) return Z_RLE;
+    return settings_.filter_mask == 0x08 ? Z_DEFAULT_STRATEGY : Z_FILTERED;
   }
 
   int segments() const { return (image_.height + segment_rows_ - 1) / segment_rows_; }
@@ -149,29 +190,44 @@ class IdatEncoder {
     const std::uint8_t* input = filtered + std::size_t(tail) * stride;
     segment.length = std::size_t(r1 - r0) * stride;
     segment.adler = adler32(1, input, uInt(segment.length));
-    z_stream z{};
-    // libpng's choices: Z_FILTERED for filtered rows, raw deflate here (we write the zlib frame).
-    const int strategy = settings_.filter_mask == 0x08 ? Z_DEFAULT_STRATEGY : Z_FILTERED;
-    if (deflateInit2(&z, settings_.level, Z_DEFLATED, -15, 8, strategy) != Z_OK)
-      fail("PNG: zlib could not start (level {})", settings_.level);
+    const unsigned char* dictionary = nullptr;
+    std::size_t dictionary_size = 0;
     if (tail > 0) {
-      const std::size_t have = std::size_t(tail) * stride, take = std::min(have, kWindow);
-      deflateSetDictionary(&z, filtered + have - take, uInt(take));
+      const std::size_t have = std::size_t(tail) * stride;
+      dictionary_size = std::min(have, kWindow);
+      dictionary = filtered + have - dictionary_size;
     }
-    const std::size_t room = deflateBound(&z, uLong(segment.length)) + 16;
-    unsigned char* bytes = segment.bytes.reserve(kHeaderBytes + room + kTrailerBytes);
-    z.next_in = const_cast<Bytef*>(input);
-    z.avail_in = uInt(segment.length);
-    z.next_out = bytes + kHeaderBytes;
-    z.avail_out = uInt(room);
-    const bool last = r1 == image_.height;
     // Non-final segments end byte-aligned without the final bit, so the next one can follow.
-    const int status = deflate(&z, last ? Z_FINISH : Z_SYNC_FLUSH);
-    const bool done = last ? status == Z_STREAM_END : status == Z_OK && z.avail_in == 0 && z.avail_out > 0;
-    segment.bytes.size = kHeaderBytes + room - z.avail_out;  // data from bytes + kHeaderBytes
-    deflateEnd(&z);
-    assert(done);  // the buffer holds deflateBound's worst case
-    (void)done;
+    const int flush = r1 == image_.height ? Z_FINISH : Z_SYNC_FLUSH;
+    const std::size_t room = deflate_room(segment.length);
+    unsigned char* out = segment.bytes.reserve(kHeaderBytes + room + kTrailerBytes) + kHeaderBytes;
+    const int strategy = settings_.strategy == PngStrategy::sampled
+                             ? sampled_strategy(input, segment.length)
+                             : zlib_strategy(settings_.strategy);
+    Deflater deflater(settings_.level, strategy, dictionary, dictionary_size);
+    segment.bytes.size = kHeaderBytes + deflater.run(input, segment.length, out, room, flush);
+  }
+
+  // PngStrategy::sampled: eight slices of a 64th of the segment each, spread over it, deflated
+  // both ways as one stream (the output thrown away); the strategy that made it smaller.
+  int sampled_strategy(const unsigned char* input, std::size_t length) const {
+    const std::size_t slice = std::max<std::size_t>(length / 64, 1);
+    thread_local Bytes scratch;
+    const std::size_t room = deflate_room(8 * slice);
+    unsigned char* out = scratch.reserve(room);
+    std::size_t bytes[2];
+    const int strategies[2] = {Z_RLE, zlib_strategy(PngStrategy::filtered)};
+    for (int k = 0; k < 2; ++k) {
+      Deflater trial(settings_.level, strategies[k], nullptr, 0);
+      std::size_t written = 0;
+      for (int i = 0; i < 8; ++i) {
+        const std::size_t at = std::min(length - std::min(length, slice), std::size_t(i) * length / 8);
+        const std::size_t n = std::min(slice, length - at);
+        written += trial.run(input + at, n, out + written, room - written, i == 7 ? Z_FINISH : Z_NO_FLUSH);
+      }
+      bytes[k] = written;
+    }
+    return bytes[0] <= bytes[1] ? strategies[0] : strategies[1];
   }
 
   // zlib's two-byte header (RFC 1950): 32 KiB window, and the level class zlib itself records.

@@ -29,9 +29,16 @@
 
 namespace darkroom {
 
+// How each segment is deflated (zlib strategies). filtered: zlib's LZ77 search (libpng's choice,
+// Z_FILTERED), the smallest on renders and smooth or grey pictures; rle: matches at distance 1
+// only (Z_RLE), ~10x faster and on most photographs smaller; sampled: per segment, the one that
+// deflates a sample of it (eight slices of a 64th, spread over it) smaller.
+enum class PngStrategy { sampled, rle, filtered };
+
 struct PngIdatSettings {
   int bits = 8;           // 8 or 16 bits per sample
   int level = 6;          // zlib level 0..9
+  PngStrategy strategy = PngStrategy::sampled;
   int filter_mask = 0x40; // PNG_FILTER_* bits (png_filter_mask): one filter, or several = adaptive
   int segment_rows = 0;   // rows per segment; 0 = about 2 MB of filtered rows (tests set small ones)
 };

@@ -7,6 +7,7 @@
 // iTXt for text outside Latin-1's ASCII part). ImageDescription, Artist and DocumentName go under
 // PNG's own keywords (Description, Author, Title), which readers show and OpenImageIO maps back.
 #include <png.h>
+#include <zlib.h>
 
 #include <cerrno>
 #include <csetjmp>
@@ -127,6 +128,9 @@ void write_png(const std::string& temp, const std::string& path, const Image& im
                  PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     png_set_compression_level(out.png(), options.png_level);
     png_set_filter(out.png(), PNG_FILTER_TYPE_BASE, png_filter_mask(options.png_filter));
+    // libpng's own strategy (Z_FILTERED for filtered rows) stands for filtered and sampled.
+    if (*png_strategy(options.png_strategy) == PngStrategy::rle)
+      png_set_compression_strategy(out.png(), Z_RLE);
     if (space == "sRGB")
       png_set_sRGB_gAMA_and_cHRM(out.png(), out.info(), PNG_sRGB_INTENT_PERCEPTUAL);
     else if (space == "linear")
@@ -143,6 +147,7 @@ void write_png(const std::string& temp, const std::string& path, const Image& im
     PngIdatSettings settings;
     settings.bits = bits;
     settings.level = options.png_level;
+    settings.strategy = *png_strategy(options.png_strategy);
     settings.filter_mask = png_filter_mask(options.png_filter);
     settings.segment_rows = segment_rows;
     // Our zlib stream, one IDAT chunk per segment; then IEND. (png_write_end would refuse: libpng

@@ -95,6 +95,12 @@ void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
                  "row's best of the five: a little smaller, up to 30% slower to write)")
       ->capture_default_str()->check(CLI::IsMember({"none", "sub", "up", "avg", "paeth", "adaptive"}))
       ->group(out);
+  app.add_option("--png-strategy", o.write.png_strategy,
+                 "PNG deflate strategy: sampled (each 2-MB strip of rows by whichever of rle and "
+                 "filtered deflates an eighth of it, sampled across it, smaller), rle (zlib's run-length matches only: fastest, "
+                 "smaller on noisy photographs, larger on renders and smooth or grey images) or "
+                 "filtered (zlib's full search at --png-level, libpng's choice)")
+      ->capture_default_str()->check(CLI::IsMember({"sampled", "rle", "filtered"}))->group(out);
 
   app.add_option("--lum-weights", t.lum_weights, std::string(kLuminanceWeightsHelp) +
                  " (default: reinhard for reinhard, reinhard-local and durand (the report's), "

@@ -90,7 +90,8 @@ for src in "${photos[@]}"; do
   channels=R,G,B
   [[ $(oiiotool --info -v "$src" 2>/dev/null | sed -n 's/^ *channel list: //p') == Y ]] && channels=R=Y,G=Y,B=Y
   input="$name.exr"
-  if ! oiiotool "$src" --ch $channels --clamp:min=0 ${resize:+--resize $resize} -d float -o "$input" 2>/dev/null; then
+  # Negatives set to 0 after the resize (its filter's lobes make new ones).
+  if ! oiiotool "$src" --ch $channels ${resize:+--resize $resize} --clamp:min=0 -d float -o "$input" 2>/dev/null; then
     [[ -z $resize ]] || { echo "== $name: oiiotool cannot read it, so it cannot be resized: left out"; continue; }
     input=$src
     echo "  oiiotool cannot read $name: every tool gets the original file"
@@ -142,9 +143,10 @@ done
 echo "wrote $csv (load average now $(load))"
 else
   work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
-  photos=()
-  for name in $(awk -F, 'NR > 1 { print $1 }' "$csv" | uniq); do photos+=("$name.exr"); done
 fi
+# The panels: the photographs the CSV has rows for.
+photos=()
+for name in $(awk -F, 'NR > 1 { print $1 }' "$csv" | uniq); do photos+=("$name.exr"); done
 
 # The chart: one panel per photograph, Q against seconds (log scale), one colour per tool and
 # operator (ours circles, luminance-hdr-cli squares, pfstmo triangles), the defaults filled.

@@ -222,6 +222,25 @@ TEST_F(WriteTest, PngRowFilter) {
   EXPECT_FALSE(fs::exists(path("bad.png")));
 }
 
+// --png-strategy reaches the writer: every strategy decodes to the same codes, an unknown one is
+// a user error naming the file.
+TEST_F(WriteTest, PngStrategy) {
+  Image image = Image::rgb(64, 64);
+  for (std::size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = float(i * 31 % 97) / 96.0f;
+  WriteOptions defaults, bad;
+  write_image(path("default.png"), image, defaults);
+  const PlaneVector<float> decoded = read_image(path("default.png")).pixels;
+  for (const char* strategy : {"sampled", "rle", "filtered"}) {
+    WriteOptions options;
+    options.png_strategy = strategy;
+    write_image(path("s.png"), image, options);
+    EXPECT_EQ(read_image(path("s.png")).pixels, decoded) << strategy;
+  }
+  bad.png_strategy = "fastest";
+  testing::expect_user_error([&] { write_image(path("bad.png"), image, bad); }, path("bad.png"));
+  EXPECT_FALSE(fs::exists(path("bad.png")));
+}
+
 // Integer formats take straight colour and store it unchanged, with the alpha channel.
 TEST_F(WriteTest, PngAndTiffStoreStraightColourWithAlpha) {
   Image image = Image::rgba(2, 1);

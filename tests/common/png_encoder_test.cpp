@@ -5,6 +5,8 @@
 // about the size libpng writes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <filesystem>
 
 #include "common/image_codecs.h"
@@ -80,6 +82,53 @@ TEST_F(PngEncoderTest, AdaptiveFilterAndEveryLevelDecodeToLibpngsPixels) {
     write_png(path("par.png"), "par.png", image, options, PngEncoder::parallel, /*segment_rows=*/7);
     EXPECT_EQ(read_image(path("par.png")).pixels, read_image(path("ref.png")).pixels);
   }
+}
+
+// Every deflate strategy carries libpng's filtered rows over many segments, so the pixels are the
+// same whichever is chosen.
+TEST_F(PngEncoderTest, EveryStrategyGivesLibpngsRows) {
+  const Image image = mixed_image(300, 200, false);
+  WriteOptions options;
+  write_png(path("ref.png"), "ref.png", image, options, PngEncoder::libpng);
+  const std::size_t size = filtered_size(image, 8);
+  const std::string reference = testing::png_filtered_rows(path("ref.png"), size);
+  for (const char* strategy : {"sampled", "rle", "filtered"}) {
+    SCOPED_TRACE(strategy);
+    options.png_strategy = strategy;
+    write_png(path("par.png"), "par.png", image, options, PngEncoder::parallel, /*segment_rows=*/16);
+    EXPECT_TRUE(testing::png_filtered_rows(path("par.png"), size) == reference);
+    write_png(path("lib.png"), "lib.png", image, options, PngEncoder::libpng);
+    EXPECT_TRUE(testing::png_filtered_rows(path("lib.png"), size) == reference);
+  }
+}
+
+// sampled takes, segment by segment, the strategy that deflates the segment smaller: as small as
+// rle on noise (where LZ77's short matches cost more than literals), as filtered on a repeated
+// texture (which run lengths cannot see), and smaller than either on an image whose segments
+// alternate between the two.
+TEST_F(PngEncoderTest, SampledTakesTheSmallerStrategyPerSegment) {
+  const int w = 256, h = 256;
+  Image noise = Image::rgb(w, h), texture = Image::rgb(w, h), both = Image::rgb(w, h);
+  std::uint32_t state = 12345;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) {
+        state = state * 1664525u + 1013904223u;
+        noise.at(x, y, c) = 0.5f + float((state >> 24) % 9) / 255.0f;  // small noise around grey
+        texture.at(x, y, c) = float((x * 7 % 13) * 11 + (y % 5) * 29 + c * 3) / 255.0f;
+        both.at(x, y, c) = (y / 32) % 2 ? noise.at(x, y, c) : texture.at(x, y, c);
+      }
+  const auto bytes = [&](const Image& image, const char* strategy) {
+    WriteOptions options;
+    options.png_strategy = strategy;
+    write_png(path("s.png"), "s.png", image, options, PngEncoder::parallel, /*segment_rows=*/32);
+    return double(fs::file_size(path("s.png")));
+  };
+  EXPECT_LT(bytes(noise, "rle"), 0.97 * bytes(noise, "filtered"));  // the premise
+  EXPECT_LT(bytes(texture, "filtered"), 0.8 * bytes(texture, "rle"));
+  EXPECT_EQ(bytes(noise, "sampled"), bytes(noise, "rle"));
+  EXPECT_EQ(bytes(texture, "sampled"), bytes(texture, "filtered"));
+  EXPECT_LT(bytes(both, "sampled"), std::min(bytes(both, "rle"), bytes(both, "filtered")));
 }
 
 // One row, one pixel: a single segment that is also the last.
