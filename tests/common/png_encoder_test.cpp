@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <filesystem>
+#include <vector>
 
 #include "common/image_codecs.h"
 #include "common/image_io.h"
@@ -102,33 +103,47 @@ TEST_F(PngEncoderTest, EveryStrategyGivesLibpngsRows) {
   }
 }
 
-// sampled takes, segment by segment, the strategy that deflates the segment smaller: as small as
-// rle on noise (where LZ77's short matches cost more than literals), as filtered on a repeated
-// texture (which run lengths cannot see), and smaller than either on an image whose segments
-// alternate between the two.
+// sampled takes, segment by segment, the strategy that deflates the segment smaller: rle on runs
+// of four equal bytes (which zlib's filtered strategy codes as literals: it drops matches shorter
+// than six), filtered on a repeated texture (which run lengths cannot see), and on an image whose
+// segments alternate between the two, less than either.
 TEST_F(PngEncoderTest, SampledTakesTheSmallerStrategyPerSegment) {
   const int w = 256, h = 256;
-  Image noise = Image::rgb(w, h), texture = Image::rgb(w, h), both = Image::rgb(w, h);
+  Image runs = Image::rgb(w, h), texture = Image::rgb(w, h), both = Image::rgb(w, h);
   std::uint32_t state = 12345;
+  const auto random_byte = [&] {
+    state = state * 1664525u + 1013904223u;
+    return int(state >> 24);
+  };
+  // runs: each row the one above plus a random step per group of four bytes, so that the up
+  // filter leaves runs of four equal residuals.
+  std::vector<int> codes(std::size_t(w) * 3), steps(codes.size() / 4);
+  for (int& c : codes) c = random_byte();
+  for (int y = 0; y < h; ++y) {
+    for (int& d : steps) d = random_byte();
+    for (std::size_t i = 0; i < codes.size(); ++i) {
+      if (y > 0) codes[i] = (codes[i] + steps[i / 4]) & 255;
+      runs.pixels[std::size_t(y) * codes.size() + i] = float(codes[i]) / 255.0f;
+    }
+  }
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       for (int c = 0; c < 3; ++c) {
-        state = state * 1664525u + 1013904223u;
-        noise.at(x, y, c) = 0.5f + float((state >> 24) % 9) / 255.0f;  // small noise around grey
-        texture.at(x, y, c) = float((x * 7 % 13) * 11 + (y % 5) * 29 + c * 3) / 255.0f;
-        both.at(x, y, c) = (y / 32) % 2 ? noise.at(x, y, c) : texture.at(x, y, c);
+        texture.at(x, y, c) = float((x * 7 % 13) * 11 + (x * 3 % 7) * 5 * (y % 3) + c * 3) / 255.0f;
+        both.at(x, y, c) = (y / 32) % 2 ? runs.at(x, y, c) : texture.at(x, y, c);
       }
   const auto bytes = [&](const Image& image, const char* strategy) {
     WriteOptions options;
     options.png_strategy = strategy;
+    options.png_filter = "up";
     write_png(path("s.png"), "s.png", image, options, PngEncoder::parallel, /*segment_rows=*/32);
     return double(fs::file_size(path("s.png")));
   };
-  EXPECT_LT(bytes(noise, "rle"), 0.97 * bytes(noise, "filtered"));  // the premise
+  EXPECT_LT(bytes(runs, "rle"), 0.8 * bytes(runs, "filtered"));  // the premises
   EXPECT_LT(bytes(texture, "filtered"), 0.8 * bytes(texture, "rle"));
-  EXPECT_EQ(bytes(noise, "sampled"), bytes(noise, "rle"));
+  EXPECT_EQ(bytes(runs, "sampled"), bytes(runs, "rle"));
   EXPECT_EQ(bytes(texture, "sampled"), bytes(texture, "filtered"));
-  EXPECT_LT(bytes(both, "sampled"), std::min(bytes(both, "rle"), bytes(both, "filtered")));
+  EXPECT_LT(bytes(both, "sampled"), 0.95 * std::min(bytes(both, "rle"), bytes(both, "filtered")));
 }
 
 // One row, one pixel: a single segment that is also the last.
