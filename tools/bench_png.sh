@@ -27,13 +27,7 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 shared=${DARKROOM_SHARED_DIR:-$repo/../shared}
-if [[ ${#photos[@]} -eq 0 ]]; then
-  for f in ph_quarry_01_1k.hdr ph_venice_sunset_1k.hdr ph_moonless_golf_1k.hdr ph_forest.exr \
-           oei_MtTamWest.exr oei_GoldenGate.exr oei_Desk.exr oei_Cannon.exr oei_CandleGlass.exr \
-           oei_MtTamNorth.exr oei_Garden.exr exr_comp_none.exr; do
-    [[ -f "$shared/hdr/$f" ]] && photos+=("$shared/hdr/$f")
-  done
-fi
+if [[ ${#photos[@]} -eq 0 ]]; then mapfile -t photos < <(bench_default_photos "$shared"); fi
 [[ ${#photos[@]} -gt 0 ]] || { echo "$script: no photographs" >&2; exit 1; }
 if [[ $setup -eq 1 ]]; then tools/setup.sh --bench; fi
 bench_require_tools oiiotool

@@ -47,15 +47,7 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 shared=${DARKROOM_SHARED_DIR:-$repo/../shared}
-if [[ ${#photos[@]} -eq 0 ]]; then
-  # The photographs of MANIFEST.tsv (exr_comp_rle and exr_comp_dwaa_v2 hold exr_comp_none's
-  # picture again; the synthetic images and the CG render are left out).
-  for f in ph_quarry_01_1k.hdr ph_venice_sunset_1k.hdr ph_moonless_golf_1k.hdr ph_forest.exr \
-           oei_MtTamWest.exr oei_GoldenGate.exr oei_Desk.exr oei_Cannon.exr oei_CandleGlass.exr \
-           oei_MtTamNorth.exr oei_Garden.exr exr_comp_none.exr; do
-    [[ -f "$shared/hdr/$f" ]] && photos+=("$shared/hdr/$f")
-  done
-fi
+if [[ ${#photos[@]} -eq 0 ]]; then mapfile -t photos < <(bench_default_photos "$shared"); fi
 [[ ${#photos[@]} -gt 0 ]] || { echo "$script: no photographs (../shared/hdr is absent and none were named)" >&2; exit 1; }
 mkdir -p "$out"
 

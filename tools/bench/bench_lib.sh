@@ -35,6 +35,18 @@ bench_workdir() {
   cd "$work"
 }
 
+# The photographs of ../shared/hdr's MANIFEST.tsv that the tone-mapping charts use, as paths, one
+# per line, those present only (exr_comp_rle and exr_comp_dwaa_v2 hold exr_comp_none's picture
+# again; the synthetic images and the CG render are left out). Usage: bench_default_photos SHARED
+bench_default_photos() {
+  local f
+  for f in ph_quarry_01_1k.hdr ph_venice_sunset_1k.hdr ph_moonless_golf_1k.hdr ph_forest.exr \
+           oei_MtTamWest.exr oei_GoldenGate.exr oei_Desk.exr oei_Cannon.exr oei_CandleGlass.exr \
+           oei_MtTamNorth.exr oei_Garden.exr exr_comp_none.exr; do
+    if [[ -f "$1/hdr/$f" ]]; then echo "$1/hdr/$f"; fi
+  done
+}
+
 load() { cut -d' ' -f1 /proc/loadavg; }
 # Floating-point helpers (awk): ratio a b = a/b with 2 decimals, "n/a" when either is missing.
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (a == "" || b == "" || a == "n/a" || b == "n/a" || b == 0) print "n/a"; else printf "%.2f", a / b }'; }
