@@ -68,6 +68,7 @@ add_library(darkroom_renderer
   scene/shape_objects.cpp
   scene/mesh_files.cpp
   lights.cpp
+  spherical_triangle.cpp
   embree_scene.cpp
   integrator.cpp
   direct_integrator.cpp

@@ -108,7 +108,7 @@ PathResult trace_direct(const PathContext& ctx, V3f o, V3f d, Sampler& rng,
     const float weight = s->delta || !light_sampling
                              ? 1
                              : mis_weight(n_bsdf, s->pdf, n_light,
-                                          ctx.lights.pdf(next.shape, origin, lp));
+                                          ctx.lights.pdf(next.shape, next.primitive, origin, lp));
     result.radiance += sample_weight * emitted_radiance(light, lp) * (weight / n_bsdf);
   }
   return result;

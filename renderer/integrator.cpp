@@ -78,7 +78,7 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng,
 
     if (shape.emissive() && dot(sp.ng, wo_world) > 0 && (max_depth < 0 || depth <= max_depth) &&
         !(hide_emitters && depth == 1)) {
-      float light_pdf = previous_delta ? 0 : ctx.lights.pdf(hit.shape, previous_point, sp);
+      float light_pdf = previous_delta ? 0 : ctx.lights.pdf(hit.shape, hit.primitive, previous_point, sp);
       result.radiance +=
           throughput * emitted_radiance(shape, sp) *
           bsdf_hit_weight(settings, previous_delta, previous_pdf, light_pdf);

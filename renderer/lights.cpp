@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "renderer/sampling.h"
+#include "renderer/spherical_triangle.h"
 
 namespace darkroom {
 
@@ -27,6 +28,19 @@ float area_to_solid_angle(float pdf_area, const V3f& ref, const V3f& p, const V3
 }
 
 constexpr float kUniformSpherePdf = 1 / (4 * kPi);
+
+// Barycentrics (u, v) of p, a point in the plane of triangle (p0, p1, p2), as mesh_point reads
+// them: p = (1 - u - v) p0 + u p1 + v p2.
+V2f triangle_barycentrics(const V3f& p0, const V3f& p1, const V3f& p2, const V3f& p) {
+  const V3f e1 = p1 - p0, e2 = p2 - p0, d = p - p0;
+  const float d11 = dot(e1, e1), d12 = dot(e1, e2), d22 = dot(e2, e2);
+  const float d1 = dot(d, e1), d2 = dot(d, e2);
+  const float det = d11 * d22 - d12 * d12;
+  if (!(det > 0)) return V2f(1.0f / 3, 1.0f / 3);
+  const float u = std::clamp((d22 * d1 - d12 * d2) / det, 0.0f, 1.0f);
+  const float v = std::clamp((d11 * d2 - d12 * d1) / det, 0.0f, 1.0f - u);
+  return V2f(u, v);
+}
 
 }  // namespace
 
@@ -301,10 +315,27 @@ LightSample LightSet::sample_shape(const Light& light, const V3f& ref, const V2f
     std::size_t t = sample_cdf(light.triangle_cdf, u.x);
     float lo = t == 0 ? 0 : light.triangle_cdf[t - 1], hi = light.triangle_cdf[t];
     float ux = hi > lo ? std::clamp((u.x - lo) / (hi - lo), 0.0f, 0.99999994f) : 0.5f;
-    V2f b = sample_uniform_triangle(V2f(ux, u.y));
-    // The point only: emission needs none of mesh_surface's shading data.
-    p = mesh_point(mesh, std::uint32_t(t), b.x, b.y);
     ng = light.triangle_normals[t];
+    const std::uint32_t* idx = &mesh.indices[3 * t];
+    const V3f &p0 = mesh.positions[idx[0]], &p1 = mesh.positions[idx[1]],
+              &p2 = mesh.positions[idx[2]];
+    const auto solid = prefer_solid_angle(p0, p1, p2, ref) ? spherical_triangle(p0, p1, p2, ref)
+                                                           : std::nullopt;
+    V2f b;
+    if (solid) {
+      // The direction first, then where it meets the triangle's plane.
+      const V3f dir = sample_spherical_triangle(*solid, V2f(ux, u.y));
+      const float along = dot(ng, dir);
+      const float distance = along != 0 ? dot(ng, p0 - ref) / along : 0;
+      if (!(distance > 0)) return ls;
+      p = ref + dir * distance;
+      pdf_sa = (hi - lo) / solid->solid_angle;
+      if (shape.emission_texture) b = triangle_barycentrics(p0, p1, p2, p);
+    } else {
+      b = sample_uniform_triangle(V2f(ux, u.y));
+      // The point only: emission needs none of mesh_surface's shading data.
+      p = mesh_point(mesh, std::uint32_t(t), b.x, b.y);
+    }
     if (shape.emission_texture) uv = mesh_surface(mesh, std::uint32_t(t), b.x, b.y, false).uv;
   }
   V3f d = p - ref;
@@ -329,7 +360,8 @@ LightSample LightSet::sample_shape(const Light& light, const V3f& ref, const V2f
   return ls;
 }
 
-float LightSet::pdf(int shape_index, const V3f& ref, const SurfacePoint& on_light) const {
+float LightSet::pdf(int shape_index, std::uint32_t primitive, const V3f& ref,
+                    const SurfacePoint& on_light) const {
   int index = shape_light_[shape_index];
   if (index < 0) return 0;
   const Light& light = lights_[index];
@@ -342,6 +374,17 @@ float LightSet::pdf(int shape_index, const V3f& ref, const SurfacePoint& on_ligh
       float cos_max = std::sqrt(std::max(0.0f, 1 - r2 / dc2));
       if (1 - cos_max <= 0) return 0;
       return pmf_[index] / (2 * kPi * (1 - cos_max));
+    }
+  }
+  if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry)) {
+    const std::uint32_t* idx = &mesh->indices[3 * std::size_t(primitive)];
+    const V3f &p0 = mesh->positions[idx[0]], &p1 = mesh->positions[idx[1]],
+              &p2 = mesh->positions[idx[2]];
+    if (prefer_solid_angle(p0, p1, p2, ref)) {
+      if (const auto solid = spherical_triangle(p0, p1, p2, ref)) {
+        const float lo = primitive == 0 ? 0 : light.triangle_cdf[primitive - 1];
+        return pmf_[index] * (light.triangle_cdf[primitive] - lo) / solid->solid_angle;
+      }
     }
   }
   return pmf_[index] * area_to_solid_angle(1 / light.area, ref, on_light.p, on_light.ng);

@@ -54,8 +54,10 @@ class LightSet {
   // Samples a light and a point on it as seen from ref. pdf == 0 means no contribution.
   LightSample sample(const V3f& ref, float u_select, const V2f& u) const;
   // Density (solid angle, including the light choice) with which sample() from ref would have
-  // produced the point `on_light` of emissive shape `shape`.
-  float pdf(int shape, const V3f& ref, const SurfacePoint& on_light) const;
+  // produced the point `on_light` of emissive shape `shape` (on its triangle `primitive`, for a
+  // mesh: near a large triangle it is sampled by solid angle, spherical_triangle.h).
+  float pdf(int shape, std::uint32_t primitive, const V3f& ref,
+            const SurfacePoint& on_light) const;
   // The background and the env map along direction d (unit), each with its light-sampling pdf
   // (0 for the background but under `direct` without BSDF samples).
   std::array<EscapedLight, 2> escaped(const V3f& d) const;

@@ -7,6 +7,7 @@ darkroom_add_gtest(renderer_test LABELS unit
     bsdf_test.cpp
     furnace_test.cpp
     direct_lighting_test.cpp
+    light_sampling_test.cpp
     determinism_test.cpp
     parser_test.cpp
     shared_scenes_test.cpp

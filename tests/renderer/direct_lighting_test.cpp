@@ -81,18 +81,23 @@ TEST_F(DirectLightingTest, RectangleLightFormFactor) {
   // A 2a x 2b rectangle emitting down at height h: E = pi Le F with F = 4 F_corner, the
   // differential-element-to-parallel-rectangle factor (Howell's catalogue, B-3):
   // F_corner = 1/(2 pi) [X/sqrt(1+X^2) atan(Y/sqrt(1+X^2)) + Y/sqrt(1+Y^2) atan(X/sqrt(1+Y^2))].
-  const double a = 1, b = 0.5, h = 1.5, le = 3;
-  double x = a / h, y = b / h;
-  double f_corner = (x / std::sqrt(1 + x * x) * std::atan(y / std::sqrt(1 + x * x)) +
-                     y / std::sqrt(1 + y * y) * std::atan(x / std::sqrt(1 + y * y))) /
-                    (2 * kPi);
-  double exact = kRho / kPi * kPi * le * 4 * f_corner;
-  // The rectangle [-1,1]^2 scaled to (a, b), flipped to face down (rotate 180 about x), at z = h.
-  Scene scene = plane_scene(R"(<shape type="rectangle"><transform name="toWorld">
-      <scale x="1" y="0.5" z="1"/><rotate x="1" angle="180"/><translate z="1.5"/></transform>
-    <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
-    <emitter type="area"><rgb name="radiance" value="3"/></emitter></shape>)");
-  expect_all_strategies(scene, exact, 16384);
+  // At h = 0.8 and 1.5 its triangles (longest edge sqrt(5)) are sampled by solid angle, at 3 by
+  // area (renderer/spherical_triangle.h).
+  const double a = 1, b = 0.5, le = 3;
+  for (double h : {0.8, 1.5, 3.0}) {
+    double x = a / h, y = b / h;
+    double f_corner = (x / std::sqrt(1 + x * x) * std::atan(y / std::sqrt(1 + x * x)) +
+                       y / std::sqrt(1 + y * y) * std::atan(x / std::sqrt(1 + y * y))) /
+                      (2 * kPi);
+    double exact = kRho / kPi * kPi * le * 4 * f_corner;
+    // The rectangle [-1,1]^2 scaled to (a, b), flipped to face down (rotate 180 about x), at z = h.
+    Scene scene = plane_scene(fmt::format(R"(<shape type="rectangle"><transform name="toWorld">
+        <scale x="1" y="0.5" z="1"/><rotate x="1" angle="180"/><translate z="{}"/></transform>
+      <bsdf type="diffuse"><rgb name="reflectance" value="0"/></bsdf>
+      <emitter type="area"><rgb name="radiance" value="3"/></emitter></shape>)", h));
+    SCOPED_TRACE(fmt::format("h = {}", h));
+    expect_all_strategies(scene, exact, 16384);
+  }
 }
 
 TEST_F(DirectLightingTest, DirectionalLightIrradianceTimesCosine) {

@@ -1,0 +1,69 @@
+#include "renderer/spherical_triangle.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace darkroom {
+
+namespace {
+
+constexpr float kMinSolidAngle = 1e-6f;
+
+// The unit vector along the part of v orthogonal to unit w (v itself when that part vanishes is
+// never asked for: the callers' vectors are apart).
+V3f orthogonal_unit(const V3f& v, const V3f& w) { return normalize(v - w * dot(v, w)); }
+
+}  // namespace
+
+bool prefer_solid_angle(const V3f& p0, const V3f& p1, const V3f& p2, const V3f& ref) {
+  const V3f e0 = p1 - p0, e1 = p2 - p0, e2 = p2 - p1;
+  const double longest2 = std::max({dot(e0, e0), dot(e1, e1), dot(e2, e2)});
+  const V3f n = cross(e0, e1);
+  const double n2 = dot(n, n);
+  if (!(n2 > 0)) return false;
+  const double plane_distance = dot(n, p0 - ref);  // times |n|; in double: longest2 n2 is a
+  return longest2 * n2 > plane_distance * plane_distance;  // length^6
+
+}
+
+std::optional<SphericalTriangle> spherical_triangle(const V3f& p0, const V3f& p1, const V3f& p2,
+                                                    const V3f& ref) {
+  SphericalTriangle t;
+  t.a = normalize(p0 - ref);
+  t.b = normalize(p1 - ref);
+  t.c = normalize(p2 - ref);
+  // Van Oosterom and Strackee 1983: tan(omega / 2) = |a . (b x c)| / (1 + a.b + b.c + c.a),
+  // accurate for small triangles where alpha + beta + gamma - pi cancels.
+  const float triple = std::fabs(dot(t.a, cross(t.b, t.c)));
+  const float denominator = 1 + dot(t.a, t.b) + dot(t.b, t.c) + dot(t.c, t.a);
+  t.solid_angle = 2 * std::atan2(triple, denominator);
+  if (!(t.solid_angle > kMinSolidAngle) || !std::isfinite(t.solid_angle)) return std::nullopt;
+  // The angle at a, between the great circles a-b and a-c.
+  const V3f to_b = orthogonal_unit(t.b, t.a), to_c = orthogonal_unit(t.c, t.a);
+  t.alpha = std::acos(std::clamp(dot(to_b, to_c), -1.0f, 1.0f));
+  if (!(t.alpha > 0)) return std::nullopt;
+  return t;
+}
+
+V3f sample_spherical_triangle(const SphericalTriangle& t, const V2f& u) {
+  // The sub-triangle a-b-c' of area u.x * omega: its vertex c' on the arc a-c (Arvo, steps 1-6).
+  const float area = u.x * t.solid_angle;
+  const float s = std::sin(area - t.alpha), c = std::cos(area - t.alpha);
+  const float cos_alpha = std::cos(t.alpha), sin_alpha = std::sin(t.alpha);
+  const float uu = c - cos_alpha;
+  const float vv = s + sin_alpha * dot(t.a, t.b);  // sin(alpha) cos(c), c the arc a-b
+  const float denominator = (vv * s + uu * c) * sin_alpha;
+  const float q = denominator != 0
+                      ? std::clamp(((vv * c - uu * s) * cos_alpha - vv) / denominator, -1.0f, 1.0f)
+                      : 1.0f;
+  const V3f c_prime =
+      t.a * q + orthogonal_unit(t.c, t.a) * std::sqrt(std::max(0.0f, 1 - q * q));
+  // A point on the arc b-c' with cos(theta) to b uniform between 1 and b.c' (steps 7-8).
+  const float z = 1 - u.y * (1 - dot(c_prime, t.b));
+  const V3f along = c_prime - t.b * dot(c_prime, t.b);
+  const float along_length = along.length();
+  if (!(along_length > 0)) return t.b;
+  return normalize(t.b * z + along * (std::sqrt(std::max(0.0f, 1 - z * z)) / along_length));
+}
+
+}  // namespace darkroom

@@ -1,0 +1,36 @@
+// Sampling a triangle light by the solid angle it subtends (Arvo 1995, "Stratified Sampling of
+// Spherical Triangles", SIGGRAPH): uniform over the spherical triangle that the triangle projects
+// to on the unit sphere around the reference point, so its density is 1 / solid angle and the
+// 1 / d^2 and cosine of area sampling disappear from the estimate. Area sampling's density in
+// solid angle, d^2 / (A cos theta_light), varies most where the triangle is large against its
+// distance: there (longest edge longer than the distance to the triangle's plane, Cycles 3.4's
+// rule in its triangle_light_sample) the light uses this; elsewhere area sampling, which is
+// cheaper and as good. Measured on torrey's Cornell box (a 330 x 305 lamp 0.5 under the ceiling,
+// 128^2, error of one render, MIS, Sobol): -5% to -14% in direct light, -7% to -9% at depth 8.
+#pragma once
+
+#include <optional>
+
+#include "renderer/math.h"
+
+namespace darkroom {
+
+struct SphericalTriangle {
+  V3f a, b, c;     // unit directions to the vertices
+  float solid_angle = 0;
+  float alpha = 0;  // the spherical angle at a
+};
+
+// Whether a triangle light is sampled by solid angle from `ref` (the rule above).
+bool prefer_solid_angle(const V3f& p0, const V3f& p1, const V3f& p2, const V3f& ref);
+
+// The spherical triangle of (p0, p1, p2) seen from ref; none when it is too thin to sample in
+// float (solid angle below 1e-6 sr, or ref in the triangle's plane): area sampling then.
+std::optional<SphericalTriangle> spherical_triangle(const V3f& p0, const V3f& p1, const V3f& p2,
+                                                    const V3f& ref);
+
+// A direction uniform in the spherical triangle for u uniform in [0, 1)^2 (Arvo's eqs. in his
+// figure 2: u.x picks the sub-triangle of area u.x times the solid angle, u.y a point on its arc).
+V3f sample_spherical_triangle(const SphericalTriangle& t, const V2f& u);
+
+}  // namespace darkroom
