@@ -5,8 +5,10 @@
 // solid angle, d^2 / (A cos theta_light), varies most where the triangle is large against its
 // distance: there (longest edge longer than the distance to the triangle's plane, Cycles 3.4's
 // rule in its triangle_light_sample) the light uses this; elsewhere area sampling, which is
-// cheaper and as good. Measured on torrey's Cornell box (a 330 x 305 lamp 0.5 under the ceiling,
-// 128^2, error of one render, MIS, Sobol): -5% to -14% in direct light, -7% to -9% at depth 8.
+// cheaper. Error of one render at 128^2, MIS, Sobol, 16/64/256 spp, against area
+// sampling alone (docs/performance.md, error per sample): torrey's Cornell box (a 330 x 305 lamp
+// 0.5 under the ceiling) -4/-4/-3% in direct light, -9/-9/-10% at depth 8; the Cornell box -0.1%;
+// the bathroom, whose window panel is seen through the window's opening, +3% (16, 64 spp).
 #pragma once
 
 #include <optional>

@@ -31,7 +31,8 @@
 #    whole Blender process wall is in process_wall_s. cpu_s is user + system of the process.
 #    job_s is the like of Cycles' render job for ours: scene load + BVH build + tracing (render
 #    --stats), without the process start (~12 ms) and the EXR write (~10 ms at 128^2). The
-#    ratios are given on every time base.
+#    ratios are given on every time base, and on the CPU seconds of both whole processes
+#    ('cpu': on a machine others load, what each process was given to run matters less).
 #  - Cycles' bias against our reference: one more Cycles render at the top rung with seed 2;
 #    MSE(c1, c2) / 2 is Cycles' noise there, and what remains of its RMSE is bias (a floor its
 #    curve flattens onto). The equal-RMSE ratios are given both against Cycles' RMSE as measured
@@ -232,7 +233,8 @@ echo
 echo "== equal-RMSE time ratio ours / Cycles (target <= 0.5 at every Cycles rung). 'wall': ours' whole"
 echo "   process against Cycles' render job; 'job': ours' load + BVH + tracing against the same; 'proc':"
 echo "   both whole processes (Blender's start-up and OBJ import included). 'noise only': against Cycles'"
-echo "   RMSE with its bias against our reference removed (the stricter reading)"
+echo "   RMSE with its bias against our reference removed (the stricter reading). 'cpu': user + system"
+echo "   seconds of both whole processes (Blender's start-up included)"
 ratios() {  # ratios COLUMN LABEL
   awk -F, -v col="$1" -v label="$2" '
   NR == 1 { next }
@@ -269,7 +271,7 @@ ratios() {  # ratios COLUMN LABEL
     }
   }' "$csv"
 }
-{ ratios 5 wall; ratios 15 job; ratios 10 proc; } | sort | tee "$out/ratios.txt"
+{ ratios 5 wall; ratios 15 job; ratios 10 proc; ratios 6 cpu; } | sort | tee "$out/ratios.txt"
 
 if [[ $save -eq 1 ]]; then
   cp "$csv" "$out/ratios.txt" "$repo/tools/bench/" 2>/dev/null || true
