@@ -240,12 +240,12 @@ std::string describe_params(const DenoiseParams& params, const DenoiseReport& re
                                    : fmt::format("{}", fmt::join(report.features_used, ","));
   return fmt::format(
       "window {}, patch {}, bandwidths {}, ridge {}, features {}, variance {}, demodulated {}, "
-      "raw candidate {}, second pass {}, {}",
+      "raw candidate {}, second pass {}, raw bound {}, {}",
       p.regression.window_radius, p.regression.patch_radius,
       fmt::join(p.regression.bandwidths, ","), p.regression.ridge, features,
       report.halves ? variance_estimate_name(params.variance) : "moments (one image)",
       report.demodulated ? "yes" : "no", p.raw_candidate ? "on" : "off",
-      p.second_pass ? "on" : "off", p.exact ? "exact" : "fast");
+      p.second_pass ? "on" : "off", p.raw_bound.sigmas, p.exact ? "exact" : "fast");
 }
 
 DenoiseOutput denoise(const DenoiseInput& input, const DenoiseParams& params,
@@ -332,6 +332,7 @@ DenoiseOutput denoise(const DenoiseInput& input, const DenoiseParams& params,
   NforResult r = nfor_halves(da, db, usable, params.nfor, progress);
   report.times.insert(report.times.end(), r.times.begin(), r.times.end());
   report.chosen = r.chosen;
+  report.bounded_values = std::int64_t(r.bounded);
   const Buffer raw = planes(merged, {l.colour[0], l.colour[1], l.colour[2]});
   for (int c = 0; c < 3; ++c)
     for (std::size_t i = 0; i < n; ++i)

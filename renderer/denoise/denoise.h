@@ -56,6 +56,7 @@ struct DenoiseReport {
   std::int64_t outliers = 0;          // half pixels kept out of the filters as fireflies
   std::int64_t unusable_pixels = 0;   // unusable in every half: written as the raw input
   std::int64_t clamped_values = 0;    // output values below 0 (a fit's undershoot) set to 0
+  std::int64_t bounded_values = 0;    // output values held near the raw pixel (nfor.h RawBound)
   std::vector<StageTime> times;
   std::vector<double> chosen;  // nfor.h
 };

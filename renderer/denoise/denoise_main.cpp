@@ -106,9 +106,10 @@ void print_report(const Args& args, const DenoiseInput& input, const DenoiseRepo
              report.features_used.empty() ? "none" : fmt::format("{}", fmt::join(report.features_used, ",")));
   fmt::print("pixels: {} NaN/infinity left out by the merge, {} negative, {} without samples in a "
              "half, {} outliers kept at their pixel, {} unusable (written raw); {} output values "
-             "below 0 set to 0\n",
+             "below 0 set to 0, {} held within --raw-bound of the raw pixel\n",
              report.nonfinite_pixels, report.negative_pixels, report.empty_pixels,
-             report.outliers, report.unusable_pixels, report.clamped_values);
+             report.outliers, report.unusable_pixels, report.clamped_values,
+             report.bounded_values);
   if (!report.chosen.empty()) {
     std::vector<std::string> names;
     if (args.params.nfor.raw_candidate) names.push_back("raw");
@@ -211,6 +212,11 @@ int main(int argc, char** argv) {
                  "Ridge regularisation of the regression (relative to the window's weight; "
                  "features in unit range)")
       ->check(CLI::Range(1e-7, 1.0))
+      ->capture_default_str();
+  app.add_option("--raw-bound", p.raw_bound.sigmas,
+                 "Hold every output value within this many standard errors of the raw merged "
+                 "pixel (0: off)")
+      ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
   app.add_flag("--exact", p.exact,
                "The double-precision reference path (every weight from its definition): slow");

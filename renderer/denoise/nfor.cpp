@@ -1,7 +1,9 @@
 #include "renderer/denoise/nfor.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
+#include <cmath>
 
 #include "common/parallel.h"
 #include "renderer/denoise/variance.h"
@@ -64,6 +66,54 @@ std::array<Buffer, 2> feature_variances(const HalfData& a, const HalfData& b) {
               [&](int c, std::size_t i) { return float(smooth.channel(c)[i] * b.share); }),
           map(w, h, smooth.channels,
               [&](int c, std::size_t i) { return float(smooth.channel(c)[i] * a.share); })};
+}
+
+// Each pixel's variance as the bound takes it: the larger of its own and the median of the
+// variances over the (2r + 1)^2 box around it, over the median's expected share of the mean
+// (kChiSquareMedian): one degree of freedom per pixel, so a pixel whose halves agree by chance
+// does not claim to be noiseless, and a spike next door does not make its neighbours look noisy.
+constexpr float kChiSquareMedian = 0.4549f;  // median of chi-square with 1 degree of freedom
+
+Buffer robust_variance(const Buffer& variance, const Buffer& usable, int r) {
+  const int w = variance.width, h = variance.height;
+  Buffer out(w, h, variance.channels);
+  parallel_for_rows(h, [&](int y0, int y1) {
+    std::vector<float> box(std::size_t(2 * r + 1) * (2 * r + 1));
+    for (int y = y0; y < y1; ++y)
+      for (int c = 0; c < variance.channels; ++c)
+        for (int x = 0; x < w; ++x) {
+          const std::size_t i = std::size_t(y) * w + x;
+          int count = 0;
+          for (int v = std::max(y - r, 0); v <= std::min(y + r, h - 1); ++v)
+            for (int u = std::max(x - r, 0); u <= std::min(x + r, w - 1); ++u)
+              if (usable.channel(0)[std::size_t(v) * w + u] != 0)
+                box[count++] = variance.channel(c)[std::size_t(v) * w + u];
+          if (count == 0) continue;
+          std::nth_element(box.begin(), box.begin() + count / 2, box.begin() + count);
+          out.channel(c)[i] = std::max(box[count / 2] / kChiSquareMedian, variance.channel(c)[i]);
+        }
+  });
+  return out;
+}
+
+// The output held within `sigmas` robust standard errors of the raw merged pixel (RawBound).
+std::size_t bound_by_raw(Buffer& out, const Buffer& raw, const Buffer& raw_variance,
+                         const Buffer& usable, const RawBound& bound) {
+  if (bound.sigmas <= 0) return 0;
+  const Buffer variance = robust_variance(raw_variance, usable, bound.radius);
+  const float sigmas = bound.sigmas;
+  std::size_t bounded = 0;
+  for (int c = 0; c < 3; ++c)
+    for (std::size_t i = 0; i < raw.pixel_count(); ++i) {
+      if (usable.channel(0)[i] == 0) continue;
+      const float slack = sigmas * std::sqrt(variance.channel(c)[i]);
+      const float r = raw.channel(c)[i];
+      float& o = out.channel(c)[i];
+      const float held = std::clamp(o, r - slack, r + slack);
+      bounded += held != o;
+      o = held;
+    }
+  return bounded;
 }
 
 }  // namespace
@@ -163,6 +213,7 @@ NforResult nfor_halves(const HalfData& a, const HalfData& b, const Buffer& usabl
     result.colour = map(w, h, 3, [&](int c, std::size_t i) {
       return sa * result_a.channel(c)[i] + sb * result_b.channel(c)[i];
     });
+    result.bounded = bound_by_raw(result.colour, raw, raw_variance, usable, params.raw_bound);
     return result;
   }
   // 5.4: merged features and result, each with the variance its halves' difference shows.
@@ -189,6 +240,7 @@ NforResult nfor_halves(const HalfData& a, const HalfData& b, const Buffer& usabl
   final_params.bandwidths = {params.final_bandwidth};
   result.colour = std::move(
       regress(params, {merged, merged, merged_variance, features, &usable}, final_params)[0]);
+  result.bounded = bound_by_raw(result.colour, raw, raw_variance, usable, params.raw_bound);
   stages.next("second pass", 2.5);
   return result;
 }

@@ -26,6 +26,19 @@
 
 namespace darkroom::denoise {
 
+// The safeguard (not in NFOR): every output value is held within `sigmas` standard errors of
+// the raw merged pixel (nfor.cpp). Further off, its error exceeds the raw pixel's by far
+// whatever the truth. That happens where a regression window holds one very bright sample
+// that is no outlier by the test of outliers.h (a glossy highlight at a few samples, where its
+// neighbours are noisy too): every fit covering it predicts part of it into its window, and 5.3
+// keeps that, since the spike's own variance, smoothed by the error filter, makes the raw
+// candidate look worse than the smear around it.
+// Measured on three scenes at 4-64 spp (docs/denoise.md#the-method): 3 standard errors.
+struct RawBound {
+  float sigmas = 3.0f;  // 0: no bound
+  int radius = 2;       // of the box whose median variance is the pixel's standard error
+};
+
 struct NforParams {
   RegressionParams regression;                      // 5.2: 19 x 19 windows, 7 x 7 patches, k 0.5, 1
   // NFOR's radii and bandwidths; weights shared by each feature's three channels and by the
@@ -36,6 +49,7 @@ struct NforParams {
   float final_bandwidth = 1.0f;                     // 5.4
   bool raw_candidate = true;                        // the raw image competes in 5.3
   bool second_pass = true;                          // 5.4
+  RawBound raw_bound;                               // the output near the raw pixel
   bool exact = false;                               // the double-precision references throughout
 };
 
@@ -56,6 +70,7 @@ struct NforResult {
   std::vector<StageTime> times;
   // Per candidate (raw first when it competes, then the bandwidths): the mean selection weight.
   std::vector<double> chosen;
+  std::size_t bounded = 0;  // output values held near the raw pixel (nfor.cpp)
 };
 
 // Fraction done in [0, 1], called from the calling thread between the stages' tiles.

@@ -37,6 +37,17 @@ double mse(const Image& image, const Image& truth, int x0, int y0, int x1, int y
   return sum / double((x1 - x0) * (y1 - y0));
 }
 
+// relMSE (docs/denoise.md) over the same pixels: (x - truth)^2 / (truth^2 + 0.01), channel G.
+double relmse(const Image& image, const Image& truth, int x0, int y0, int x1, int y1) {
+  const int g = image.channel_index("G");
+  double sum = 0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x)
+      sum += std::pow(image.at(x, y, g) - truth.at(x, y, 1), 2) /
+             (std::pow(truth.at(x, y, 1), 2) + 0.01);
+  return sum / double((x1 - x0) * (y1 - y0));
+}
+
 Image merged_raw(const std::vector<MergePart>& parts) { return merge_parts(parts, {}).image; }
 
 TEST(Denoise, FlatWallNoiseFallsTenfoldAt16Samples) {
@@ -111,6 +122,43 @@ TEST(Denoise, LoneFireflyStaysInItsPixel) {
   EXPECT_LT(worst, 0.01);
   // The pixel keeps its half's share of the spike: 1000 * 0.5 / 16 over the merged mean.
   EXPECT_NEAR(fire.image.at(20, 20, 1) - clean.image.at(20, 20, 1), 1000 * 0.5 / 16, 1.0);
+}
+
+TEST(Denoise, ASparseHighlightDoesNotSmearIntoABlotch) {
+  // A small light's glossy reflection at 4 samples: a 3 x 3 highlight of 500 times the dim wall
+  // around it, which each of its pixels' samples finds once in four, the others seeing nothing.
+  // Every highlight pixel is a spike in one half, among neighbours as noisy, so the outlier test
+  // (10 standard errors of the neighbourhood) keeps them in the filters.
+  SyntheticRender render{darkroom::testing::flat_wall(0.05f), 40, 40};
+  std::vector<MergePart> parts = render.parts(4, 4);  // one sample per part
+  Image truth = render.truth();
+  const float level = 4 * 500 * 0.05f;  // the sample that finds the light
+  for (int y = 19; y < 22; ++y)
+    for (int x = 19; x < 22; ++x)
+      for (int i = 0; i < 4; ++i) {
+        float* px = parts[i].image.pixel(x, y);
+        const float v = i == (x + 2 * y) % 4 ? level : 0.0f;
+        for (int c = 0; c < 3; ++c) {
+          px[c] = v;
+          px[3 + c] = v * v;
+          truth.at(x, y, c) = level / 4;
+        }
+      }
+  const Image raw = merged_raw(parts);
+  // The highlight and the wall around it, where a smear would land, against the truth in
+  // relMSE, which a highlight spread over dim pixels raises by far more than a dimmed highlight.
+  // The raw merge's error is the wall's noise alone. The bound holds each output value within 3
+  // standard errors of its raw pixel, so its error within about (3 + 1)^2 times the raw one's:
+  // measured 8 times, against 130 times without it.
+  const double raw_error = relmse(raw, truth, 8, 8, 32, 32);
+  const DenoiseOutput out = run(parts);
+  const double error = relmse(out.image, truth, 8, 8, 32, 32);
+  EXPECT_LT(error, 12 * raw_error) << "raw " << raw_error << " denoised " << error;
+  EXPECT_GT(out.report.bounded_values, 0);
+  DenoiseParams unbounded;
+  unbounded.nfor.raw_bound.sigmas = 0;
+  const double smeared = relmse(run(parts, unbounded).image, truth, 8, 8, 32, 32);
+  EXPECT_GT(smeared, 50 * raw_error) << "the case no longer exercises the bound";
 }
 
 TEST(Denoise, BadPixelsAreNotSpread) {
