@@ -9,7 +9,7 @@ add_library(darkroom_tonemap
   tone_operators.cpp
   batch.cpp
   durand.cpp
-  detail_noise.cpp
+  lifted_noise.cpp
   bilateral_exact.cpp
   bilateral_grid.cpp
   gaussian_blur.cpp

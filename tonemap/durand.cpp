@@ -10,7 +10,8 @@
 #include "common/error.h"
 #include "common/parallel.h"
 #include "common/simd.h"
-#include "tonemap/detail_noise.h"
+#include "tonemap/lifted_noise.h"
+#include "tonemap/noise_bands.h"
 #include "tonemap/fast_math.h"
 #include "tonemap/percentiles.h"
 
@@ -265,28 +266,6 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
     });
   }
   const bool planes = !log_f.empty();
-  // The detail's noise per base band (detail_noise.h), gathered where the base is first read.
-  const bool estimate_noise = params.noise_snr > 0;
-  const Range log_range = !estimate_noise ? Range{}
-                          : planes        ? finite_range(log_i, width, height)
-                                          : log_intensity_range(image, weights);
-  DetailNoise noise(log_range.min, log_range.max);
-  // Pixel rows y … y + 3 for the noise estimate.
-  const auto rgb_rows = [&](int y, const float** rows) {
-    for (int k = 0; k < DetailNoise::kRows; ++k)
-      rows[k] = image.pixels.data() + std::size_t(y + k) * w * image.channels;
-  };
-  if (estimate_noise && planes) {
-    parallel_for_rows(height / DetailNoise::kRows, [&](int j0, int j1) {
-      for (int j = j0; j < j1; ++j) {
-        const float *rgb[DetailNoise::kRows], *base[DetailNoise::kRows];
-        rgb_rows(DetailNoise::kRows * j, rgb);
-        for (int k = 0; k < DetailNoise::kRows; ++k)
-          base[k] = log_f.data() + std::size_t(DetailNoise::kRows * j + k) * width;
-        noise.add_rows(rgb, image.channels, base, width);
-      }
-    });
-  }
   Range r;
   if (params.robust_range) {
     const double p[2] = {params.robust_low_percentile, params.robust_high_percentile};
@@ -295,8 +274,8 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
   } else if (planes) {
     r = finite_range(log_f, width, height);
   } else {
-    // By groups of rows, the blocks of the noise estimate.
-    constexpr int kGroup = DetailNoise::kRows;
+    // By groups of four rows, at least two groups a task.
+    constexpr int kGroup = 4;
     r = parallel_reduce_rows(
         (height + kGroup - 1) / kGroup, Range{},
         [&](int j0, int j1) {
@@ -312,11 +291,6 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
               fr[k] = park ? parked(y) + w : f.data() + k * w;
               base_row(y, lr[k], fr[k]);
               finite_range_row(fr[k], width, lo, hi);
-            }
-            if (estimate_noise && rows == kGroup) {
-              const float* rgb[kGroup];
-              rgb_rows(kGroup * j, rgb);
-              noise.add_rows(rgb, image.channels, fr, width);
             }
           }
           return lo <= hi ? Range{lo, hi} : Range{};
@@ -340,22 +314,25 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
   }
   const bool floored = r.min < floor_at && floor_at < r.max - kConstantBaseRange;
   if (floored) r.min = floor_at;
-  // The noise floor (ours, detail_noise.h): below the base level where the detail's noise
-  // reaches 1/noise_snr of the signal the base keeps slope 1 too, but γ stays the range's, so
-  // that everything above that level is mapped exactly as without it. Measured
-  // (tools/dark_noise.sh, high-pass noise over the darkest tenth): oei_CandleGlass as RGB 11.9
-  // -> 8.3 codes (reinhard 4.3); the still life of durand_noise_test.cpp 72.1 -> 28.5
-  // (reinhard 26.5).
-  const double noise_floor = estimate_noise && any ? noise.floor(params.noise_snr)
-                                                   : -std::numeric_limits<double>::infinity();
-  float floor = floored ? float(r.min) : kAbsent;
-  if (noise_floor > r.min && float(noise_floor) > floor) floor = float(noise_floor);
+  const float floor = floored ? float(r.min) : kAbsent;
   const double base_range = any ? r.max - r.min : 0.0;
   // Sect. 6: γ = log10(contrast) / (max log F − min log F); a constant base gets γ = 1.
   const double gamma =
       base_range > kConstantBaseRange ? std::log10(params.contrast) / base_range : 1.0;
   const double anchor = any ? r.max : 0.0;
 
+  // Against lifted noise (lifted_noise.h): the input's local SNR, read before the output is
+  // written (it may be the input), turned into each pixel's weight as its base is sliced.
+  const bool smooth_noise = params.noise_snr > 0 && any;
+  LiftedNoiseParams lifted;
+  lifted.snr = params.noise_snr;
+  std::vector<float> noise_weight;
+  double median_base = 0;
+  if (smooth_noise) {
+    noise_weight = local_snr(image);
+    median_base = std::log10(std::max(floor_reference(image, weights, 50),
+                                      double(std::numeric_limits<float>::min())));
+  }
   if (!park) prepare_output(image, out);
   parallel_for_rows(height, [&](int y0, int y1) {
     std::vector<float> lf, k(w);
@@ -367,9 +344,17 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
         std::copy_n(parked(y), 2 * w, lf.data());
       else if (!planes)
         base_row(y, lf.data(), lf.data() + w);
+      if (smooth_noise)
+        for (int x = 0; x < width; ++x) {
+          float& weight = noise_weight[std::size_t(y) * w + std::size_t(x)];
+          // 1 a stop or more below the median base, 0 at and above it (and where absent).
+          const double band = std::clamp((median_base - fi[x]) / double(kLog10Of2), 0.0, 1.0);
+          weight = std::isfinite(fi[x]) ? lifted_noise_weight(weight, lifted) * float(band) : 0.0f;
+        }
       compress_row(image, weights, y, li, fi, float(gamma), float(anchor), floor, k.data(), out);
     }
   });
+  const std::size_t smoothed = smooth_noise ? smooth_lifted_noise(out, noise_weight, lifted) : 0;
 
   Attributes a;
   a["durand:lumWeights"] = format_luminance_weights(params.weights);
@@ -394,11 +379,7 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
   a["durand:baseFloorStops"] = params.base_floor_stops;
   a["durand:baseFloorPercentile"] = params.floor_percentile;
   a["durand:noiseSnr"] = params.noise_snr;
-  if (noise_floor > r.min) {
-    a["durand:noiseFloor"] = noise_floor;
-  } else {
-    a["durand:noiseFloor"] = std::string("none");
-  }
+  a["durand:noiseSmoothed"] = int(smoothed);
   a["durand:baseMinMeasured"] = any ? measured_min : 0.0;
   a["durand:baseMin"] = any ? r.min : 0.0;
   a["durand:baseMax"] = anchor;

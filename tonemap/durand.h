@@ -28,10 +28,10 @@ struct DurandParams {
   // 0: the paper's rule (min to max of the base).
   double base_floor_stops = 12;
   double floor_percentile = 99;
-  // Noise floor, ours, off by default (detail_noise.h; docs/tonemap.md has the measurements that
-  // keep it off): where the detail layer's finest noise is more than 1/noise_snr of the signal,
-  // from the darkest base band up, the base keeps slope 1 instead of being stretched; γ and
-  // everything above stay as without it. 0: off.
+  // Against lifted noise, ours, off by default (lifted_noise.h; docs/tonemap.md has the
+  // measurements that keep it off): where the input's local signal is under noise_snr times its
+  // noise and the base lies below its median, the picture is smoothed by an edge-preserving 5×5
+  // filter in display values; a pixel at noise_snr or above is not changed. 0: off.
   double noise_snr = 0;
   bool exact = false;         // brute-force bilateral filter (slow reference) instead of the grid
   double exact_window = 3.0;  // exact path: window half-side in σs
@@ -44,8 +44,8 @@ struct DurandParams {
 // sigmaSpatial (pixels, as used), sigmaSpatialFraction, sigmaRange, contrast, path (exact|grid),
 // exactWindow or gridSpatialCell/gridRangeCell/gridCompensate, baseRange (min-max|percentiles),
 // robustLow/robustHigh (percentiles mode), baseMin, baseMax (log10 of the base's range ends),
-// gamma (the compression factor), baseFloorStops, baseFloorPercentile, noiseSnr, noiseFloor
-// (log10 of the noise floor's base, or "none"), baseMinMeasured (the base's
+// gamma (the compression factor), baseFloorStops, baseFloorPercentile, noiseSnr, noiseSmoothed
+// (pixels the noise smoothing changed), baseMinMeasured (the base's
 // own low end; baseMin is the floor where it applies). Throws UserError on a non-RGB(A) image or a
 // bad parameter.
 ToneMapped durand(const Image& image, const DurandParams& params = {});

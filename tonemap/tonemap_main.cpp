@@ -166,10 +166,10 @@ void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
                  "--base-floor-percentile of the luminance; darker base keeps the scene's contrast "
                  "(0 = the paper's min-max range, which lifts a noisy background to 1/contrast)")
       ->capture_default_str()->group(du);
-  app.add_option("--noise-snr", durand.noise_snr, "ours, against dark noise, opt-in: from the "
-                 "darkest base band up, where the detail's finest noise is more than 1/SNR of the "
-                 "signal the base keeps the scene's contrast instead of being stretched; everything "
-                 "above is mapped as without it (0 = off; try 10)")->capture_default_str()->group(du);
+  app.add_option("--noise-snr", durand.noise_snr, "ours, against lifted noise, opt-in: where the "
+                 "input's local signal is under SNR times its noise and the base is below its "
+                 "median, an edge-preserving 5x5 smoothing of the picture; pixels at SNR or above "
+                 "are not changed (0 = off; try 10)")->capture_default_str()->group(du);
   app.add_option("--base-floor-percentile", durand.floor_percentile,
                  "the luminance percentile --base-floor counts from (robust to a sun or hot pixels)")
       ->capture_default_str()->group(du);

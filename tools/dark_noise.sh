@@ -3,9 +3,9 @@
 # over the darkest 10% of the input's pixels, the mean 8-bit code and the rms high-pass of the
 # codes (code minus its 3x3 mean, R, G and B), for tonemap's operators and luminance-hdr-cli's,
 # with each figure's ratio to tonemap's reinhard ("x rein") and the fraction of those pixels
-# whose signal is at least ten times its noise ("snr10"); and for durand's opt-in noise floor
-# (--noise-snr 10), over the pixels whose signal is at least ten times its noise, how many they are,
-# the largest 8-bit code by which the floor changes them and how many change by more than 2
+# whose signal is at least ten times its noise ("snr10"); and for durand's opt-in smoothing of
+# lifted noise (--noise-snr 10), over the pixels whose signal is at least ten times its noise, how
+# many they are, the largest 8-bit code by which it changes them and how many change by more than 2
 # codes. The SNR (tools/bench/dark_noise.cpp): for a photograph the local estimate, a lower bound
 # where the image is textured; for a render, the noise of its sample count from a 128-sample
 # render of the same scene with another seed. A benchmark, not a test: it prints a table and
@@ -96,7 +96,7 @@ for input in "${images[@]}"; do
       echo "  $name: luminance-hdr-cli $options failed"
     fi
   done
-  # The noise floor's changes where SNR >= 10: --noise-snr 10 (file 3) against durand (file 2).
+  # The smoothing's changes where SNR >= 10: --noise-snr 10 (file 3) against durand (file 2).
   snr=()
   [[ -n ${reference[$name]:-} ]] && snr=(--reference "${reference[$name]}" --spp "${spp_of[$name]}")
   "$bin/dark_noise" --hdr "$name.rgb.exr" "${snr[@]}" "${files[@]}" > "$name.txt"
