@@ -112,21 +112,7 @@ def checkerboard(name, color0, color1, scale_u, scale_v):
 
 
 def window_light(radiance):
-    m, nodes, links, bsdf, out = cc.diffuse_material("window", (0.0, 0.0, 0.0))
-    emission = nodes.new("ShaderNodeEmission")
-    emission.inputs["Color"].default_value = (radiance, radiance, radiance, 1.0)
-    geometry = nodes.new("ShaderNodeNewGeometry")
-    front = nodes.new("ShaderNodeMath")
-    front.operation = "SUBTRACT"
-    front.inputs[0].default_value = 1.0
-    links.new(geometry.outputs["Backfacing"], front.inputs[1])
-    links.new(front.outputs["Value"], emission.inputs["Strength"])
-    add = nodes.new("ShaderNodeAddShader")
-    links.new(bsdf.outputs["BSDF"], add.inputs[0])
-    links.new(emission.outputs["Emission"], add.inputs[1])
-    links.new(add.outputs["Shader"], out.inputs["Surface"])
-    m.cycles.sample_as_light = True
-    return m
+    return cc.front_emission_material("window", (0.0, 0.0, 0.0), (radiance,) * 3)
 
 
 def node_material(name, kind, **inputs):

@@ -53,25 +53,7 @@ def add_args(p):
 
 
 def light_material(rgb_reflectance):
-    # Mitsuba's area light emits from the front side only; Cycles' mesh emission is two-sided, so the
-    # strength is multiplied by (1 - Backfacing). The light's diffuse BSDF reflects on both sides.
-    m, nodes, links, bsdf, out = cc.diffuse_material("light", rgb_reflectance)
-    emission = nodes.new("ShaderNodeEmission")
-    emission.inputs["Color"].default_value = (*LIGHT_RGB, 1.0)
-    geometry = nodes.new("ShaderNodeNewGeometry")
-    front = nodes.new("ShaderNodeMath")
-    front.operation = "SUBTRACT"
-    front.inputs[0].default_value = 1.0
-    links.new(geometry.outputs["Backfacing"], front.inputs[1])
-    # Cycles mesh emission of strength 1 and colour c is radiance c (W/(m^2 sr) per unit), as
-    # Mitsuba's `radiance`; checked on the directly visible light by compare_cornell.sh.
-    links.new(front.outputs["Value"], emission.inputs["Strength"])
-    add = nodes.new("ShaderNodeAddShader")
-    links.new(bsdf.outputs["BSDF"], add.inputs[0])
-    links.new(emission.outputs["Emission"], add.inputs[1])
-    links.new(add.outputs["Shader"], out.inputs["Surface"])
-    m.cycles.sample_as_light = True
-    return m
+    return cc.front_emission_material("light", rgb_reflectance, LIGHT_RGB)
 
 
 def build_scene(args):

@@ -179,6 +179,29 @@ def diffuse_material(name, rgb):
     return m, nodes, links, bsdf, out
 
 
+def front_emission_material(name, reflectance, radiance):
+    """Mitsuba's area emitter on a diffuse surface: Cycles' mesh emission is two-sided and
+    Mitsuba's area light emits from the front side only, so an Emission of colour `radiance` (RGB,
+    W/(m^2 sr)) and strength (1 - Backfacing), added to a Lambert BSDF of `reflectance` (which
+    reflects on both sides), sampled as a light. Cycles' strength 1 and colour c is radiance c,
+    as Mitsuba's `radiance` (checked on the directly seen light by compare_cornell.sh)."""
+    m, nodes, links, bsdf, out = diffuse_material(name, reflectance)
+    emission = nodes.new("ShaderNodeEmission")
+    emission.inputs["Color"].default_value = (*radiance, 1.0)
+    geometry = nodes.new("ShaderNodeNewGeometry")
+    front = nodes.new("ShaderNodeMath")
+    front.operation = "SUBTRACT"
+    front.inputs[0].default_value = 1.0
+    links.new(geometry.outputs["Backfacing"], front.inputs[1])
+    links.new(front.outputs["Value"], emission.inputs["Strength"])
+    add = nodes.new("ShaderNodeAddShader")
+    links.new(bsdf.outputs["BSDF"], add.inputs[0])
+    links.new(emission.outputs["Emission"], add.inputs[1])
+    links.new(add.outputs["Shader"], out.inputs["Surface"])
+    m.cycles.sample_as_light = True
+    return m
+
+
 def add_mesh(name, vertices, faces, material, smooth=False):
     mesh = bpy.data.meshes.new(name)
     mesh.from_pydata([tuple(v) for v in vertices], [], [tuple(f) for f in faces])

@@ -39,21 +39,7 @@ BACKGROUND = 0.5
 
 
 def light_material(reflectance):
-    m, nodes, links, bsdf, out = cc.diffuse_material("light", reflectance)
-    emission = nodes.new("ShaderNodeEmission")
-    emission.inputs["Color"].default_value = (*LIGHT_RADIANCE, 1.0)
-    geometry = nodes.new("ShaderNodeNewGeometry")
-    front = nodes.new("ShaderNodeMath")
-    front.operation = "SUBTRACT"
-    front.inputs[0].default_value = 1.0
-    links.new(geometry.outputs["Backfacing"], front.inputs[1])
-    links.new(front.outputs["Value"], emission.inputs["Strength"])
-    add = nodes.new("ShaderNodeAddShader")
-    links.new(bsdf.outputs["BSDF"], add.inputs[0])
-    links.new(emission.outputs["Emission"], add.inputs[1])
-    links.new(add.outputs["Shader"], out.inputs["Surface"])
-    m.cycles.sample_as_light = True
-    return m
+    return cc.front_emission_material("light", reflectance, LIGHT_RADIANCE)
 
 
 def build_scene(args):
