@@ -73,6 +73,9 @@ PathResult trace_path(const PathContext& ctx, V3f o, V3f d, Sampler& rng,
       break;
     }
     const Shape& shape = scene.shapes[hit.shape];
+    // The path's last vertex adds only emission: on anything else it ends here, before the
+    // surface's normals and uv (in direct light half the surfaces a path computes).
+    if (depth > 1 && max_depth >= 0 && depth >= max_depth && !shape.emissive()) break;
     SurfacePoint sp = ctx.embree.surface(hit, o, d);
     V3f wo_world = -d;
 

@@ -39,17 +39,22 @@ std::optional<SphericalTriangle> spherical_triangle(const V3f& p0, const V3f& p1
   t.solid_angle = 2 * std::atan2(triple, denominator);
   if (!(t.solid_angle > kMinSolidAngle) || !std::isfinite(t.solid_angle)) return std::nullopt;
   // The angle at a, between the great circles a-b and a-c.
-  const V3f to_b = orthogonal_unit(t.b, t.a), to_c = orthogonal_unit(t.c, t.a);
-  t.alpha = std::acos(std::clamp(dot(to_b, to_c), -1.0f, 1.0f));
-  if (!(t.alpha > 0)) return std::nullopt;
+  const V3f to_b = orthogonal_unit(t.b, t.a);
+  t.to_c = orthogonal_unit(t.c, t.a);
+  t.cos_alpha = std::clamp(dot(to_b, t.to_c), -1.0f, 1.0f);
+  t.sin_alpha = cross(to_b, t.to_c).length();
+  if (!(t.sin_alpha > 0) || !(t.cos_alpha < 1)) return std::nullopt;
   return t;
 }
 
 V3f sample_spherical_triangle(const SphericalTriangle& t, const V2f& u) {
   // The sub-triangle a-b-c' of area u.x * omega: its vertex c' on the arc a-c (Arvo, steps 1-6).
   const float area = u.x * t.solid_angle;
-  const float s = std::sin(area - t.alpha), c = std::cos(area - t.alpha);
-  const float cos_alpha = std::cos(t.alpha), sin_alpha = std::sin(t.alpha);
+  const float sin_area = std::sin(area), cos_area = std::cos(area);
+  const float cos_alpha = t.cos_alpha, sin_alpha = t.sin_alpha;
+  // sin and cos of (area - alpha) by the difference formulas: no angle alpha, no acos.
+  const float s = sin_area * cos_alpha - cos_area * sin_alpha;
+  const float c = cos_area * cos_alpha + sin_area * sin_alpha;
   const float uu = c - cos_alpha;
   const float vv = s + sin_alpha * dot(t.a, t.b);  // sin(alpha) cos(c), c the arc a-b
   const float denominator = (vv * s + uu * c) * sin_alpha;
@@ -57,7 +62,7 @@ V3f sample_spherical_triangle(const SphericalTriangle& t, const V2f& u) {
                       ? std::clamp(((vv * c - uu * s) * cos_alpha - vv) / denominator, -1.0f, 1.0f)
                       : 1.0f;
   const V3f c_prime =
-      t.a * q + orthogonal_unit(t.c, t.a) * std::sqrt(std::max(0.0f, 1 - q * q));
+      t.a * q + t.to_c * std::sqrt(std::max(0.0f, 1 - q * q));
   // A point on the arc b-c' with cos(theta) to b uniform between 1 and b.c' (steps 7-8).
   const float z = 1 - u.y * (1 - dot(c_prime, t.b));
   const V3f along = c_prime - t.b * dot(c_prime, t.b);

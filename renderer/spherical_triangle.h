@@ -20,7 +20,10 @@ namespace darkroom {
 struct SphericalTriangle {
   V3f a, b, c;     // unit directions to the vertices
   float solid_angle = 0;
-  float alpha = 0;  // the spherical angle at a
+  // The spherical angle alpha at a, by its cosine and sine (the sampler needs no more), and the
+  // unit tangent at a of the arc a-c.
+  float cos_alpha = 1, sin_alpha = 0;
+  V3f to_c{0, 0, 0};
 };
 
 // Whether a triangle light is sampled by solid angle from `ref` (the rule above).
