@@ -156,19 +156,22 @@ LightSet::LightSet(const Scene& scene) : scene_(scene), shape_light_(scene.shape
     lights_.push_back(Light{Kind::Envmap, -1, {}, 0, {}});
     power.push_back(disk * float(envmap_luminance_integral(*scene.envmap)));
   }
-  // Two groups, finite lights and lights at infinity, chosen in proportion to the number of
-  // lights at infinity (the finite ones count as one, as in pbrt-v4's BVH light sampler): the
-  // power estimate of a light at infinity assumes the whole bounding disk is lit, which in a
-  // closed or half-open room is mostly wasted on walls (torrey's box with its background as a
-  // light: by power across all lights its lamp would get 26% of the light samples). Within each
+  // Two groups, finite lights and lights at infinity, half the light samples each when both
+  // exist (as Cycles 3.4 halves its samples between emitting triangles and lamps): the power
+  // estimate of a light at infinity assumes the whole bounding disk is lit, which in a closed or
+  // half-open room is mostly wasted on walls (torrey's box with its background as a light: by
+  // power across all lights its lamp would get 26% of the light samples). Counting the finite
+  // lights as one beside each light at infinity (pbrt-v4's BVH light sampler) gave the bathroom's
+  // window panel a third against its sun and sky, whose samples mostly end on the walls: error of
+  // one render at 16 / 64 spp, 128^2, -6% / -4% at the panel's radiance 30, -13% / -12% at 3000
+  // (tools/bench_error_per_sample.sh, docs/performance.md). Within each
   // group, half in proportion to power, half uniform: power alone starves small bright lights
   // (in Veach's MIS scene the big sphere has 99% of the power and the glossy highlights of the
   // four small ones turned to fireflies). All-black groups fall back to uniform.
   std::size_t infinite = 0;
   for (const Light& light : lights_) infinite += at_infinity(light.kind) ? 1 : 0;
   const std::size_t finite = lights_.size() - infinite;
-  const float infinite_share =
-      finite == 0 ? 1.0f : float(infinite) / float(infinite + 1);
+  const float infinite_share = finite == 0 ? 1.0f : infinite == 0 ? 0.0f : 0.5f;
   double total[2] = {0, 0};  // [finite, at infinity]
   for (std::size_t i = 0; i < power.size(); ++i) {
     float& p = power[i];

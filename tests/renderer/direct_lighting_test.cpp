@@ -179,10 +179,10 @@ TEST_F(DirectLightingTest, SpotLightProjectsItsTexture) {
   }
 }
 
-TEST_F(DirectLightingTest, LightChoiceFiniteLightsCountAsOneBesideEachLightAtInfinity) {
+TEST_F(DirectLightingTest, LightChoiceHalvesBetweenFiniteLightsAndLightsAtInfinity) {
   // Plane [-100, 100]^2: bounding radius R = 100 sqrt(2). Powers: point 4 pi I, directional
-  // pi R^2 E. The finite lights as a group get one share, each light at infinity one; within a
-  // group half by power, half uniform. The constant background is no light choice.
+  // pi R^2 E. The finite lights as a group get half, the lights at infinity the other half;
+  // within a group half by power, half uniform. The constant background is no light choice.
   Scene scene = plane_scene(R"(<emitter type="point"><point name="position" x="0" y="0" z="2"/>
     <rgb name="intensity" value="1000"/></emitter>
     <emitter type="point"><point name="position" x="5" y="0" z="2"/>
@@ -200,6 +200,17 @@ TEST_F(DirectLightingTest, LightChoiceFiniteLightsCountAsOneBesideEachLightAtInf
   }
   EXPECT_NEAR(lights.choice_probability(2), 0.5, 1e-6);
   EXPECT_NEAR(sum + lights.choice_probability(2), 1.0, 1e-6);
+  // Two lights at infinity beside one finite light (the bathroom: window panel, sun and sky):
+  // the finite light keeps half, not a third.
+  Scene two_far = plane_scene(R"(<emitter type="point"><point name="position" x="0" y="0" z="2"/>
+    <rgb name="intensity" value="1"/></emitter>
+    <emitter type="directional"><vector name="direction" value="0,0,-1"/><rgb name="irradiance" value="0.1"/></emitter>
+    <emitter type="directional"><vector name="direction" value="1,0,-1"/><rgb name="irradiance" value="0.3"/></emitter>)");
+  LightSet two_far_lights(two_far);
+  ASSERT_EQ(two_far_lights.size(), 3u);
+  EXPECT_NEAR(two_far_lights.choice_probability(0), 0.5, 1e-6);
+  EXPECT_NEAR(two_far_lights.choice_probability(1), 0.5 * (0.5 * 0.1 / 0.4 + 0.25), 1e-5);
+  EXPECT_NEAR(two_far_lights.choice_probability(2), 0.5 * (0.5 * 0.3 / 0.4 + 0.25), 1e-5);
   // Only lights at infinity (an outdoor scene): they share everything, by the same rule.
   Scene outdoor = plane_scene(R"(<emitter type="directional"><vector name="direction" value="0,0,-1"/>
     <rgb name="irradiance" value="0.1"/></emitter>
