@@ -5,7 +5,7 @@
 #
 # Usage: tools/chart_render.sh [--res 128] [--spps "4 16 64 256 1024"] [--ref-spp 4096]
 #                              [--strategies "bsdf light mis"] [--repeat 1] [--only NAME,...]
-#                              [--out DIR] [--save] [--replot]
+#                              [--out DIR] [--save] [--replot] [--keep-ref]
 #   --res N    every chart scene's film (N x N)
 #   --strategies  which of ours to run (mis alone halves a big film's run)
 #   --repeat R time every rung R times, ours and Cycles alternating; the medians are charted
@@ -13,6 +13,9 @@
 #   --out DIR  where the CSV, PNGs and logs go (default out/chart_render)
 #   --save     also copy the CSV and PNGs into tools/bench/ (the docs' copies)
 #   --replot   render nothing: redraw the charts and ratios from the CSV in --out
+#   --keep-ref reuse a scene's two references already in --out (same film, depth and --ref-spp:
+#              the caller's word) instead of rendering them: what an unbiased change of ours
+#              leaves alone, and the slowest part of a run
 # Environment: BUILD_DIR as for the other benchmarks (tools/bench/bench_lib.sh).
 #
 # What is measured, per scene (tools/bench/chart_scenes.sh: our XML, a Cycles script with
@@ -51,7 +54,7 @@ source "$repo/tools/bench/bench_lib.sh"
 source "$repo/tools/bench/chart_scenes.sh"
 
 res=128 spps="4 16 64 256 1024" ref_spp=4096 only="" out="$repo/out/chart_render" save=0 replot=0
-strategies="bsdf light mis" repeat=1
+strategies="bsdf light mis" repeat=1 keep_ref=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --res) res=${2:?}; shift 2 ;;
@@ -63,7 +66,8 @@ while [[ $# -gt 0 ]]; do
     --out) out=${2:?}; shift 2 ;;
     --save) save=1; shift ;;
     --replot) replot=1; shift ;;
-    -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --keep-ref) keep_ref=1; shift ;;
+    -h|--help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "$script: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -149,6 +153,10 @@ for entry in "${scenes[@]}"; do
   echo "== $name: $film, Mitsuba max_depth $depth = Cycles max_bounces $((depth - 2)); $(uptime)"
   if [[ $replot -eq 0 ]]; then
     for seed in 1000 2000; do
+      if [[ $keep_ref -eq 1 && -f ref$seed.exr ]]; then
+        echo "  reference seed $seed: kept (--keep-ref)"
+        continue
+      fi
       run_ours mis "$ref_spp" "$seed" "ref$seed.exr"
       echo "  reference seed $seed: $ref_spp spp MIS Sobol, ${wall} s wall (load $(load))"
     done
