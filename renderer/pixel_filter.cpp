@@ -8,9 +8,11 @@ namespace darkroom {
 
 namespace {
 
-// Bins of the sampling table per pixel of radius: the weight f / p varies within a bin only as
-// f does, so 64 per pixel keep a positive filter's weights within ~1% of constant.
-constexpr int kBinsPerPixel = 64;
+// Bins of the sampling table per pixel of radius. The density is piecewise linear between |f| at
+// the bins' ends, so f / p departs from a constant only by f's curvature within a bin (h^2 f'' / 8f,
+// under 3e-4 for these filters at 256 per pixel): a positive filter weighs every sample alike, and
+// a smooth region of the picture stays as noise-free as with Mitsuba's splatting.
+constexpr int kBinsPerPixel = 256;
 
 float mitchell(float x, float b, float c) {
   // Mitchell and Netravali 1988, "Reconstruction Filters in Computer Graphics", eq. 8.
@@ -25,15 +27,20 @@ float mitchell(float x, float b, float c) {
 
 int bin_count(const PixelFilter& f) { return std::max(1, int(std::ceil(f.radius * kBinsPerPixel))) * 2; }
 
-// Sample one axis: the offset in [-radius, radius] and its density.
+// Sample one axis: the offset in [-radius, radius] and its density. Within bin i the density
+// runs linearly from ends[2i] to ends[2i + 1]; t inverts its cumulative mass in closed form.
 float sample_axis(const PixelFilter& f, float u, float& pdf) {
   const int n = int(f.cdf.size());
   const float target = u * f.cdf.back();
   const int i = std::min(int(std::upper_bound(f.cdf.begin(), f.cdf.end(), target) - f.cdf.begin()), n - 1);
   const float lo = i == 0 ? 0 : f.cdf[i - 1], hi = f.cdf[i];
-  const float t = hi > lo ? std::clamp((target - lo) / (hi - lo), 0.0f, 1.0f) : 0.5f;
+  const float m = hi > lo ? std::clamp((target - lo) / (hi - lo), 0.0f, 1.0f) : 0.5f;
+  const float v0 = f.ends[std::size_t(2 * i)], v1 = f.ends[std::size_t(2 * i + 1)];
+  // m = (v0 t + (v1 - v0) t^2 / 2) / ((v0 + v1) / 2), solved without cancellation.
+  const float root = std::sqrt(std::max(0.0f, (1 - m) * v0 * v0 + m * v1 * v1));
+  const float t = v0 + root > 0 ? std::clamp(m * (v0 + v1) / (v0 + root), 0.0f, 1.0f) : m;
   const float width = 2 * f.radius / float(n);
-  pdf = (hi - lo) / (f.cdf.back() * width);
+  pdf = (v0 + (v1 - v0) * t) / f.cdf.back();
   return -f.radius + (float(i) + t) * width;
 }
 
@@ -76,13 +83,17 @@ PixelFilter make_pixel_filter(PixelFilter f) {
   const int n = bin_count(f);
   const double width = 2.0 * f.radius / n;
   f.cdf.assign(std::size_t(n), 0);
+  f.ends.assign(std::size_t(2 * n), 0);
   double sum = 0, integral = 0;
   for (int i = 0; i < n; ++i) {
     const float a = float(-f.radius + i * width), b = float(-f.radius + (i + 1) * width);
-    const float mid = 0.5f * (a + b);
-    const float value = std::max({std::fabs(eval_filter(f, a)), std::fabs(eval_filter(f, mid)),
-                                  std::fabs(eval_filter(f, b))});
-    sum += value * width;
+    float v0 = std::fabs(eval_filter(f, a)), v1 = std::fabs(eval_filter(f, b));
+    // A bin whose ends are zeros of f but not its inside (never for these filters' spacing)
+    // keeps a flat density, so that p > 0 wherever f is not 0.
+    if (v0 + v1 == 0) v0 = v1 = std::fabs(eval_filter(f, 0.5f * (a + b)));
+    f.ends[std::size_t(2 * i)] = v0;
+    f.ends[std::size_t(2 * i + 1)] = v1;
+    sum += 0.5 * (double(v0) + v1) * width;
     f.cdf[std::size_t(i)] = float(sum);
     // The integral of f by Simpson's rule on 8 sub-intervals of the bin.
     double bin = 0;

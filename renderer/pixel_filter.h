@@ -28,10 +28,10 @@ struct PixelFilter {
   float radius = 0.5f;                 // support [-radius, radius] along each axis, in pixels
   float stddev = 0.5f;                 // gaussian (radius 4 stddev, as Mitsuba)
   float b = 1.0f / 3, c = 1.0f / 3;    // mitchell's B and C (catmullrom: 0 and 1/2)
-  // The sampling table (make_pixel_filter): the cumulative |f| of equal bins over the support,
-  // each bin's value the largest |f| at its ends and centre (never 0 where f is not).
-  std::vector<float> cdf;
-  float bin_mass_total = 0;  // sum of the bins' values times their width
+  // The sampling table (make_pixel_filter): equal bins over the support, the density linear in
+  // each between |f| at its ends (ends[2i], ends[2i + 1]), cdf the cumulative bin masses.
+  std::vector<float> cdf, ends;
+  float bin_mass_total = 0;  // the density's unnormalised integral (cdf's last entry)
   float integral = 1;        // the integral of f over the support (1-D)
   // Mitsuba's default box (radius 1/2): the sample position is the pixel corner plus u, weight 1,
   // exactly as without a filter.

@@ -90,6 +90,38 @@ TEST(PixelFilterTest, WeightedSamplesIntegrateTheNormalisedFilter) {
   }
 }
 
+TEST(PixelFilterTest, PositiveFiltersWeighEverySampleAlike) {
+  // Over a region of constant radiance a pixel then has no noise from the filter, as Mitsuba's
+  // splatted pixels have none: the weights' spread stays far below the 1e-4 variance floor of
+  // Mitsuba's test. A negative-lobed filter's weights only keep their sign.
+  for (PixelFilter::Type type : {PixelFilter::Type::Box, PixelFilter::Type::Tent,
+                                 PixelFilter::Type::Gaussian}) {
+    PixelFilter spec;
+    spec.type = type;
+    spec.radius = 1.5f;  // a box wider than the unit one, so that it is sampled from the table
+    const PixelFilter f = make_pixel_filter(spec);
+    double lo = 1e30, hi = -1e30;
+    for (int k = 0; k < 100000; ++k) {
+      Rng rng(5, 0, std::uint64_t(k));
+      const FilterSample s = sample_filter(f, V2f(rng.next_float(), rng.next_float()));
+      if (eval_filter(f, s.offset.x) * eval_filter(f, s.offset.y) < 1e-3f) continue;
+      lo = std::min(lo, double(s.weight));
+      hi = std::max(hi, double(s.weight));
+    }
+    EXPECT_GT(lo, 0.999) << int(type);
+    EXPECT_LT(hi, 1.001) << int(type);
+  }
+  const PixelFilter mitchell = filter_of(PixelFilter::Type::Mitchell);
+  for (int k = 0; k < 20000; ++k) {
+    Rng rng(6, 0, std::uint64_t(k));
+    const FilterSample s = sample_filter(mitchell, V2f(rng.next_float(), rng.next_float()));
+    const float f = eval_filter(mitchell, s.offset.x) * eval_filter(mitchell, s.offset.y);
+    if (std::fabs(f) > 1e-3f) {
+      ASSERT_EQ(f > 0, s.weight > 0) << s.offset.x << ", " << s.offset.y;
+    }
+  }
+}
+
 class PixelFilterSceneTest : public TempDirTest {
  protected:
   // An orthographic camera over the film rectangle [-W/2, W/2] x [-H/2, H/2] (one unit a pixel),
