@@ -75,6 +75,11 @@ void extend_bounds(Imath::Box3f& box, const Shape& shape, const Scene& scene) {
     cylinder_bounds(*c, lo, hi);
     box.extendBy(lo);
     box.extendBy(hi);
+  } else if (const auto* sdf = std::get_if<SdfGrid>(&shape.geometry)) {
+    V3f lo, hi;
+    sdf_grid_bounds(*sdf, lo, hi);
+    box.extendBy(lo);
+    box.extendBy(hi);
   }
 }
 
@@ -96,7 +101,8 @@ bool LightSet::at_infinity(Kind kind) {
   return kind == Kind::Directional || kind == Kind::Background || kind == Kind::Envmap;
 }
 
-LightSet::LightSet(const Scene& scene) : scene_(scene), shape_light_(scene.shapes.size(), -1) {
+LightSet::LightSet(const Scene& scene, LightSelection selection)
+    : scene_(scene), shape_light_(scene.shapes.size(), -1) {
   std::vector<float> power;
   for (std::size_t i = 0; i < scene.shapes.size(); ++i) {
     const Shape& shape = scene.shapes[i];
@@ -185,6 +191,7 @@ LightSet::LightSet(const Scene& scene) : scene_(scene), shape_light_(scene.shape
     const double group_total = total[far];
     float pm = group_total > 0 ? 0.5f * float(power[i] / group_total) + 0.5f * uniform : uniform;
     pm *= far ? infinite_share : 1 - infinite_share;
+    if (selection == LightSelection::Uniform) pm = 1.0f / float(power.size());
     pmf_.push_back(pm);
     sum += pm;
     cdf_.push_back(float(sum));

@@ -1,6 +1,7 @@
 // Light sampling for next-event estimation: area emitters (emissive shapes), point and spot
 // lights, directional lights and the environment map, chosen half in proportion to power and
-// half uniformly, with the solid-angle pdfs MIS needs.
+// half uniformly (or, LightSelection::Uniform, all alike as Mitsuba 3 chooses its emitters), with
+// the solid-angle pdfs MIS needs.
 //
 // The constant background (<background>, Mitsuba's `constant`) is not among them, as in Cycles
 // 3.4 (which leaves a world that does not vary over directions out of its light distribution):
@@ -45,9 +46,15 @@ struct EscapedLight {
   float pdf = 0;
 };
 
+// How a light sample picks its light; both have the same expectation. Power (the default) is
+// the mix of power and uniform described below. Uniform gives every light the same chance, as
+// Mitsuba 3 does when no emitter sets a sampling_weight: the noise is then Mitsuba's, which its
+// render tests (variance taken from Mitsuba's reference) assume.
+enum class LightSelection { Power, Uniform };
+
 class LightSet {
  public:
-  explicit LightSet(const Scene& scene);
+  explicit LightSet(const Scene& scene, LightSelection selection = LightSelection::Power);
   bool empty() const { return lights_.empty(); }
   std::size_t size() const { return lights_.size(); }
 

@@ -145,7 +145,7 @@ class Render {
         settings_(settings),
         crop_(crop),
         embree_(scene),
-        lights_(scene),
+        lights_(scene, settings.light_selection),
         path_settings_{settings.max_depth.value_or(scene.max_depth), scene.integrator.rr_depth,
                        settings.strategy},
         context_{scene, embree_, lights_, path_settings_},

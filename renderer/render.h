@@ -35,6 +35,7 @@ struct RenderSettings {
   std::optional<Window> crop;    // in pixels of the full film; x, y, width, height
   bool aov_albedo = false, aov_normal = false;
   LightStrategy strategy = LightStrategy::Mis;
+  LightSelection light_selection = LightSelection::Power;  // noise only, not the expectation
   // When set (by a signal handler, say), the render stops at the next whole-sample boundary, as
   // at a time limit: the result holds the whole samples done, at least one.
   const std::atomic<bool>* stop = nullptr;

@@ -102,7 +102,7 @@ struct RenderOptions {
   std::uint32_t seed = 0;
   int max_depth = -2, threads = 0;
   double time_limit = 0, checkpoint = 0;
-  std::string crop, aov, sampler, strategy, dialect = "auto";
+  std::string crop, aov, sampler, strategy, light_selection, dialect = "auto";
   bool quiet = false, stats = false, bench = false;
 };
 
@@ -133,6 +133,11 @@ void add_options(CLI::App& app, RenderOptions& o) {
       "directional lights are then never found) or light (light sampling only); all three have the "
       "same expectation. Stored as darkroom:strategy; exrmerge refuses to mix them. An "
       "error with the direct integrator (its emitter_samples/bsdf_samples decide)");
+  app.add_option("--light-selection", o.light_selection,
+                 "How a light sample picks its light: power (half in proportion to power, half "
+                 "uniform, the default) or uniform (every light alike, as Mitsuba 3 picks its "
+                 "emitters: its noise, which Mitsuba's render tests assume); same expectation")
+      ->check(CLI::IsMember({"power", "uniform"}));
   app.add_option("--max-depth", o.max_depth,
                  "Path segments (1 = emitters seen directly, 2 = direct light, -1 = unbounded; "
                  "default: the scene's integrator max_depth; an error with the direct "
@@ -194,6 +199,7 @@ RenderSettings render_settings(const RenderOptions& o, const CLI::App& app, cons
     check_strategy_option(o.strategy, scene);
     settings.strategy = *parse_strategy_name(o.strategy);
   }
+  if (o.light_selection == "uniform") settings.light_selection = LightSelection::Uniform;
   if (o.max_depth != -2) {
     check_max_depth_option(o.max_depth, scene);
     settings.max_depth = o.max_depth;

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Mitsuba 3's render-test suite (mitsuba-data's tests/scenes, judged as Mitsuba's
 # src/render/tests/test_renders.py judges them): every surface scene rendered with the
-# independent sampler at spp = 2e6 / pixels of its reference, compared by `exrcompare --mitsuba`
+# independent sampler at spp = 2e6 / pixels of its reference and Mitsuba 3's uniform choice of
+# emitters (render --light-selection uniform: Mitsuba's noise, which the test's variance is),
+# compared by `exrcompare --mitsuba`
 # (X, Y, Z; variance floored at 1e-4; two-sided z-test Sidak-corrected at 1%; pass at >= 99.75%
 # of the pixel channels) with the rgb variant's refs/NAME_ref_rgb.exr and its _var.exr, where
 # NAME is the scene file's name without its _INTEGRATOR suffix. Prints one table row per scene:
@@ -26,7 +28,7 @@ while [[ $# -gt 0 ]]; do
     --only) only=$2; shift 2 ;;
     --outdir) outdir=$2; shift 2 ;;
     --bin) bin=$2; shift 2 ;;
-    -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
     -*) echo "mitsuba_suite: unknown option '$1' (see --help)" >&2; exit 2 ;;
     *) data=$1; shift ;;
   esac
@@ -67,9 +69,10 @@ while IFS= read -r scene; do
   read -r width height < <(iinfo "$ref" | sed -E 's/.*: *([0-9]+) x +([0-9]+),.*/\1 \2/')
   spp=$((2000000 / (width * height)))
   if ! (cd "$(dirname "$scene")" && "$bin/render" "$scene" --spp "$spp" --sampler independent \
+        --light-selection uniform \
         --seed 0 -q -o "$out") >"$log" 2>&1; then
     # render's one-line error, "render: FILE:LINE: why", with the data folder left out.
-    reason=$(grep '^render: ' "$log" | tail -1 | sed -E "s|^render: (error: )?||; s|$scenes/||g" |
+    reason=$(grep '^render: ' "$log" | tail -1 | sed -E "s|^render: (error: )?||; s|$scenes/||g; s|$data/||g" |
       cut -c1-140 | sed -E 's/\|/\\|/g' || true)
     printf '| %s | | | refused: %s |\n' "$id" "${reason:-render failed (see $log)}"
     continue

@@ -233,6 +233,9 @@ TEST_F(DirectLightingTest, LightChoiceHalvesBetweenFiniteLightsAndLightsAtInfini
     EXPECT_EQ(escaped[0].radiance, Color(100)) << d;
     EXPECT_EQ(escaped[0].pdf, 0.0f) << d;
   }
+  // Uniform selection (Mitsuba 3's): every light alike, finite or at infinity.
+  LightSet uniform(scene, LightSelection::Uniform);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(uniform.choice_probability(i), 1.0 / 3, 1e-6) << i;
   // Mitsuba's sampling_weight is not how lights are chosen here: a warning with file and line.
   Scene weighted = plane_scene(R"(<emitter type="point"><float name="samplingWeight" value="3"/></emitter>)");
   ASSERT_EQ(weighted.warnings.size(), 1u);
@@ -240,6 +243,28 @@ TEST_F(DirectLightingTest, LightChoiceHalvesBetweenFiniteLightsAndLightsAtInfini
       << weighted.warnings[0];
   EXPECT_TRUE(plane_scene(R"(<emitter type="point"><float name="samplingWeight" value="1"/></emitter>)")
                   .warnings.empty());
+}
+
+TEST_F(DirectLightingTest, EitherLightSelectionHasTheSameExpectation) {
+  // Two point lights of powers 100:1 over the plane: E = I0 / h0^2 + I1 cos^3 / h1^2. Uniform
+  // selection gives the faint light half the samples, power selection about a quarter; both
+  // must give the exact value (the choice probability divides each light's sample).
+  Scene scene = plane_scene(R"(<emitter type="point"><point name="position" x="0" y="0" z="2"/>
+    <rgb name="intensity" value="100"/></emitter>
+    <emitter type="point"><point name="position" x="1.5" y="0" z="2"/>
+    <rgb name="intensity" value="1"/></emitter>)");
+  const double cos1 = 2 / 2.5;  // the second light 2.5 away, 2 above
+  const double exact = kRho / kPi * (100.0 / 4 + 1 * cos1 / (2.5 * 2.5));
+  for (LightSelection selection : {LightSelection::Power, LightSelection::Uniform}) {
+    RenderSettings settings;
+    settings.spp = 65536;
+    settings.light_selection = selection;
+    settings.crop = Window{1, 1, 1, 1};
+    const ChannelStats s = channel_stats(render_scene(scene, settings).image, 0);
+    fmt::print("light selection {}: {:.5f} +- {:.5f} (exact {:.5f})\n", int(selection), s.mean,
+               s.standard_error, exact);
+    EXPECT_NEAR(s.mean, exact, 4 * s.standard_error + 2e-4 * exact) << int(selection);
+  }
 }
 
 }  // namespace
