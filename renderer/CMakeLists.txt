@@ -46,6 +46,7 @@ add_library(darkroom_renderer
   shape/sphere.cpp
   shape/disk.cpp
   shape/cylinder.cpp
+  shape/sdf_grid.cpp
   shape/obj_loader.cpp
   shape/ply_loader.cpp
   shape/ply_attributes.cpp

@@ -45,13 +45,23 @@ bool count_bytes(void* user, ssize_t bytes, bool /*post*/) {
   return true;  // never refuse: running out of memory is the allocator's error to report
 }
 
-// Disks and cylinders are Embree user geometry: one primitive each, intersected in double by
-// shape/disk.cpp and shape/cylinder.cpp. The user pointer is the Shape (Scene::shapes does not
-// move while the EmbreeScene lives).
-bool intersect_analytic(const Shape& shape, const V3f& o, const V3f& d, float t_max, float& t) {
+// Disks, cylinders and SDF grids are Embree user geometry: one primitive each for the first two,
+// one per voxel the surface crosses for a grid, intersected in double by shape/disk.cpp,
+// shape/cylinder.cpp and shape/sdf_grid.cpp. The user pointer is the Shape (Scene::shapes does
+// not move while the EmbreeScene lives).
+bool intersect_analytic(const Shape& shape, unsigned primitive, const V3f& o, const V3f& d,
+                        float t_max, float& t) {
   if (const auto* disk = std::get_if<Disk>(&shape.geometry))
     return intersect_disk(*disk, o, d, t_max, t);
+  if (const auto* sdf = std::get_if<SdfGrid>(&shape.geometry))
+    return intersect_sdf_voxel(*sdf, primitive, o, d, t_max, t);
   return intersect_cylinder(std::get<Cylinder>(shape.geometry), o, d, t_max, t);
+}
+
+bool is_user_geometry(const Shape& shape) {
+  return std::holds_alternative<Disk>(shape.geometry) ||
+         std::holds_alternative<Cylinder>(shape.geometry) ||
+         std::holds_alternative<SdfGrid>(shape.geometry);
 }
 
 void analytic_bounds(const RTCBoundsFunctionArguments* args) {
@@ -59,6 +69,8 @@ void analytic_bounds(const RTCBoundsFunctionArguments* args) {
   V3f lo, hi;
   if (const auto* disk = std::get_if<Disk>(&shape.geometry)) {
     disk_bounds(*disk, lo, hi);
+  } else if (const auto* sdf = std::get_if<SdfGrid>(&shape.geometry)) {
+    sdf_voxel_bounds(*sdf, args->primID, lo, hi);
   } else {
     cylinder_bounds(std::get<Cylinder>(shape.geometry), lo, hi);
   }
@@ -90,7 +102,8 @@ void analytic_intersect(const RTCIntersectFunctionNArguments* args) {
     if (!args->valid[k]) continue;
     float t = 0;
     float& t_far = RTCRayN_tfar(rays, n, k);
-    if (!intersect_analytic(shape, lane_origin(rays, n, k), lane_direction(rays, n, k), t_far, t) ||
+    if (!intersect_analytic(shape, args->primID, lane_origin(rays, n, k), lane_direction(rays, n, k),
+                            t_far, t) ||
         t <= RTCRayN_tnear(rays, n, k))
       continue;
     t_far = t;
@@ -111,13 +124,15 @@ void analytic_occluded(const RTCOccludedFunctionNArguments* args) {
     if (!args->valid[k]) continue;
     float t = 0;
     float& t_far = RTCRayN_tfar(rays, n, k);
-    if (intersect_analytic(shape, lane_origin(rays, n, k), lane_direction(rays, n, k), t_far, t) &&
+    if (intersect_analytic(shape, args->primID, lane_origin(rays, n, k), lane_direction(rays, n, k),
+                           t_far, t) &&
         t > RTCRayN_tnear(rays, n, k))
       t_far = -std::numeric_limits<float>::infinity();
   }
 }
 
-// The Embree geometry of a mesh, sphere, disk or cylinder (not of an InstancedShape record).
+// The Embree geometry of a mesh, sphere, disk, cylinder or SDF grid (not of an InstancedShape
+// record).
 RTCGeometry new_shape_geometry(RTCDevice device, const Shape& shape) {
   RTCGeometry geometry = nullptr;
   if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry)) {
@@ -129,10 +144,10 @@ RTCGeometry new_shape_geometry(RTCDevice device, const Shape& shape) {
     rtcSetSharedGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                                mesh->indices.data(), 0, 3 * sizeof(std::uint32_t),
                                mesh->triangle_count());
-  } else if (std::holds_alternative<Disk>(shape.geometry) ||
-             std::holds_alternative<Cylinder>(shape.geometry)) {
+  } else if (is_user_geometry(shape)) {
     geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
-    rtcSetGeometryUserPrimitiveCount(geometry, 1);
+    const auto* sdf = std::get_if<SdfGrid>(&shape.geometry);
+    rtcSetGeometryUserPrimitiveCount(geometry, sdf ? unsigned(sdf->grid->voxels.size()) : 1u);
     rtcSetGeometryUserData(geometry, const_cast<Shape*>(&shape));
     rtcSetGeometryBoundsFunction(geometry, analytic_bounds, nullptr);
     rtcSetGeometryIntersectFunction(geometry, analytic_intersect);
@@ -342,11 +357,13 @@ SurfacePoint EmbreeScene::geometry_surface(const Shape& shape, const RayHit& hit
                                            const V3f& d) const {
   if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry))
     return mesh_surface(*mesh, hit.primitive, hit.u, hit.v, shape.flip_normals);
-  if (std::holds_alternative<Disk>(shape.geometry) || std::holds_alternative<Cylinder>(shape.geometry)) {
+  if (is_user_geometry(shape)) {
     const V3f p(float(o.x + double(hit.t) * d.x), float(o.y + double(hit.t) * d.y),
                 float(o.z + double(hit.t) * d.z));
     if (const auto* disk = std::get_if<Disk>(&shape.geometry))
       return disk_surface(*disk, p, shape.flip_normals);
+    if (const auto* sdf = std::get_if<SdfGrid>(&shape.geometry))
+      return sdf_grid_surface(*sdf, p, shape.flip_normals);
     return cylinder_surface(std::get<Cylinder>(shape.geometry), p, shape.flip_normals);
   }
   // Embree solves the sphere quadratic in float, whose roots lose precision on short chords

@@ -16,6 +16,7 @@
 #include "renderer/math.h"
 #include "renderer/pixel_filter.h"
 #include "renderer/sampler.h"
+#include "renderer/shape/sdf_grid.h"
 
 namespace darkroom {
 
@@ -48,6 +49,9 @@ struct TriangleMesh {
 struct Sphere {
   V3f center{0, 0, 0};
   float radius = 1;
+  // The world images of its frame's axes (unit): where Mitsuba's uv (phi, theta) are measured,
+  // so that a rotated sphere's texture turns with it.
+  V3f axis_x{1, 0, 0}, axis_y{0, 1, 0}, axis_z{0, 0, 1};
 };
 
 // Mitsuba's disk: the unit disk at z = 0 of its frame under to_world. Circular when to_world is
@@ -86,7 +90,7 @@ struct InstancedShape {
   int member = -1;
 };
 
-using ShapeGeometry = std::variant<TriangleMesh, Sphere, Disk, Cylinder, InstancedShape>;
+using ShapeGeometry = std::variant<TriangleMesh, Sphere, Disk, Cylinder, SdfGrid, InstancedShape>;
 
 struct Shape {
   ShapeGeometry geometry;
@@ -229,6 +233,8 @@ std::optional<Cylinder> make_cylinder(const V3f& p0, const V3f& p1, float radius
                                       const M44f& to_world);
 // A box around the cylinder (its two end circles or ellipses).
 void cylinder_bounds(const Cylinder& cylinder, V3f& lo, V3f& hi);
+// Mitsuba 3's sdfgrid (shape/sdf_grid.h) at a point near a hit: normals, uv (0, 0).
+SurfacePoint sdf_grid_surface(const SdfGrid& sdf, const V3f& near_point, bool flip);
 float triangle_area(const TriangleMesh& mesh, std::uint32_t triangle);
 float shape_area(const Shape& shape);
 

@@ -240,6 +240,8 @@ std::optional<Shape> build_plain_shape(BuildContext& ctx, SceneObject& o) {
   check_mesh_attributes(ctx, o, shape);
   for (auto& emitter : o.children_with("emitter")) {
     // Area sampling picks (phi, z) uniformly: uniform in area only on a circular tube.
+    if (std::holds_alternative<SdfGrid>(shape.geometry))
+      fail_at(emitter->where, "an sdfgrid cannot emit (Mitsuba refuses it too: it has no area)");
     if (const auto* cylinder = std::get_if<Cylinder>(&shape.geometry); cylinder && !cylinder->circular)
       fail_at(emitter->where, "an emitting cylinder must have circular cross-sections (its "
                               "to_world may not shear it or scale its x and y differently)");

@@ -1,5 +1,5 @@
 // The geometry of Mitsuba's shapes from their XML objects: meshes (obj, ply, serialized),
-// rectangle, cube, sphere, disk, cylinder; and instances of shapegroups, which Embree traces as
+// rectangle, cube, sphere, disk, cylinder, sdfgrid; and instances of shapegroups, which Embree traces as
 // instances (embree_scene.cpp): a group's shapes are built once in the group's space, and each
 // instance adds only its transform and one small record per member to Scene::shapes.
 #include <cmath>
@@ -22,23 +22,31 @@ TriangleMesh rectangle_mesh() {
 }
 
 TriangleMesh cube_mesh() {
-  TriangleMesh m;  // Mitsuba's cube: [-1, 1]^3, outward faces
-  for (int axis = 0; axis < 3; ++axis)
-    for (int side = -1; side <= 1; side += 2) {
-      V3f n(0);
-      n[axis] = float(side);
-      V3f a(0), b(0);
-      a[(axis + 1) % 3] = 1;
-      b[(axis + 2) % 3] = 1;
-      if (side < 0) std::swap(a, b);
-      auto base = std::uint32_t(m.positions.size());
-      for (V2f c : {V2f(-1, -1), V2f(1, -1), V2f(1, 1), V2f(-1, 1)}) {
-        m.positions.push_back(n + a * c.x + b * c.y);
-        m.normals.push_back(n);
-        m.uvs.push_back(V2f((c.x + 1) / 2, (c.y + 1) / 2));
-      }
-      m.indices.insert(m.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+  // Mitsuba 3's cube (src/shapes/cube.cpp): [-1, 1]^3, outward faces, each face's four corners
+  // (signs of x, y, z) in the order that gives them uv (0, 1), (1, 1), (1, 0), (0, 0), and its
+  // triangles (0, 1, 2) and (3, 0, 2). The uv orientation per face is what a texture shows.
+  static const int kCorners[6][4][3] = {
+      {{1, -1, -1}, {1, -1, 1}, {-1, -1, 1}, {-1, -1, -1}},  // -y
+      {{1, 1, -1}, {-1, 1, -1}, {-1, 1, 1}, {1, 1, 1}},      // +y
+      {{1, -1, -1}, {1, 1, -1}, {1, 1, 1}, {1, -1, 1}},      // +x
+      {{1, -1, 1}, {1, 1, 1}, {-1, 1, 1}, {-1, -1, 1}},      // +z
+      {{-1, -1, 1}, {-1, 1, 1}, {-1, 1, -1}, {-1, -1, -1}},  // -x
+      {{1, 1, -1}, {1, -1, -1}, {-1, -1, -1}, {-1, 1, -1}},  // -z
+  };
+  static const V2f kUv[4] = {V2f(0, 1), V2f(1, 1), V2f(1, 0), V2f(0, 0)};
+  TriangleMesh m;
+  for (const auto& face : kCorners) {
+    const auto base = std::uint32_t(m.positions.size());
+    V3f corners[4];
+    for (int k = 0; k < 4; ++k) corners[k] = V3f(float(face[k][0]), float(face[k][1]), float(face[k][2]));
+    const V3f n = normalize(cross(corners[1] - corners[0], corners[2] - corners[0]));
+    for (int k = 0; k < 4; ++k) {
+      m.positions.push_back(corners[k]);
+      m.normals.push_back(n);
+      m.uvs.push_back(kUv[k]);
     }
+    m.indices.insert(m.indices.end(), {base, base + 1, base + 2, base + 3, base, base + 2});
+  }
   return m;
 }
 
@@ -138,6 +146,9 @@ ShapeGeometry build_geometry(BuildContext& ctx, SceneObject& o, const M44f& to_w
     const float scale = similarity_scale(o, to_world);
     s.center = transform_point(to_world, s.center);
     s.radius *= scale;
+    s.axis_x = normalize(transform_vector(to_world, V3f(1, 0, 0)));
+    s.axis_y = normalize(transform_vector(to_world, V3f(0, 1, 0)));
+    s.axis_z = normalize(transform_vector(to_world, V3f(0, 0, 1)));
     if (!(s.radius > 0)) fail_at(o.where, "sphere radius must be positive");
     return s;
   }
@@ -156,8 +167,29 @@ ShapeGeometry build_geometry(BuildContext& ctx, SceneObject& o, const M44f& to_w
     if (!c) fail_at(o.where, "a cylinder needs p0 != p1, a positive radius and an invertible to_world");
     return *c;
   }
+  if (o.type == "sdfgrid") {
+    // Mitsuba 3's SDF grid from its .vol file; any invertible affine to_world (Mitsuba warns on
+    // rotations, which an instance should carry, but traces them).
+    Property* p = o.find("filename");
+    if (!p) fail_at(o.where, "shape 'sdfgrid' needs a 'filename' (a .vol grid)");
+    const std::string path = resolve_file(ctx, *p, o.get_string("filename", ""));
+    std::string error;
+    std::optional<SdfGridData> data = read_sdf_grid_file(path, error);
+    if (!data) fail_at(p->where, error);
+    ctx.referenced_files.push_back(path);
+    const std::string normals = o.get_string("normals", "smooth");
+    if (normals != "smooth" && normals != "analytic")
+      fail_at(o.where, fmt::format("sdfgrid normals '{}' is not smooth or analytic", normals));
+    if (to_world.determinant() == 0) fail_at(o.where, "an sdfgrid's to_world must be invertible");
+    SdfGrid sdf;
+    sdf.grid = std::make_shared<const SdfGridData>(std::move(*data));
+    sdf.to_world = to_world;
+    sdf.to_object = to_world.inverse();
+    sdf.smooth_normals = normals == "smooth";
+    return sdf;
+  }
   fail_at(o.where, fmt::format("shape type '{}' is not supported (obj, ply, serialized, sphere, "
-                               "rectangle, cube, disk, cylinder, shapegroup, instance)",
+                               "rectangle, cube, disk, cylinder, sdfgrid, shapegroup, instance)",
                                o.type));
 }
 

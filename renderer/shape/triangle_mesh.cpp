@@ -64,6 +64,7 @@ float shape_area(const Shape& shape) {
   if (const auto* disk = std::get_if<Disk>(&shape.geometry)) return disk_area(*disk);
   if (const auto* cylinder = std::get_if<Cylinder>(&shape.geometry))
     return 2 * kPi * cylinder->radius * cylinder->length;
+  if (std::holds_alternative<SdfGrid>(shape.geometry)) return 0;  // as Mitsuba's: it never emits
   const auto& mesh = std::get<TriangleMesh>(shape.geometry);
   double area = 0;
   for (std::uint32_t t = 0; t < mesh.triangle_count(); ++t) area += triangle_area(mesh, t);

@@ -38,6 +38,7 @@ darkroom_add_gtest(renderer_test LABELS unit
     orthographic_test.cpp
     projector_test.cpp
     affine_shapes_test.cpp
+    sdf_grid_test.cpp
     legacy_dialect_test.cpp
     textured_emitter_test.cpp
     pixel_filter_test.cpp
