@@ -209,25 +209,39 @@ class IdatEncoder {
   }
 
   // PngStrategy::sampled: eight slices of a 64th of the segment each, spread over it, deflated
-  // both ways as one stream (the output thrown away); the strategy that made it smaller.
+  // both ways as one stream (the output thrown away); the strategy that made it smaller. First
+  // the first half of each slice: when the two differ there by more than kClearMargin, that
+  // decides, at half the cost (the full search on the sample cost more than deflating the whole
+  // segment with Z_RLE: docs/performance.md); else the whole slices decide, as they always did.
   int sampled_strategy(const unsigned char* input, std::size_t length) const {
+    constexpr double kClearMargin = 0.03;
     const std::size_t slice = std::max<std::size_t>(length / 64, 1);
+    const std::size_t half = std::max<std::size_t>(slice / 2, 1);
+    const std::size_t quick[2] = {trial_bytes(input, length, slice, half, Z_RLE),
+                                  trial_bytes(input, length, slice, half, filtered_strategy())};
+    if (double(quick[1]) > double(quick[0]) * (1 + kClearMargin)) return Z_RLE;
+    if (double(quick[0]) > double(quick[1]) * (1 + kClearMargin)) return filtered_strategy();
+    const std::size_t rle = trial_bytes(input, length, slice, slice, Z_RLE);
+    const std::size_t full = trial_bytes(input, length, slice, slice, filtered_strategy());
+    return rle <= full ? Z_RLE : filtered_strategy();
+  }
+  int filtered_strategy() const { return zlib_strategy(PngStrategy::filtered); }
+
+  // The deflated size of the first `n` bytes of each of the eight slices (of `slice` bytes,
+  // spread over the segment) as one stream.
+  std::size_t trial_bytes(const unsigned char* input, std::size_t length, std::size_t slice,
+                          std::size_t n, int strategy) const {
     thread_local Bytes scratch;
-    const std::size_t room = deflate_room(8 * slice);
+    const std::size_t room = deflate_room(8 * n);
     unsigned char* out = scratch.reserve(room);
-    std::size_t bytes[2];
-    const int strategies[2] = {Z_RLE, zlib_strategy(PngStrategy::filtered)};
-    for (int k = 0; k < 2; ++k) {
-      Deflater trial(settings_.level, strategies[k], nullptr, 0);
-      std::size_t written = 0;
-      for (int i = 0; i < 8; ++i) {
-        const std::size_t at = std::min(length - std::min(length, slice), std::size_t(i) * length / 8);
-        const std::size_t n = std::min(slice, length - at);
-        written += trial.run(input + at, n, out + written, room - written, i == 7 ? Z_FINISH : Z_NO_FLUSH);
-      }
-      bytes[k] = written;
+    Deflater trial(settings_.level, strategy, nullptr, 0);
+    std::size_t written = 0;
+    for (int i = 0; i < 8; ++i) {
+      const std::size_t at = std::min(length - std::min(length, slice), std::size_t(i) * length / 8);
+      const std::size_t take = std::min(n, length - at);
+      written += trial.run(input + at, take, out + written, room - written, i == 7 ? Z_FINISH : Z_NO_FLUSH);
     }
-    return bytes[0] <= bytes[1] ? strategies[0] : strategies[1];
+    return written;
   }
 
   // zlib's two-byte header (RFC 1950): 32 KiB window, and the level class zlib itself records.
