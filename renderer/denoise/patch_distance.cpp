@@ -26,16 +26,34 @@ void patch_distances(const Buffer& guide, const Buffer& variance, int c0, int c1
   const float channel_scale = 1.0f / float(c1 - c0);
 
   if (ax0 < ax1 && ay0 < ay1) {
-    for (int c = c0; c < c1; ++c) {
-      const float* g = guide.channel(c);
-      const float* v = variance.channel(c);
-      for (int y = ay0; y < ay1; ++y) {
-        const float* gp = g + std::size_t(y) * w;
-        const float* gq = g + std::size_t(y + dy) * w + dx;
-        const float* vp = v + std::size_t(y) * w;
-        const float* vq = v + std::size_t(y + dy) * w + dx;
-        float* t = terms + std::size_t(y - (y0 - f)) * pw - (x0 - f);
-        for (int x = ax0; x < ax1; ++x) t[x] += patch_term<float>(gp[x], gq[x], vp[x], vq[x]);
+    // In chunks of kChunk pixels, the last one moved back to end at ax1 (it recomputes what
+    // the one before computed, the same way): no scalar remainder, which cost more than the
+    // vector part on a tile's rows of 16 + 2f terms.
+    constexpr int kChunk = 16;
+    for (int y = ay0; y < ay1; ++y) {
+      float* t = terms + std::size_t(y - (y0 - f)) * pw - (x0 - f);
+      // Terms [x, x + n) of this row, every channel summed in order.
+      auto chunk = [&](int x, int n) {
+        for (int c = c0; c < c1; ++c) {
+          const float* gp = guide.channel(c) + std::size_t(y) * w + x;
+          const float* gq = guide.channel(c) + std::size_t(y + dy) * w + dx + x;
+          const float* vp = variance.channel(c) + std::size_t(y) * w + x;
+          const float* vq = variance.channel(c) + std::size_t(y + dy) * w + dx + x;
+          float* tt = t + x;
+          if (c == c0)
+            for (int k = 0; k < n; ++k) tt[k] = patch_term<float>(gp[k], gq[k], vp[k], vq[k]);
+          else
+            for (int k = 0; k < n; ++k) tt[k] += patch_term<float>(gp[k], gq[k], vp[k], vq[k]);
+        }
+      };
+      if (ax1 - ax0 < kChunk) {
+        chunk(ax0, ax1 - ax0);
+        continue;
+      }
+      for (int x = ax0;; x += kChunk) {
+        const int start = std::min(x, ax1 - kChunk);
+        chunk(start, kChunk);
+        if (start == ax1 - kChunk) break;
       }
     }
     if (c1 - c0 > 1)

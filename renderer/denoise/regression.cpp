@@ -66,6 +66,7 @@ struct Scratch {
   PatchScratch patch;
   std::vector<float> distances;  // fit: one 16 x 16 plane per offset; gather: one plane
   std::vector<float> row;        // fit: one tile row of every plane, offset after offset
+  std::vector<float> weights;    // fit: that row's weights at one bandwidth, offset after offset
 };
 
 // One tile row: 16 lanes of floats (GCC/Clang vector extension), so that every step of the fit
@@ -133,8 +134,8 @@ template <int D>
 }
 
 template <int NF>
-DARKROOM_PIXEL_KERNEL void fit_row(Job& job, const float* distances, int tile, int x0, int y0,
-                                   int row) {
+DARKROOM_PIXEL_KERNEL void fit_row(Job& job, const float* distances, float* weights, int tile,
+                                   int x0, int y0, int row) {
   const int y = y0 + row;
   constexpr int D = 3 + NF;
   const int r = job.r, bands = job.bands;
@@ -151,6 +152,7 @@ DARKROOM_PIXEL_KERNEL void fit_row(Job& job, const float* distances, int tile, i
       for (int dx = -r; dx <= r; ++dx, ++offset) {
         const Lanes weight = weight_of(load(distances + std::size_t(offset) * kLanes), scale) *
                              load(job.usable.at(0, x0 + dx, y + dy));
+        store(weights + std::size_t(offset) * kLanes, weight);  // for the predictions below
         Lanes x[D], wx[D];
         x[0] = splat(1.0f);
         x[1] = splat(float(dx) * inv_r);
@@ -180,8 +182,7 @@ DARKROOM_PIXEL_KERNEL void fit_row(Job& job, const float* distances, int tile, i
     for (int dy = -r; dy <= r; ++dy) {
       const std::size_t line = std::size_t(row + r + dy) * job.reach + r;
       for (int dx = -r; dx <= r; ++dx, ++offset) {
-        const Lanes weight = weight_of(load(distances + std::size_t(offset) * kLanes), scale) *
-                             load(job.usable.at(0, x0 + dx, y + dy)) * centre_usable;
+        const Lanes weight = load(weights + std::size_t(offset) * kLanes) * centre_usable;
         Lanes x[D];
         x[0] = splat(1.0f);
         x[1] = splat(float(dx) * inv_r);
@@ -220,7 +221,8 @@ void fit_tile(Job& job, int tile, Scratch& scratch) {
       std::memcpy(scratch.row.data() + std::size_t(o) * kLanes,
                   scratch.distances.data() + (std::size_t(o) * kLanes + y) * kLanes,
                   sizeof(float) * kLanes);
-    fit_row<NF>(job, scratch.row.data(), tile, x0, y0, y);
+    scratch.weights.resize(std::size_t(side) * side * kLanes);
+    fit_row<NF>(job, scratch.row.data(), scratch.weights.data(), tile, x0, y0, y);
   }
 }
 
