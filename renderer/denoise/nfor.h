@@ -40,7 +40,9 @@ struct RawBound {
 };
 
 struct NforParams {
-  RegressionParams regression;                      // 5.2: 19 x 19 windows, 7 x 7 patches, k 0.5, 1
+  // 5.2: 7 x 7 patches, k 0.5, 1 (NFOR's); 17 x 17 windows, not NFOR's 19 x 19: measured
+  // better on three scenes at 16 and 64 spp, for 0.8 of the regression's work (docs/denoise.md).
+  RegressionParams regression{8};
   // NFOR's radii and bandwidths; weights shared by each feature's three channels and by the
   // three channels of an error map (NFOR weighs each channel alone: three times the work).
   NlMeansParams feature_filter{5, 3, 0.5f, 3};        // 5.1

@@ -52,7 +52,9 @@ TEST_F(DenoiseCli, DenoisesPartsIntoAFloatExrWithTheirHeader) {
   EXPECT_EQ(std::get<std::string>(image.attributes.at("darkroom:sceneHash")), "5ca1ab1e");
   EXPECT_CONTAINS(std::get<std::string>(image.attributes.at(denoise::kDenoiserAttribute)), "NFOR");
   EXPECT_CONTAINS(std::get<std::string>(image.attributes.at(denoise::kDenoiseParamsAttribute)),
-                  "window 9, patch 3, bandwidths 0.5,1");
+                  fmt::format("window {}, patch {}, bandwidths 0.5,1",
+                              denoise::DenoiseParams{}.nfor.regression.window_radius,
+                              denoise::DenoiseParams{}.nfor.regression.patch_radius));
   // Written through a temporary file: nothing else is left in the folder.
   int files = 0;
   for (const auto& entry : fs::directory_iterator(dir())) files += entry.is_regular_file();
