@@ -25,13 +25,7 @@ Frame bump_map_frame(const BumpMap& map, const SurfacePoint& sp, const Frame& ba
   V3f n = base.to_local(n_world);
   if (flip_invalid_normals) n = flip_invalid_normal(n, wo);
   const V3f dpdu_local = base.to_local(sp.dpdu);
-  const V3f s = dpdu_local - n * dot(n, dpdu_local);
-  if (!(s.length() > 0)) return Frame(n);
-  Frame f;
-  f.n = n;
-  f.s = normalize(s);
-  f.t = cross(n, f.s);
-  return f;
+  return frame_of_normal_and_tangent(n, dpdu_local - n * dot(n, dpdu_local));
 }
 
 }  // namespace darkroom

@@ -14,13 +14,7 @@ Frame normal_map_frame(const NormalMap& map, const SurfacePoint& sp, const V3f& 
   const float length = n.length();
   if (!(length > 0) || !std::isfinite(length)) return Frame();
   n /= length;
-  const V3f s = V3f(1, 0, 0) - n * n.x;
-  if (!(s.length() > 0)) return Frame(n);  // the normal along x: any tangent will do
-  Frame f;
-  f.n = n;
-  f.s = normalize(s);
-  f.t = cross(n, f.s);
-  return f;
+  return frame_of_normal_and_tangent(n, V3f(1, 0, 0) - n * n.x);
 }
 
 }  // namespace darkroom

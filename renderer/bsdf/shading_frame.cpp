@@ -34,6 +34,15 @@ bool bsdf_is_anisotropic(const Bsdf& bsdf) {
       bsdf.model);
 }
 
+Frame frame_of_normal_and_tangent(const V3f& n, const V3f& s) {
+  if (!(s.length() > 0)) return Frame(n);
+  Frame f;
+  f.n = n;
+  f.s = normalize(s);
+  f.t = cross(n, f.s);
+  return f;
+}
+
 V3f flip_invalid_normal(const V3f& n, const V3f& wo) {
   return wo.z * dot(wo, n) <= 0 ? V3f(-n.x, -n.y, n.z) : n;
 }

@@ -47,6 +47,9 @@ Frame bump_map_frame(const BumpMap& map, const SurfacePoint& sp, const Frame& ba
                      bool flip_invalid_normals);
 Frame normal_map_frame(const NormalMap& map, const SurfacePoint& sp, const V3f& wo,
                        bool flip_invalid_normals);
+// The frame of the unit normal n whose tangent is s (already orthogonal to n), normalised; n's
+// own basis where s is zero (the normal along the tangent's direction: any tangent will do).
+Frame frame_of_normal_and_tangent(const V3f& n, const V3f& s);
 // Mitsuba's flip_invalid_normals: a normal n (base coordinates) that wo does not see from wo's
 // side is mirrored about the base normal, (x, y, z) -> (-x, -y, z).
 V3f flip_invalid_normal(const V3f& n, const V3f& wo);
