@@ -18,13 +18,7 @@ namespace {
 
 constexpr double kPiD = 3.14159265358979323846;
 
-class ProjectorTest : public TempDirTest {
- protected:
-  Scene scene_of(const std::string& body) {
-    write_text(path("s.xml"), "<scene version=\"3.0.0\">\n" + body + "\n</scene>");
-    return load_scene(path("s.xml"));
-  }
-};
+class ProjectorTest : public Mitsuba3BodyTest {};
 
 // A 4 x 2 bitmap of distinct colours, looked up at its nearest texel.
 BitmapTexture four_by_two() {

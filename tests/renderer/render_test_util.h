@@ -8,6 +8,7 @@
 #include "common/image.h"
 #include "renderer/render.h"
 #include "renderer/scene/scene_parser.h"
+#include "tests/support/test_support.h"
 
 namespace darkroom::testing {
 
@@ -17,6 +18,18 @@ void write_text(const std::string& path, const std::string& text);
 std::string load_error(const std::string& file,
                        const std::map<std::string, std::string>& defines = {},
                        const std::string& root = {});
+
+// Fixture: scenes given as the body of a Mitsuba 3 file, written to s.xml in the test's folder.
+class Mitsuba3BodyTest : public TempDirTest {
+ protected:
+  std::string write_scene(const std::string& body) {
+    write_text(path("s.xml"), "<scene version=\"3.0.0\">\n" + body + "\n</scene>");
+    return path("s.xml");
+  }
+  Scene scene_of(const std::string& body) { return load_scene(write_scene(body)); }
+  // The UserError message of loading it (empty when it loads).
+  std::string error_of(const std::string& body) { return load_error(write_scene(body)); }
+};
 
 // A complete scene file: a sensor (perspective, fov degrees, lookAt) with a film of w x h (and a
 // box pixel filter: each pixel its own square),

@@ -11,7 +11,6 @@
 #include <cstring>
 #include <fstream>
 
-#include "common/error.h"
 #include "renderer/embree_scene.h"
 #include "renderer/rng.h"
 #include "tests/renderer/render_test_util.h"
@@ -153,21 +152,7 @@ TEST(SdfGridTest, SmoothNormalsFollowTheSphereAndStayContinuousAcrossVoxelFaces)
   EXPECT_LT(worst_angle * 180 / kPi, 3.0);
 }
 
-class SdfGridSceneTest : public TempDirTest {
- protected:
-  Scene scene_of(const std::string& body) {
-    write_text(path("s.xml"), "<scene version=\"3.0.0\">\n" + body + "\n</scene>");
-    return load_scene(path("s.xml"));
-  }
-  std::string error_of(const std::string& body) {
-    try {
-      scene_of(body);
-    } catch (const UserError& e) {
-      return e.what();
-    }
-    return {};
-  }
-};
+class SdfGridSceneTest : public Mitsuba3BodyTest {};
 
 TEST_F(SdfGridSceneTest, EmbreeFindsWhatTheReferenceFindsAndTheNormalsFaceOut) {
   write_vol(path("sphere.vol"), kN, kN, kN, sphere_values(kN));

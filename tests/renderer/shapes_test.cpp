@@ -9,7 +9,6 @@
 #include <cstring>
 #include <set>
 
-#include "common/error.h"
 #include "renderer/embree_scene.h"
 #include "renderer/rng.h"
 #include "renderer/shape/mesh_io.h"
@@ -88,20 +87,8 @@ SerializedMesh triangle_at(float x) {
   return m;
 }
 
-class ShapesTest : public TempDirTest {
+class ShapesTest : public Mitsuba3BodyTest {
  protected:
-  Scene scene_of(const std::string& body) {
-    write_text(path("s.xml"), "<scene version=\"3.0.0\">\n" + body + "\n</scene>");
-    return load_scene(path("s.xml"));
-  }
-  std::string error_of(const std::string& body) {
-    try {
-      scene_of(body);
-    } catch (const UserError& e) {
-      return e.what();
-    }
-    return {};
-  }
   // Irradiance-derived radiance at the origin of a diffuse plane z = 0 (albedo 0.6) under
   // `light`, by one light strategy: the centre pixel of a camera looking at it from far.
   ChannelStats plane_pixel(const std::string& light, LightStrategy strategy, int spp) {
