@@ -240,11 +240,12 @@ std::string describe_params(const DenoiseParams& params, const DenoiseReport& re
                                    : fmt::format("{}", fmt::join(report.features_used, ","));
   return fmt::format(
       "window {}, patch {}, bandwidths {}, ridge {}, features {}, variance {}, demodulated {}, "
-      "raw candidate {}, second pass {}, raw bound {}, {}",
+      "raw candidate {}, error scale {}, second pass {}, raw bound {}, {}",
       p.regression.window_radius, p.regression.patch_radius,
       fmt::join(p.regression.bandwidths, ","), p.regression.ridge, features,
       report.halves ? variance_estimate_name(params.variance) : "moments (one image)",
       report.demodulated ? "yes" : "no", p.raw_candidate ? "on" : "off",
+      p.scaled_errors ? fmt::format("floor {}", p.error_scale.floor) : std::string("off"),
       p.second_pass ? "on" : "off", p.raw_bound.sigmas, p.exact ? "exact" : "fast");
 }
 

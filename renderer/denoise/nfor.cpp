@@ -73,8 +73,12 @@ std::array<Buffer, 2> feature_variances(const HalfData& a, const HalfData& b) {
 // (kChiSquareMedian): one degree of freedom per pixel, so a pixel whose halves agree by chance
 // does not claim to be noiseless, and a spike next door does not make its neighbours look noisy.
 constexpr float kChiSquareMedian = 0.4549f;  // median of chi-square with 1 degree of freedom
+// A pixel's least data weight in 5.4: never 0, so that a window of pixels all kept raw still
+// has a fit (whose prediction their blend then ignores).
+constexpr float kMinDataWeight = 1e-4f;
 
-Buffer robust_variance(const Buffer& variance, const Buffer& usable, int r) {
+// `with_own`: the larger of that and the pixel's own; else the box's median alone.
+Buffer robust_variance(const Buffer& variance, const Buffer& usable, int r, bool with_own = true) {
   const int w = variance.width, h = variance.height;
   Buffer out(w, h, variance.channels);
   parallel_for_rows(h, [&](int y0, int y1) {
@@ -90,7 +94,8 @@ Buffer robust_variance(const Buffer& variance, const Buffer& usable, int r) {
                 box[count++] = variance.channel(c)[std::size_t(v) * w + u];
           if (count == 0) continue;
           std::nth_element(box.begin(), box.begin() + count / 2, box.begin() + count);
-          out.channel(c)[i] = std::max(box[count / 2] / kChiSquareMedian, variance.channel(c)[i]);
+          const float median = box[count / 2] / kChiSquareMedian;
+          out.channel(c)[i] = with_own ? std::max(median, variance.channel(c)[i]) : median;
         }
   });
   return out;
@@ -174,6 +179,17 @@ NforResult nfor_halves(const HalfData& a, const HalfData& b, const Buffer& usabl
       return sa * mse_a + sb * mse_b - sa * sb * (fa_ - fb_) * (fa_ - fb_);
     }));
   }
+  // Each pixel's errors in units of its own error scale (ErrorScale, nfor.h): the choice at a
+  // pixel compares sums of its neighbours' errors, so only their ratio to one another matters.
+  if (params.scaled_errors) {
+    const Buffer scale = robust_variance(raw_variance, usable, params.error_scale.radius, false);
+    const float floor = params.error_scale.floor;
+    for (std::size_t i = 0; i < scale.values.size(); ++i) {
+      const float x = raw.values[i];
+      const float s = std::max({scale.values[i], floor * (x * x + 0.01f), 1e-30f});
+      for (Buffer& e : errors) e.values[i] /= s;
+    }
+  }
   std::vector<const Buffer*> error_ptrs;
   for (const Buffer& e : errors) error_ptrs.push_back(&e);
   const std::vector<Buffer> smooth_errors =
@@ -236,10 +252,34 @@ NforResult nfor_halves(const HalfData& a, const HalfData& b, const Buffer& usabl
     const float d = result_a.channel(c)[i] - result_b.channel(c)[i];
     return sa * sb * d * d;
   });
+  // The raw candidate's share of each pixel (the largest over its channels): where 5.3 kept the
+  // raw pixel, no fit beat its noise, and 5.4 must not blur it after all. Such a pixel counts
+  // as data in 5.4 only by the rest of its share (its halves' difference, huge at a highlight
+  // found by one sample, would make it resemble every neighbourhood), and its output is the
+  // blend of 5.3's value and 5.4's by that share.
+  Buffer kept(w, h, 1), data_weight(w, h, 1, 1.0f);
+  if (params.raw_candidate)
+    for (std::size_t i = 0; i < kept.pixel_count(); ++i) {
+      float share = 0;
+      for (int c = 0; c < 3; ++c) {
+        float sum = 0;
+        for (const Buffer& wk : weights) sum += wk.channel(c)[i];
+        if (sum > 0) share = std::max(share, weights[0].channel(c)[i] / sum);
+      }
+      kept.channel(0)[i] = share;
+      data_weight.channel(0)[i] = std::max(1.0f - share, kMinDataWeight);
+    }
   RegressionParams final_params = params.regression;
   final_params.bandwidths = {params.final_bandwidth};
-  result.colour = std::move(
-      regress(params, {merged, merged, merged_variance, features, &usable}, final_params)[0]);
+  RegressionInput final_input{merged, merged, merged_variance, features, &usable};
+  final_input.data_weight = &data_weight;
+  result.colour = std::move(regress(params, final_input, final_params)[0]);
+  for (int c = 0; c < 3; ++c)
+    for (std::size_t i = 0; i < kept.pixel_count(); ++i) {
+      const float k = kept.channel(0)[i];
+      float& o = result.colour.channel(c)[i];
+      o = k * merged.channel(c)[i] + (1 - k) * o;
+    }
   result.bounded = bound_by_raw(result.colour, raw, raw_variance, usable, params.raw_bound);
   stages.next("second pass", 2.5);
   return result;

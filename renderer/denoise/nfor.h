@@ -11,7 +11,9 @@
 //        by itself.
 // Candidates of 5.3: every bandwidth, and — not in NFOR — the raw merged image, whose error is
 // its variance: where no regression beats the noise (glass, mirrors, fine detail the features
-// miss) the raw pixels win rather than the least bad blur.
+// miss) the raw pixels win rather than the least bad blur. Also not in NFOR: each pixel's error
+// estimates are pooled by the error filter in units of that pixel's own error scale
+// (ErrorScale), and 5.4 leaves the pixels 5.3 kept raw as they are and learns nothing from them.
 // Halves of unequal size: a half's share s of the samples weighs it (the output is
 // s_A F_A + s_B F_B, as the raw merge is), and every error formula below carries the shares.
 #pragma once
@@ -28,15 +30,27 @@ namespace darkroom::denoise {
 
 // The safeguard (not in NFOR): every output value is held within `sigmas` standard errors of
 // the raw merged pixel (nfor.cpp). Further off, its error exceeds the raw pixel's by far
-// whatever the truth. That happens where a regression window holds one very bright sample
+// whatever the truth. That happened where a regression window holds one very bright sample
 // that is no outlier by the test of outliers.h (a glossy highlight at a few samples, where its
-// neighbours are noisy too): every fit covering it predicts part of it into its window, and 5.3
-// keeps that, since the spike's own variance, smoothed by the error filter, makes the raw
-// candidate look worse than the smear around it.
-// Measured on three scenes at 4-64 spp (docs/denoise.md#the-method): 3 standard errors.
+// neighbours are noisy too), before ErrorScale and 5.4's raw pixels; it stays as the last
+// guard. Measured on three scenes at 4-64 spp (docs/denoise.md#the-method): 3 standard errors.
 struct RawBound {
   float sigmas = 3.0f;  // 0: no bound
   int radius = 2;       // of the box whose median variance is the pixel's standard error
+};
+
+// The scale each pixel's error estimates are divided by before 5.3's error filter pools them
+// (not in NFOR): the larger of the median of the raw variance over the (2 radius + 1)^2 box
+// around it, over the median's share of the mean (one degree of freedom per pixel), and
+// `floor` times relMSE's own weight x^2 + 0.01 (x: the raw pixel). Pooled as they are, the
+// errors of a pixel 10^5 times noisier than its neighbours (a glossy highlight of a small light
+// found by one sample in four) decide its neighbours' choice: its raw variance, spread by the
+// filter, makes the raw candidate lose wherever it lands, and a blur wins there. In units of
+// each pixel's noise, every pixel weighs alike; the floor keeps noiseless pixels (an emitter)
+// from deciding in turn. Measured on eight scenes at 4-64 spp (docs/denoise.md#the-method).
+struct ErrorScale {
+  int radius = 2;
+  float floor = 0.1f;
 };
 
 struct NforParams {
@@ -50,6 +64,8 @@ struct NforParams {
   NlMeansParams final_feature_filter{2, 3, 0.5f, 3};  // 5.4
   float final_bandwidth = 1.0f;                     // 5.4
   bool raw_candidate = true;                        // the raw image competes in 5.3
+  bool scaled_errors = true;                        // errors pooled in units of ErrorScale
+  ErrorScale error_scale;
   bool second_pass = true;                          // 5.4
   RawBound raw_bound;                               // the output near the raw pixel
   bool exact = false;                               // the double-precision references throughout

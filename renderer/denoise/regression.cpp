@@ -322,6 +322,14 @@ std::vector<Buffer> collaborative_regression(const RegressionInput& in,
     job.usable.copy_from(*in.usable);
   else
     for (int y = 0; y < h; ++y) std::fill_n(job.usable.at(0, 0, y), w, 1.0f);
+  // The data weight multiplies the usable plane: every fit's weights and every gather's
+  // (reduce_tile still keeps the input where `usable` itself is 0).
+  if (in.data_weight)
+    for (int y = 0; y < h; ++y) {
+      float* u = job.usable.at(0, 0, y);
+      const float* d = in.data_weight->channel(0) + std::size_t(y) * w;
+      for (int x = 0; x < w; ++x) u[x] *= d[x];
+    }
   for (int b = 0; b < bands; ++b)
     job.scales.push_back(kLog2e / (params.bandwidths[b] * params.bandwidths[b]));
   switch (nf) {

@@ -15,7 +15,10 @@
 // positive definite, so a Cholesky factorisation in float solves it.
 //
 // Pixels marked unusable (0 in `usable`) fit nothing and are nobody's neighbour; their output
-// is their own colour. One result per bandwidth, from the same fits' distances.
+// is their own colour. A data weight d (optional, in [0, 1]) scales how much pixel q counts in
+// every fit (w_pq d_q) and how much the fit centred at p counts in the gathers (w_pq d_p); q's
+// own output is still the gather of the fits covering it. One result per bandwidth, from the
+// same fits' distances.
 #pragma once
 
 #include <vector>
@@ -40,6 +43,7 @@ struct RegressionInput {
   const Buffer& variance;  // 3 channels: the guide's variance
   const Buffer& features;  // 0..kMaxFeatures channels, scaled by the caller
   const Buffer* usable = nullptr;  // 1 channel of 0/1, or null: all usable
+  const Buffer* data_weight = nullptr;  // 1 channel in [0, 1], or null: all 1
 };
 
 // Float, tiled and vectorised; deterministic for any thread count.

@@ -16,6 +16,9 @@ struct Exact {
   int w, h, r, d;
 
   bool usable(int x, int y) const { return !in.usable || in.usable->at(x, y, 0) != 0.0f; }
+  double data_weight(int x, int y) const {
+    return in.data_weight ? double(in.data_weight->at(x, y, 0)) : 1.0;
+  }
   // The guide's distance between centre p and neighbour q: channel distances averaged.
   double distance(int px, int py, int qx, int qy) const {
     double sum = 0;
@@ -59,7 +62,8 @@ std::vector<Buffer> collaborative_regression_exact(const RegressionInput& in,
             for (int qx = std::max(px - r, 0); qx <= std::min(px + r, w - 1); ++qx) {
               if (!e.usable(qx, qy)) continue;
               const double weight =
-                  std::exp(-std::max(e.distance(px, py, qx, qy), 0.0) * inv_k2);
+                  std::exp(-std::max(e.distance(px, py, qx, qy), 0.0) * inv_k2) *
+                  e.data_weight(qx, qy);
               const Eigen::VectorXd x = e.regressors(px, py, qx, qy);
               Eigen::RowVector3d y(in.colour.at(qx, qy, 0), in.colour.at(qx, qy, 1),
                                    in.colour.at(qx, qy, 2));
@@ -94,7 +98,8 @@ std::vector<Buffer> collaborative_regression_exact(const RegressionInput& in,
             const Eigen::VectorXd x = e.regressors(px, py, qx, qy);
             for (int b = 0; b < bands; ++b) {
               const double weight =
-                  std::exp(-dist / (double(params.bandwidths[b]) * params.bandwidths[b]));
+                  std::exp(-dist / (double(params.bandwidths[b]) * params.bandwidths[b])) *
+                  e.data_weight(px, py);
               sums[b] += weight * (beta[b][std::size_t(py) * w + px].transpose() * x);
               weight_sums[b] += weight;
             }

@@ -8,6 +8,7 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "renderer/denoise/denoise.h"
 #include "tests/denoise/denoise_fixtures.h"
@@ -124,7 +125,7 @@ TEST(Denoise, LoneFireflyStaysInItsPixel) {
   EXPECT_NEAR(fire.image.at(20, 20, 1) - clean.image.at(20, 20, 1), 1000 * 0.5 / 16, 1.0);
 }
 
-TEST(Denoise, ASparseHighlightDoesNotSmearIntoABlotch) {
+TEST(Denoise, ASparseHighlightIsNotMadeWorse) {
   // A small light's glossy reflection at 4 samples: a 3 x 3 highlight of 500 times the dim wall
   // around it, which each of its pixels' samples finds once in four, the others seeing nothing.
   // Every highlight pixel is a spike in one half, among neighbours as noisy, so the outlier test
@@ -147,18 +148,24 @@ TEST(Denoise, ASparseHighlightDoesNotSmearIntoABlotch) {
   const Image raw = merged_raw(parts);
   // The highlight and the wall around it, where a smear would land, against the truth in
   // relMSE, which a highlight spread over dim pixels raises by far more than a dimmed highlight.
-  // The raw merge's error is the wall's noise alone. The bound holds each output value within 3
-  // standard errors of its raw pixel, so its error within about (3 + 1)^2 times the raw one's:
-  // measured 8 times, against 130 times without it.
+  // The raw merge's error is the wall's noise alone: the denoised one must be below it, with
+  // the bound of the output near the raw pixel and without it.
   const double raw_error = relmse(raw, truth, 8, 8, 32, 32);
-  const DenoiseOutput out = run(parts);
-  const double error = relmse(out.image, truth, 8, 8, 32, 32);
-  EXPECT_LT(error, 12 * raw_error) << "raw " << raw_error << " denoised " << error;
-  EXPECT_GT(out.report.bounded_values, 0);
+  const double error = relmse(run(parts).image, truth, 8, 8, 32, 32);
+  EXPECT_LT(error, raw_error) << "raw " << raw_error << " denoised " << error;
   DenoiseParams unbounded;
   unbounded.nfor.raw_bound.sigmas = 0;
-  const double smeared = relmse(run(parts, unbounded).image, truth, 8, 8, 32, 32);
-  EXPECT_GT(smeared, 50 * raw_error) << "the case no longer exercises the bound";
+  const double unbounded_error = relmse(run(parts, unbounded).image, truth, 8, 8, 32, 32);
+  EXPECT_LT(unbounded_error, raw_error) << "raw " << raw_error << " denoised " << unbounded_error;
+  // The errors pooled as they are (NFOR's 5.3): the highlight's variance, spread by the error
+  // filter, makes the raw candidate lose all around it, and a blur wins.
+  DenoiseParams pooled = unbounded;
+  pooled.nfor.scaled_errors = false;
+  const double smeared = relmse(run(parts, pooled).image, truth, 8, 8, 32, 32);
+  EXPECT_GT(smeared, 50 * raw_error) << "the case no longer exercises the error scale";
+  std::printf("[ measured ] relMSE around the highlight: raw %.4g, denoised %.4g, unbounded %.4g, "
+              "errors pooled unscaled %.4g\n",
+              raw_error, error, unbounded_error, smeared);
 }
 
 TEST(Denoise, BadPixelsAreNotSpread) {

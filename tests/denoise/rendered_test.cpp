@@ -1,4 +1,4 @@
-// denoise on rendered scenes (label slow): four parts of 16 samples with the albedo and normal
+// denoise on rendered scenes (label slow): four parts of 16 (or 4) samples with the albedo and normal
 // AOVs at 128^2, against a two-seed reference of 2 x 256 samples; relMSE as tools/chart_denoise.sh
 // states it, mean((x - ref)^2 / (ref^2 + 0.01)) over pixels and R, G, B. The chart's figures at
 // 128^2 (a reference of 4096 samples) are in docs/denoise.md; these bounds guard them.
@@ -16,15 +16,15 @@ namespace {
 
 class DenoiseRendered : public TempDirTest {
  protected:
-  // The scene's relMSE raw and denoised, at 16 samples per pixel.
-  std::pair<double, double> measure(const std::string& scene) {
+  // The scene's relMSE raw and denoised, at `spp` samples per pixel (four parts).
+  std::pair<double, double> measure(const std::string& scene, int spp = 16) {
     const std::string file = std::string(DARKROOM_SOURCE_DIR) + "/scenes/" + scene;
     std::string log, parts;
     for (int i = 0; i < 4; ++i) {
       const std::string part = path(fmt::format("p{}.exr", i));
-      EXPECT_EQ(run_command(fmt::format("{} {} -D res=128 --sample-offset {} --spp 4 "
+      EXPECT_EQ(run_command(fmt::format("{} {} -D res=128 --sample-offset {} --spp {} "
                                         "--aov albedo,normal --threads 2 -q -o {}",
-                                        bin_path("render"), file, 4 * i, part),
+                                        bin_path("render"), file, spp / 4 * i, spp / 4, part),
                             &log),
                 0)
           << log;
@@ -54,8 +54,8 @@ class DenoiseRendered : public TempDirTest {
         }
     const double n = 3.0 * raw.width * raw.height;
     const double raw_relmse = (raw_sum - ref_share) / n, clean_relmse = (clean_sum - ref_share) / n;
-    std::printf("[ measured ] %s 128x128, 16 spp: relMSE raw %.5g, denoised %.5g (%.2fx), reference's share %.2g\n",
-                scene.c_str(), raw_relmse, clean_relmse, raw_relmse / clean_relmse, ref_share / n);
+    std::printf("[ measured ] %s 128x128, %d spp: relMSE raw %.5g, denoised %.5g (%.2fx), reference's share %.2g\n",
+                scene.c_str(), spp, raw_relmse, clean_relmse, raw_relmse / clean_relmse, ref_share / n);
     return {raw_relmse, clean_relmse};
   }
 };
@@ -71,6 +71,15 @@ TEST_F(DenoiseRendered, GlossyHighlightsAreNotMadeWorse) {
   const auto [raw, clean] = measure("veach_mis.xml");
   // Measured: 1.30x (the chart's reference: 1.3x); what little there is, kept.
   EXPECT_LT(clean, raw / 1.15);
+}
+
+TEST_F(DenoiseRendered, GlossyHighlightsAtFourSamplesAreNotMadeWorse) {
+  // Two samples per half: each glossy reflection of a small light is a scatter of spikes, 10^5
+  // times their neighbours' variance; pooled as they are, their errors made a blur win all
+  // around them (2.9 times the raw error before the error scale of nfor.h).
+  const auto [raw, clean] = measure("veach_mis.xml", 4);
+  // Measured: 1.24x (the chart's reference).
+  EXPECT_LT(clean, raw);
 }
 
 }  // namespace
