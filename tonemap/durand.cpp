@@ -317,8 +317,11 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
   const float floor = floored ? float(r.min) : kAbsent;
   const double base_range = any ? r.max - r.min : 0.0;
   // Sect. 6: γ = log10(contrast) / (max log F − min log F); a constant base gets γ = 1.
-  const double gamma =
-      base_range > kConstantBaseRange ? std::log10(params.contrast) / base_range : 1.0;
+  // Ours, with the robust range: never above 1, since a range narrower than the target contrast
+  // (a dim scene whose brightest 2% is one lamp) would otherwise be expanded, a 1:3 step into a
+  // halo; the paper's min-max rule expands such an image to the contrast.
+  double gamma = base_range > kConstantBaseRange ? std::log10(params.contrast) / base_range : 1.0;
+  if (params.robust_range) gamma = std::min(gamma, 1.0);
   const double anchor = any ? r.max : 0.0;
 
   // Against lifted noise (lifted_noise.h): the input's local SNR, read before the output is

@@ -28,6 +28,10 @@ struct TextOptions {
   bool half = false;
   bool exact = false;
   int threads = 0;
+  // durand --paper: the paper's mapping for each of these options not given beside it.
+  bool durand_paper = false;
+  CLI::Option *contrast = nullptr, *robust_range = nullptr, *base_floor = nullptr,
+              *noise_snr = nullptr;
 };
 
 void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
@@ -152,24 +156,28 @@ void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
                  "spatial sigma in pixels (overrides the fraction; 0 = use the fraction)")->group(du);
   app.add_option("--sigma-range", durand.sigma_range, "range sigma in log10 units")
       ->capture_default_str()->group(du);
-  app.add_option("--contrast", durand.contrast, "target contrast of the base layer")
-      ->capture_default_str()->group(du);
-  app.add_flag("--robust-range", durand.robust_range, "base range from percentiles of log F "
-               "instead of its min and max (for hot pixels)")->group(du);
+  t.contrast = app.add_option("--contrast", durand.contrast, "target contrast of the base layer "
+                              "(ours; the paper's is 5, see --paper)")
+                   ->capture_default_str()->group(du);
+  t.robust_range = app.add_flag("--robust-range", durand.robust_range, "base range from percentiles "
+                                "of log F instead of its min and max (on by default; "
+                                "--robust-range=false: min and max)")->group(du);
+  app.add_flag("--paper", t.durand_paper, "the paper's mapping: --contrast 5 over the base's min and "
+               "max, --base-floor 0, --noise-snr 0 (each unless given)")->group(du);
   app.add_option("--robust-low", durand.robust_low_percentile, "low percentile of --robust-range")
       ->capture_default_str()->group(du);
   app.add_option("--robust-high", durand.robust_high_percentile, "high percentile of --robust-range")
       ->capture_default_str()->group(du);
 
-  app.add_option("--base-floor", durand.base_floor_stops, "ours, against dark noise: the base range "
+  t.base_floor = app.add_option("--base-floor", durand.base_floor_stops, "ours, against dark noise: the base range "
                  "compressed to --contrast reaches at most this many stops below the "
                  "--base-floor-percentile of the luminance; darker base keeps the scene's contrast "
                  "(0 = the paper's min-max range, which lifts a noisy background to 1/contrast)")
       ->capture_default_str()->group(du);
-  app.add_option("--noise-snr", durand.noise_snr, "ours, against lifted noise, opt-in: where the "
-                 "input's local signal is under SNR times its noise and the base is below its "
+  t.noise_snr = app.add_option("--noise-snr", durand.noise_snr, "ours, against lifted noise: where "
+                 "the input's local signal is under SNR times its noise and the base is below its "
                  "median, an edge-preserving 5x5 smoothing of the picture; pixels at SNR or above "
-                 "are not changed (0 = off; try 10)")->capture_default_str()->group(du);
+                 "are not changed (0 = off)")->capture_default_str()->group(du);
   app.add_option("--base-floor-percentile", durand.floor_percentile,
                  "the luminance percentile --base-floor counts from (robust to a sun or hot pixels)")
       ->capture_default_str()->group(du);
@@ -196,6 +204,13 @@ void resolve(darkroom::BatchOptions& o, const TextOptions& t) {
   s.reinhard_local.white = t.white;
   s.reinhard_local.key = s.reinhard.key;
   s.reinhard_local.delta = s.drago.delta = s.reinhard.delta;
+  if (t.durand_paper) {
+    const DurandParams paper = DurandParams::paper();
+    if (t.contrast->count() == 0) s.durand.contrast = paper.contrast;
+    if (t.robust_range->count() == 0) s.durand.robust_range = paper.robust_range;
+    if (t.base_floor->count() == 0) s.durand.base_floor_stops = paper.base_floor_stops;
+    if (t.noise_snr->count() == 0) s.durand.noise_snr = paper.noise_snr;
+  }
   s.reinhard_local.exact = s.durand.exact = s.drago.exact = s.agx.exact = t.exact;
   s.agx.exposure_stops = s.pbr_neutral.exposure_stops = s.aces.exposure_stops = t.view_exposure;
   if (!t.lum_weights.empty()) {

@@ -3,10 +3,10 @@
 # over the darkest 10% of the input's pixels, the mean 8-bit code and the rms high-pass of the
 # codes (code minus its 3x3 mean, R, G and B), for tonemap's operators and luminance-hdr-cli's,
 # with each figure's ratio to tonemap's reinhard ("x rein") and the fraction of those pixels
-# whose signal is at least ten times its noise ("snr10"); and for durand's opt-in smoothing of
-# lifted noise (--noise-snr 10), over the pixels whose signal is at least ten times its noise, how
-# many they are, the largest 8-bit code by which it changes them and how many change by more than 2
-# codes. The SNR (tools/bench/dark_noise.cpp): for a photograph the local estimate, a lower bound
+# whose signal is at least ten times its noise ("snr10"); and for durand's smoothing of lifted
+# noise (on by default; the default against --noise-snr 0), over the pixels whose signal is at
+# least ten times its noise, how many they are, the largest 8-bit code by which it changes them and
+# how many change by more than 2 codes. The SNR (tools/bench/dark_noise.cpp): for a photograph the local estimate, a lower bound
 # where the image is textured; for a render, the noise of its sample count from a 128-sample
 # render of the same scene with another seed. A benchmark, not a test: it prints a table and
 # exits 0 whenever it could measure.
@@ -68,8 +68,9 @@ if [[ $renders -eq 1 ]]; then
 fi
 
 ours=("reinhard|--op reinhard" "reinhard-local|--op reinhard-local" "durand|--op durand"
-      "durand --noise-snr 10|--op durand --noise-snr 10"
-      "durand paper|--op durand --base-floor 0" "drago|--op drago")
+      "durand --noise-snr 0|--op durand --noise-snr 0"
+      "durand --paper|--op durand --paper"
+      "former default|--op durand --paper --base-floor 12" "drago|--op drago")
 printf "%-22s %-30s %6s %6s %6s %6s | %8s %5s %6s\n" image operator level noise "x rein" "snr10" \
   "SNR>=10" "max" ">2"
 for input in "${images[@]}"; do
@@ -96,16 +97,16 @@ for input in "${images[@]}"; do
       echo "  $name: luminance-hdr-cli $options failed"
     fi
   done
-  # The smoothing's changes where SNR >= 10: --noise-snr 10 (file 3) against durand (file 2).
+  # The smoothing's changes where SNR >= 10: durand (file 2) against --noise-snr 0 (file 3).
   snr=()
   [[ -n ${reference[$name]:-} ]] && snr=(--reference "${reference[$name]}" --spp "${spp_of[$name]}")
   "$bin/dark_noise" --hdr "$name.rgb.exr" "${snr[@]}" "${files[@]}" > "$name.txt"
-  change=$("$bin/dark_noise" --hdr "$name.rgb.exr" --against "$name.2.png" "${snr[@]}" "$name.3.png" | cut -f6-8)
+  change=$("$bin/dark_noise" --hdr "$name.rgb.exr" --against "$name.3.png" "${snr[@]}" "$name.2.png" | cut -f6-8)
   base=$(awk -F'\t' 'NR == 1 { print $4 }' "$name.txt")
   i=0
   while IFS=$'\t' read -r _ _ level noise clean; do
     extra=("" "" "")
-    [[ ${labels[$i]} == "durand --noise-snr 10" ]] && read -r -a extra <<< "$change"
+    [[ ${labels[$i]} == "durand" ]] && read -r -a extra <<< "$change"
     printf "%-22s %-30s %6s %6s %6s %6s | %8s %5s %6s\n" "$name" "${labels[$i]}" "$level" "$noise" \
       "$(ratio "$noise" "$base")" "$clean" "${extra[0]}" "${extra[1]}" "${extra[2]}"
     i=$((i + 1))

@@ -42,7 +42,11 @@ TEST(RadianceExperiment, WhichOperatorsStayConsistentAcrossTheRadiances) {
     series.push_back(std::move(r));
   }
   std::map<std::string, RowFigures> rows;
-  for (const OperatorSeries& row : run_radiance_series(series)) {
+  // The report's Durand is the paper's mapping (the default's base range from percentiles follows
+  // the window's light: its largest step measured 20.7 codes here, docs/tonemap.md).
+  OperatorSettings settings;
+  settings.durand = DurandParams::paper();
+  for (const OperatorSeries& row : run_radiance_series(series, settings)) {
     RowFigures& f = rows[row.name];
     for (const DisplayDifference& d : row.steps) {
       f.worst_mean_codes = std::max(f.worst_mean_codes, d.mean_codes);

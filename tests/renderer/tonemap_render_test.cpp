@@ -40,8 +40,9 @@ TEST(RenderedScaleConsistency, CornellBoxWithItsBlackBackground) {
 // Noise per luminance band (tonemap/noise_bands.h) of a render at a low sample count (4 spp)
 // against a converged one (256 spp): every operator. The global operators keep the shadows
 // 10-20 stops below the light dark, and their noise with them; Durand's base compression lifts
-// them to mid-grey with their full relative noise, and the base floor (durand.h) does not change
-// that here: the render's range lies within 12 stops of its 99th percentile.
+// them to mid-grey with their full relative noise (the paper's mapping, DurandParams::paper());
+// the default's range from the base's percentiles and its smoothing of lifted noise show them
+// darker and less noisy than the paper's.
 TEST(RenderedNoiseBands, LowSampleShadowsStayDarkUnderTheGlobalOperators) {
   const Image converged = cornell_box(64, 256, 7), noisy = cornell_box(64, 4, 1);
   std::vector<std::vector<BandNoise>> bands;
@@ -63,12 +64,21 @@ TEST(RenderedNoiseBands, LowSampleShadowsStayDarkUnderTheGlobalOperators) {
   const auto& reinhard = bands[index(ToneOperator::reinhard)];
   const auto& drago = bands[index(ToneOperator::drago)];
   const auto& durand = bands[index(ToneOperator::durand)];
+  OperatorSettings paper_settings;
+  paper_settings.durand = DurandParams::paper();
+  Image a = converged, b = noisy;
+  apply_operator(ToneOperator::durand, a, paper_settings);
+  apply_operator(ToneOperator::durand, b, paper_settings);
+  const std::vector<BandNoise> paper = noise_by_band(converged, noisy, a, b);
   for (int band = 5; band < 9; ++band) {
     if (reinhard[band].pixels < 20) continue;
+    std::printf("[ measured ] band %d: durand --paper %5.1f/%5.1f\n", band, paper[band].level,
+                paper[band].code_noise);
     EXPECT_LT(reinhard[band].code_noise, 40) << "band " << band;
     EXPECT_LT(drago[band].code_noise, 45) << "band " << band;
-    EXPECT_GT(durand[band].code_noise, 1.5 * reinhard[band].code_noise) << "band " << band;
-    EXPECT_GT(durand[band].level, 2 * reinhard[band].level) << "band " << band;
+    EXPECT_GT(paper[band].code_noise, 1.5 * reinhard[band].code_noise) << "band " << band;
+    EXPECT_GT(paper[band].level, 2 * reinhard[band].level) << "band " << band;
+    EXPECT_LT(durand[band].code_noise, paper[band].code_noise) << "band " << band;
   }
 }
 

@@ -88,6 +88,7 @@ TEST(DurandNoiseFloor, ANoisyBackgroundIsNotLiftedPastTheGlobalOperatorsNoise) {
   const StillLife s = still_life();
   OperatorSettings floor, off;
   floor.durand.noise_snr = 10;
+  off.durand = DurandParams::paper();  // the paper's mapping: 5:1 over the min-max base range
   const DarkBandNoise reinhard =
       dark_band_noise(s.noisy, encoded(s.noisy, ToneOperator::reinhard, {}));
   const DarkBandNoise durand =
@@ -96,16 +97,17 @@ TEST(DurandNoiseFloor, ANoisyBackgroundIsNotLiftedPastTheGlobalOperatorsNoise) {
       dark_band_noise(s.noisy, encoded(s.noisy, ToneOperator::durand, off));
   std::printf(
       "[ measured ] darkest tenth, level / noise (codes): reinhard %.1f / %.2f, durand "
-      "--noise-snr 10 %.1f / %.2f, durand %.1f / %.2f\n",
+      "%.1f / %.2f, durand --paper %.1f / %.2f\n",
       reinhard.level, reinhard.noise, durand.level, durand.noise, lifted.level, lifted.noise);
   EXPECT_LE(durand.noise, 1.5 * reinhard.noise);
-  EXPECT_GT(lifted.noise, 2 * reinhard.noise);  // without the floor the wall is lifted
+  EXPECT_GT(lifted.noise, 2 * reinhard.noise);  // the paper's mapping lifts the wall
 }
 
 TEST(DurandNoiseFloor, NothingChangesWhereTheSignalIsTenTimesItsNoise) {
   const StillLife s = still_life();
   OperatorSettings floor, off;
   floor.durand.noise_snr = 10;
+  off.durand.noise_snr = 0;  // the same mapping without the smoothing
   const Image with = encoded(s.noisy, ToneOperator::durand, floor);
   const Image without = encoded(s.noisy, ToneOperator::durand, off);
   int largest = 0, largest_noisy = 0;
@@ -140,6 +142,7 @@ TEST(DurandNoiseFloor, CleanImagesAreMappedBitForBitAsWithoutIt) {
   // only the ramp is required to be untouched; the texture may change where it is that rough.
   OperatorSettings floor, off;
   floor.durand.noise_snr = 10;
+  off.durand.noise_snr = 0;  // the same mapping without the smoothing
   Image with = noise_band_probe(512, 64, 24.0), without = with;
   const Attributes a = apply_operator(ToneOperator::durand, with, floor);
   apply_operator(ToneOperator::durand, without, off);
@@ -174,6 +177,7 @@ TEST(DurandNoiseFloor, NoisyDarkRegionSmoothedCleanBrightRegionKept) {
       }
   OperatorSettings floor, off;
   floor.durand.noise_snr = 10;
+  off.durand.noise_snr = 0;  // the same mapping without the smoothing
   const Image with = encoded(noisy, ToneOperator::durand, floor);
   const Image without = encoded(noisy, ToneOperator::durand, off);
   const DarkBandNoise reinhard =
@@ -188,10 +192,13 @@ TEST(DurandNoiseFloor, NoisyDarkRegionSmoothedCleanBrightRegionKept) {
         largest_bright = std::max(largest_bright, std::abs(int(quantize_8bit(with.pixels[i])) -
                                                            int(quantize_8bit(without.pixels[i]))));
       }
-  std::printf("[ measured ] darkest tenth noise (codes): reinhard %.2f, durand %.2f, durand "
-              "--noise-snr 10 %.2f; largest change on the bright side %d codes\n",
-              reinhard.noise, lifted.noise, smoothed.noise, largest_bright);
-  EXPECT_GT(lifted.noise, 2 * reinhard.noise);  // the paper's mapping lifts the wall's noise
+  OperatorSettings paper;
+  paper.durand = DurandParams::paper();
+  const DarkBandNoise papers = dark_band_noise(noisy, encoded(noisy, ToneOperator::durand, paper));
+  std::printf("[ measured ] darkest tenth noise (codes): reinhard %.2f, durand --paper %.2f, "
+              "durand --noise-snr 0 %.2f, durand %.2f; largest change on the bright side %d codes\n",
+              reinhard.noise, papers.noise, lifted.noise, smoothed.noise, largest_bright);
+  EXPECT_GT(papers.noise, 2 * reinhard.noise);  // the paper's mapping lifts the wall's noise
   EXPECT_LE(smoothed.noise, 1.5 * reinhard.noise);
   EXPECT_LE(largest_bright, 2);
 }

@@ -83,9 +83,9 @@ std::vector<double> reference_durand(const Image& in, double ss, double sr, doub
 
 TEST(Durand, ExactPathMatchesThePapersPipelineInDouble) {
   const Image in = testing::synthetic_hdr(31, 19, -4.0, 14.0);
-  DurandParams p = exact_params();
+  DurandParams p = DurandParams::paper();  // contrast 5 over the min-max range, nothing of ours
+  p.exact = true;
   p.sigma_spatial = 2.0;
-  p.base_floor_stops = 0;  // the paper's min-max range
   const ToneMapped tm = durand(in, p);
   const std::vector<double> want = reference_durand(in, 2.0, 0.4, 5.0);
   for (std::size_t i = 0; i < want.size(); ++i)
@@ -110,7 +110,9 @@ double luminance_percentile_99(const Image& in) {
 // percentile of the luminance and the base below it keeps the scene's contrast.
 TEST(Durand, BaseFloorEndsTheCompressedRangeTwelveStopsBelowTheNinetyNinthPercentile) {
   const Image in = testing::synthetic_hdr(41, 19, -10.0, 26.0);
-  DurandParams p = exact_params();
+  DurandParams p = DurandParams::paper();  // the floor on the paper's min-max range
+  p.exact = true;
+  p.base_floor_stops = 12;
   p.sigma_spatial = 2.0;
   const ToneMapped tm = durand(in, p);
   const double floor = std::log10(luminance_percentile_99(in)) - 12 * std::log10(2.0);
@@ -158,12 +160,20 @@ TEST(Durand, ReportsEveryParameterAndDefaults) {
                    4.0);  // 2% of the larger side, for x and y
   EXPECT_DOUBLE_EQ(std::get<double>(a.at("durand:sigmaSpatialFraction")), 0.02);
   EXPECT_DOUBLE_EQ(std::get<double>(a.at("durand:sigmaRange")), 0.4);
-  EXPECT_DOUBLE_EQ(std::get<double>(a.at("durand:contrast")), 5.0);
+  EXPECT_DOUBLE_EQ(std::get<double>(a.at("durand:contrast")), 20.0);
   EXPECT_EQ(std::get<std::string>(a.at("durand:path")), "grid");
   EXPECT_DOUBLE_EQ(std::get<double>(a.at("durand:gridSpatialCell")),
                    DurandParams{}.grid.spatial_cell);
   EXPECT_DOUBLE_EQ(std::get<double>(a.at("durand:gridRangeCell")), DurandParams{}.grid.range_cell);
-  EXPECT_EQ(std::get<std::string>(a.at("durand:baseRange")), "min-max");
+  EXPECT_EQ(std::get<std::string>(a.at("durand:baseRange")), "percentiles");
+  EXPECT_DOUBLE_EQ(std::get<double>(a.at("durand:robustLow")), 1.0);
+  EXPECT_DOUBLE_EQ(std::get<double>(a.at("durand:robustHigh")), 98.0);
+  EXPECT_DOUBLE_EQ(std::get<double>(a.at("durand:noiseSnr")), 10.0);
+  const Attributes paper = durand(in, DurandParams::paper()).parameters;
+  EXPECT_DOUBLE_EQ(std::get<double>(paper.at("durand:contrast")), 5.0);
+  EXPECT_EQ(std::get<std::string>(paper.at("durand:baseRange")), "min-max");
+  EXPECT_DOUBLE_EQ(std::get<double>(paper.at("durand:baseFloorStops")), 0.0);
+  EXPECT_DOUBLE_EQ(std::get<double>(paper.at("durand:noiseSnr")), 0.0);
   for (const char* key :
        {"durand:baseMin", "durand:baseMax", "durand:gamma", "durand:gridCompensate"})
     EXPECT_TRUE(a.count(key)) << key;
@@ -303,13 +313,14 @@ TEST(Durand, BadPixelsAfterThePolicyGiveFiniteOutput) {
 
 TEST(Durand, RobustRangeIgnoresAHotPixel) {
   Image in = testing::synthetic_hdr(128, 64, -2.0, 10.0);
-  const double plain = std::get<double>(durand(in).parameters.at("durand:gamma"));
+  const DurandParams paper = DurandParams::paper();
+  const double plain = std::get<double>(durand(in, paper).parameters.at("durand:gamma"));
   for (int c = 0; c < 3; ++c) in.at(100, 30, c) = 1e9f;  // one hot pixel, 6 decades above the rest
-  DurandParams robust;
+  DurandParams robust = paper;
   robust.robust_range = true;
   const ToneMapped tm = durand(in, robust);
   EXPECT_NEAR(std::get<double>(tm.parameters.at("durand:gamma")), plain, 0.05 * plain);
-  EXPECT_LT(std::get<double>(durand(in).parameters.at("durand:gamma")),
+  EXPECT_LT(std::get<double>(durand(in, paper).parameters.at("durand:gamma")),
             0.6 * plain);  // min/max is pulled
   EXPECT_EQ(std::get<double>(tm.parameters.at("durand:robustHigh")), 99.5);
 }

@@ -61,11 +61,11 @@ TEST(NoiseBands, SensorNoiseHasItsStatedShotAndReadNoise) {
 
 // The probe with a sensor's noise (read floor 20 stops below its maximum, shot noise 0.2% at the
 // maximum), every operator; rms 8-bit code noise per 2-stop band below the maximum.
-std::vector<BandNoise> probe_bands(ToneOperator op, double base_floor_stops) {
+std::vector<BandNoise> probe_bands(ToneOperator op, const DurandParams& durand = {}) {
   const Image clean = noise_band_probe();
   const Image noisy = add_sensor_noise(clean, 20.0, 0.002);
   OperatorSettings settings;
-  settings.durand.base_floor_stops = base_floor_stops;
+  settings.durand = durand;
   Image clean_out = clean, noisy_out = noisy;
   apply_operator(op, clean_out, settings);
   apply_operator(op, noisy_out, settings);
@@ -73,15 +73,19 @@ std::vector<BandNoise> probe_bands(ToneOperator op, double base_floor_stops) {
 }
 
 TEST(NoiseBands, DurandsBaseFloorKeepsTheNoiseFloorAsDarkAsTheGlobalOperators) {
-  const std::vector<BandNoise> paper = probe_bands(ToneOperator::durand, 0);
-  const std::vector<BandNoise> floored = probe_bands(ToneOperator::durand, DurandParams{}.base_floor_stops);
-  const std::vector<BandNoise> reinhard = probe_bands(ToneOperator::reinhard, 0);
-  const std::vector<BandNoise> drago = probe_bands(ToneOperator::drago, 0);
+  DurandParams floor_only = DurandParams::paper();  // the floor alone on the paper's range
+  floor_only.base_floor_stops = DurandParams{}.base_floor_stops;
+  const std::vector<BandNoise> paper = probe_bands(ToneOperator::durand, DurandParams::paper());
+  const std::vector<BandNoise> floored = probe_bands(ToneOperator::durand, floor_only);
+  const std::vector<BandNoise> ours = probe_bands(ToneOperator::durand);
+  const std::vector<BandNoise> reinhard = probe_bands(ToneOperator::reinhard);
+  const std::vector<BandNoise> drago = probe_bands(ToneOperator::drago);
   for (int b = 0; b < 12; ++b)
     std::printf("[ measured ] band %2d-%2d stops: level/code noise  durand paper %5.1f/%5.1f  floored %5.1f/%5.1f  "
-                "reinhard %5.1f/%5.1f  drago %5.1f/%5.1f\n",
+                "default %5.1f/%5.1f  reinhard %5.1f/%5.1f  drago %5.1f/%5.1f\n",
                 2 * b, 2 * b + 2, paper[b].level, paper[b].code_noise, floored[b].level, floored[b].code_noise,
-                reinhard[b].level, reinhard[b].code_noise, drago[b].level, drago[b].code_noise);
+                ours[b].level, ours[b].code_noise, reinhard[b].level, reinhard[b].code_noise,
+                drago[b].level, drago[b].code_noise);
   // Measured: the paper's Durand 68-109 codes of noise 16-24 stops below the maximum, at levels
   // 126-154; with the floor 3-11 codes at levels 0-24, as reinhard (2-9) and drago (4-12).
   for (int b = 8; b < 12; ++b) {
@@ -89,6 +93,7 @@ TEST(NoiseBands, DurandsBaseFloorKeepsTheNoiseFloorAsDarkAsTheGlobalOperators) {
     EXPECT_GT(paper[b].level, 100) << "band " << b;
     EXPECT_LT(floored[b].code_noise, 15) << "band " << b;
     EXPECT_LT(floored[b].level, 30) << "band " << b;
+    EXPECT_LT(ours[b].code_noise, 15) << "band " << b;
     EXPECT_LT(reinhard[b].code_noise, 15) << "band " << b;
     EXPECT_LT(drago[b].code_noise, 15) << "band " << b;
   }
