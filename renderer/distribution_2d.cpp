@@ -27,13 +27,41 @@ Distribution1D::Distribution1D(const std::vector<float>& values) {
   for (std::size_t i = 1; i <= n; ++i)
     cdf_[i] = cdf_[n] > 0 ? cdf_[i] / cdf_[n] : double(i) / double(n);
   cdf_[n] = 1;
+  std::size_t slices = 1;
+  while (slices * 4 < n) slices *= 2;
+  guide_.resize(slices + 1);
+  // cdf_[j] * slices is exact (a power of two), so the comparison with the integer k is too.
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < slices; ++k) {
+    while (j < n && !(cdf_[j] * double(slices) > double(k))) ++j;
+    guide_[k] = std::uint32_t(j);
+  }
+  guide_[slices] = std::uint32_t(n);
 }
 
 float Distribution1D::sample(float u, float* pdf, std::size_t* cell) const {
+  const std::size_t n = size(), slices = guide_.size() - 1;
+  // u's slice k (u float, slices <= 2^30: u * slices is exact in double): k / G <= u < (k + 1)
+  // / G, so the first cdf_[j] > u lies in [guide_[k], guide_[k + 1]] (the CDF is
+  // non-decreasing; cdf_[n] = 1 > u bounds the last slice).
+  const std::size_t k = std::min(std::size_t(double(u) * double(slices)), slices - 1);
+  const auto first = cdf_.begin() + guide_[k], last = cdf_.begin() + guide_[k + 1] + 1;
+  auto it = std::upper_bound(first, last, double(u));
+  std::size_t i = std::min<std::size_t>(std::size_t(it - cdf_.begin()) - 1, n - 1);
+  return finish(u, i, pdf, cell);
+}
+
+float Distribution1D::sample_by_search(float u, float* pdf, std::size_t* cell) const {
   const std::size_t n = size();
   // The cell i with cdf_[i] <= u < cdf_[i + 1]; empty cells (equal bounds) are never chosen.
   auto it = std::upper_bound(cdf_.begin(), cdf_.end(), double(u));
   std::size_t i = std::min<std::size_t>(std::size_t(it - cdf_.begin()) - 1, n - 1);
+  return finish(u, i, pdf, cell);
+}
+
+// x inside cell i, where u falls in the cell's CDF interval, with the cell's density.
+float Distribution1D::finish(float u, std::size_t i, float* pdf, std::size_t* cell) const {
+  const std::size_t n = size();
   double width = cdf_[i + 1] - cdf_[i];
   double du = width > 0 ? (double(u) - cdf_[i]) / width : 0.5;
   if (pdf) *pdf = float(width * double(n));

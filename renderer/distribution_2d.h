@@ -2,8 +2,16 @@
 // map's luminance): a 1-D one by inverting its CDF, and a 2-D one on [0, 1)^2 as a marginal
 // over rows times a conditional over the columns of the chosen row (pbrt-v3 section 13.6.7).
 // Densities are with respect to area on [0, 1) (or length on [0, 1) in 1-D).
+//
+// The inversion finds its cell through a guide table (Chen and Asau 1974, "On generating random
+// variates from an empirical distribution", AIIE Transactions 6(2)): for each of G equal slices
+// of u, the first cell its lowest u falls in, so that a sample searches only the cells between
+// two neighbouring entries instead of the whole CDF. It is still the inversion of the CDF (the
+// same cell as the binary search, sample_by_search, which the tests hold it to), so it keeps
+// the sampler's stratification, which an alias table's O(1) lookup would scramble.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "renderer/math.h"
@@ -22,6 +30,8 @@ class Distribution1D {
   double integral() const { return integral_; }
   // x in [0, 1) with density pdf(x); *cell = the cell holding x.
   float sample(float u, float* pdf, std::size_t* cell = nullptr) const;
+  // The same by a binary search of the whole CDF: the reference for the guide table.
+  float sample_by_search(float u, float* pdf, std::size_t* cell = nullptr) const;
   float pdf(float x) const;
   // Probability of cell i (its value / sum).
   float cell_probability(std::size_t i) const;
@@ -30,7 +40,11 @@ class Distribution1D {
   // Size n + 1, cdf_[0] = 0, cdf_[n] = 1; the values themselves are not kept (8 bytes a cell: a
   // 4096 x 2048 env map's distribution takes 64 MiB).
   std::vector<double> cdf_;
+  // guide_[k], k = 0 .. G: the first index j with cdf_[j] > k / G (n for k = G), G a power of two
+  // near n / 4 (a byte a cell beside the CDF's eight).
+  std::vector<std::uint32_t> guide_;
   double integral_ = 0;
+  float finish(float u, std::size_t i, float* pdf, std::size_t* cell) const;
 };
 
 class Distribution2D {

@@ -118,8 +118,12 @@ LightSet::LightSet(const Scene& scene, LightSelection selection)
       }
       for (float& c : light.triangle_cdf) c = sum > 0 ? float(c / sum) : 1;
       // mesh_surface's normal, once per triangle rather than once per light sample.
-      for (std::uint32_t t = 0; t < mesh->triangle_count(); ++t)
+      for (std::uint32_t t = 0; t < mesh->triangle_count(); ++t) {
         light.triangle_normals.push_back(mesh_surface(*mesh, t, 0, 0, shape.flip_normals).ng);
+        const std::uint32_t* idx = &mesh->indices[3 * std::size_t(t)];
+        light.triangle_longest_edge2.push_back(longest_edge2(
+            mesh->positions[idx[0]], mesh->positions[idx[1]], mesh->positions[idx[2]]));
+      }
     }
     if (light.area <= 0) continue;
     shape_light_[i] = int(lights_.size());
@@ -127,17 +131,17 @@ LightSet::LightSet(const Scene& scene, LightSelection selection)
     power.push_back(luminance(shape.emission) * lights_.back().area * kPi);
   }
   for (std::size_t i = 0; i < scene.point_lights.size(); ++i) {
-    lights_.push_back(Light{Kind::Point, int(i), {}, 0, {}});
+    lights_.push_back(Light{Kind::Point, int(i), {}, 0, {}, {}});
     power.push_back(luminance(scene.point_lights[i].intensity) * 4 * kPi);
   }
   for (std::size_t i = 0; i < scene.spot_lights.size(); ++i) {
     const SpotLight& spot = scene.spot_lights[i];
-    lights_.push_back(Light{Kind::Spot, int(i), {}, 0, {}});
+    lights_.push_back(Light{Kind::Spot, int(i), {}, 0, {}, {}});
     power.push_back(luminance(spot.intensity) * spot_falloff_solid_angle(spot) *
                     (spot.texture ? luminance(texture_mean(*spot.texture)) : 1.0f));
   }
   for (std::size_t i = 0; i < scene.projectors.size(); ++i) {
-    lights_.push_back(Light{Kind::Projector, int(i), {}, 0, {}});
+    lights_.push_back(Light{Kind::Projector, int(i), {}, 0, {}, {}});
     power.push_back(projector_power(scene.projectors[i]));
   }
   // Lights at infinity: the power that crosses the scene's bounding disk.
@@ -146,7 +150,7 @@ LightSet::LightSet(const Scene& scene, LightSelection selection)
   scene_bounding_sphere(scene, center, radius);
   const float disk = kPi * radius * radius;
   for (std::size_t i = 0; i < scene.directional_lights.size(); ++i) {
-    lights_.push_back(Light{Kind::Directional, int(i), {}, 0, {}});
+    lights_.push_back(Light{Kind::Directional, int(i), {}, 0, {}, {}});
     power.push_back(disk * luminance(scene.directional_lights[i].irradiance));
   }
   // The constant background only where BSDF samples cannot find it (lights.h).
@@ -154,12 +158,12 @@ LightSet::LightSet(const Scene& scene, LightSelection selection)
                                      scene.integrator.bsdf_samples > 0;
   if (!is_black(scene.background) && !bsdf_finds_background) {
     background_light_ = int(lights_.size());
-    lights_.push_back(Light{Kind::Background, -1, {}, 0, {}});
+    lights_.push_back(Light{Kind::Background, -1, {}, 0, {}, {}});
     power.push_back(disk * 4 * kPi * luminance(scene.background));
   }
   if (scene.envmap && scene.envmap->distribution.integral() > 0 && scene.envmap->scale > 0) {
     envmap_light_ = int(lights_.size());
-    lights_.push_back(Light{Kind::Envmap, -1, {}, 0, {}});
+    lights_.push_back(Light{Kind::Envmap, -1, {}, 0, {}, {}});
     power.push_back(disk * float(envmap_luminance_integral(*scene.envmap)));
   }
   // Two groups, finite lights and lights at infinity, half the light samples each when both
@@ -320,33 +324,7 @@ LightSample LightSet::sample_shape(const Light& light, const V3f& ref, const V2f
     ng = sp.ng;
     uv = sp.uv;
   } else {
-    const auto& mesh = std::get<TriangleMesh>(shape.geometry);
-    // Reuse u.x: pick the triangle, then rescale the remainder into [0, 1) for the point.
-    std::size_t t = sample_cdf(light.triangle_cdf, u.x);
-    float lo = t == 0 ? 0 : light.triangle_cdf[t - 1], hi = light.triangle_cdf[t];
-    float ux = hi > lo ? std::clamp((u.x - lo) / (hi - lo), 0.0f, 0.99999994f) : 0.5f;
-    ng = light.triangle_normals[t];
-    const std::uint32_t* idx = &mesh.indices[3 * t];
-    const V3f &p0 = mesh.positions[idx[0]], &p1 = mesh.positions[idx[1]],
-              &p2 = mesh.positions[idx[2]];
-    const auto solid = prefer_solid_angle(p0, p1, p2, ref) ? spherical_triangle(p0, p1, p2, ref)
-                                                           : std::nullopt;
-    V2f b;
-    if (solid) {
-      // The direction first, then where it meets the triangle's plane.
-      const V3f dir = sample_spherical_triangle(*solid, V2f(ux, u.y));
-      const float along = dot(ng, dir);
-      const float distance = along != 0 ? dot(ng, p0 - ref) / along : 0;
-      if (!(distance > 0)) return ls;
-      p = ref + dir * distance;
-      pdf_sa = (hi - lo) / solid->solid_angle;
-      if (shape.emission_texture) b = triangle_barycentrics(p0, p1, p2, p);
-    } else {
-      b = sample_uniform_triangle(V2f(ux, u.y));
-      // The point only: emission needs none of mesh_surface's shading data.
-      p = mesh_point(mesh, std::uint32_t(t), b.x, b.y);
-    }
-    if (shape.emission_texture) uv = mesh_surface(mesh, std::uint32_t(t), b.x, b.y, false).uv;
+    return sample_mesh_triangle(light, std::get<TriangleMesh>(shape.geometry), ref, u);
   }
   V3f d = p - ref;
   float dist2 = dot(d, d);
@@ -360,6 +338,63 @@ LightSample LightSet::sample_shape(const Light& light, const V3f& ref, const V2f
     pdf_sa = dist2 / (light.area * cos_l);
   }
   if (!(pdf_sa > 0) || !std::isfinite(pdf_sa)) return LightSample{};
+  ls.distance = dist;
+  ls.point = p;
+  ls.normal = ng;
+  // One-sided emitters: light leaves the front side only.
+  ls.radiance = dot(ng, ls.wi) < 0 ? emitted_radiance(shape, uv) : Color(0);
+  ls.pdf = pdf_sa;
+  ls.shape = light.index;
+  return ls;
+}
+
+LightSample LightSet::sample_mesh_triangle(const Light& light, const TriangleMesh& mesh,
+                                           const V3f& ref, const V2f& u) const {
+  LightSample ls;
+  const Shape& shape = scene_.shapes[light.index];
+  // Reuse u.x: pick the triangle, then rescale the remainder into [0, 1) for the point.
+  std::size_t t = sample_cdf(light.triangle_cdf, u.x);
+  float lo = t == 0 ? 0 : light.triangle_cdf[t - 1], hi = light.triangle_cdf[t];
+  float ux = hi > lo ? std::clamp((u.x - lo) / (hi - lo), 0.0f, 0.99999994f) : 0.5f;
+  const V3f ng = light.triangle_normals[t];
+  const std::uint32_t* idx = &mesh.indices[3 * t];
+  const V3f &p0 = mesh.positions[idx[0]], &p1 = mesh.positions[idx[1]],
+            &p2 = mesh.positions[idx[2]];
+  const float plane_distance = dot(ng, p0 - ref);
+  const auto solid = prefer_solid_angle(light.triangle_longest_edge2[t], plane_distance)
+                         ? spherical_triangle(p0, p1, p2, ref)
+                         : std::nullopt;
+  V3f p;
+  float dist = 0, pdf_sa = 0;
+  V2f b(0, 0);
+  if (solid) {
+    // The direction first, then where it meets the triangle's plane: direction and distance
+    // are the sample's own, with nothing to renormalise.
+    ls.wi = sample_spherical_triangle(*solid, V2f(ux, u.y));
+    const float along = dot(ng, ls.wi);
+    dist = along != 0 ? plane_distance / along : 0;
+    if (!(dist > 0) || !std::isfinite(dist)) return LightSample{};
+    p = ref + ls.wi * dist;
+    pdf_sa = (hi - lo) / solid->solid_angle;
+    if (shape.emission_texture) b = triangle_barycentrics(p0, p1, p2, p);
+  } else {
+    b = sample_uniform_triangle(V2f(ux, u.y));
+    // The point only: emission needs none of mesh_surface's shading data.
+    p = mesh_point(mesh, std::uint32_t(t), b.x, b.y);
+    const V3f d = p - ref;
+    const float dist2 = dot(d, d);
+    if (!(dist2 > 0)) return LightSample{};
+    dist = std::sqrt(dist2);
+    ls.wi = d / dist;
+    // Area density 1/A in solid angle: d^2 / (A |cos theta_light|) (Veach thesis eq. 8.10).
+    const float cos_l = std::fabs(dot(ng, ls.wi));
+    if (!(cos_l > 0)) return LightSample{};
+    pdf_sa = dist2 / (light.area * cos_l);
+  }
+  if (!(pdf_sa > 0) || !std::isfinite(pdf_sa)) return LightSample{};
+  const V2f uv = shape.emission_texture
+                     ? mesh_surface(mesh, std::uint32_t(t), b.x, b.y, false).uv
+                     : V2f(0, 0);
   ls.distance = dist;
   ls.point = p;
   ls.normal = ng;
@@ -390,7 +425,8 @@ float LightSet::pdf(int shape_index, std::uint32_t primitive, const V3f& ref,
     const std::uint32_t* idx = &mesh->indices[3 * std::size_t(primitive)];
     const V3f &p0 = mesh->positions[idx[0]], &p1 = mesh->positions[idx[1]],
               &p2 = mesh->positions[idx[2]];
-    if (prefer_solid_angle(p0, p1, p2, ref)) {
+    const float plane_distance = dot(light.triangle_normals[primitive], p0 - ref);
+    if (prefer_solid_angle(light.triangle_longest_edge2[primitive], plane_distance)) {
       if (const auto solid = spherical_triangle(p0, p1, p2, ref)) {
         const float lo = primitive == 0 ? 0 : light.triangle_cdf[primitive - 1];
         return pmf_[index] * (light.triangle_cdf[primitive] - lo) / solid->solid_angle;

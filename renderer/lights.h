@@ -79,9 +79,12 @@ class LightSet {
     std::vector<float> triangle_cdf;  // meshes: cumulative triangle areas, normalised
     float area = 0;
     std::vector<V3f> triangle_normals;  // meshes: unit geometric normals (flip applied)
+    std::vector<float> triangle_longest_edge2;  // meshes: for the solid-angle rule
   };
   static bool at_infinity(Kind kind);
   LightSample sample_shape(const Light& light, const V3f& ref, const V2f& u) const;
+  LightSample sample_mesh_triangle(const Light& light, const TriangleMesh& mesh, const V3f& ref,
+                                   const V2f& u) const;
   const Scene& scene_;
   std::vector<Light> lights_;
   std::vector<float> cdf_;  // cumulative light choice probabilities

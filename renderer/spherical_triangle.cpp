@@ -9,10 +9,6 @@ namespace {
 
 constexpr float kMinSolidAngle = 1e-6f;
 
-// The unit vector along the part of v orthogonal to unit w (v itself when that part vanishes is
-// never asked for: the callers' vectors are apart).
-V3f orthogonal_unit(const V3f& v, const V3f& w) { return normalize(v - w * dot(v, w)); }
-
 }  // namespace
 
 bool prefer_solid_angle(const V3f& p0, const V3f& p1, const V3f& p2, const V3f& ref) {
@@ -26,23 +22,36 @@ bool prefer_solid_angle(const V3f& p0, const V3f& p1, const V3f& p2, const V3f& 
 
 }
 
+float longest_edge2(const V3f& p0, const V3f& p1, const V3f& p2) {
+  const V3f e0 = p1 - p0, e1 = p2 - p0, e2 = p2 - p1;
+  return std::max({dot(e0, e0), dot(e1, e1), dot(e2, e2)});
+}
+
 std::optional<SphericalTriangle> spherical_triangle(const V3f& p0, const V3f& p1, const V3f& p2,
                                                     const V3f& ref) {
   SphericalTriangle t;
-  t.a = normalize(p0 - ref);
-  t.b = normalize(p1 - ref);
-  t.c = normalize(p2 - ref);
+  const V3f d0 = p0 - ref, d1 = p1 - ref, d2 = p2 - ref;
+  t.a = d0 / std::sqrt(dot(d0, d0));
+  t.b = d1 / std::sqrt(dot(d1, d1));
+  t.c = d2 / std::sqrt(dot(d2, d2));
   // Van Oosterom and Strackee 1983: tan(omega / 2) = |a . (b x c)| / (1 + a.b + b.c + c.a),
   // accurate for small triangles where alpha + beta + gamma - pi cancels.
   const float triple = std::fabs(dot(t.a, cross(t.b, t.c)));
-  const float denominator = 1 + dot(t.a, t.b) + dot(t.b, t.c) + dot(t.c, t.a);
+  const float ab = dot(t.a, t.b), ac = dot(t.a, t.c);
+  const float denominator = 1 + ab + dot(t.b, t.c) + ac;
   t.solid_angle = 2 * std::atan2(triple, denominator);
   if (!(t.solid_angle > kMinSolidAngle) || !std::isfinite(t.solid_angle)) return std::nullopt;
-  // The angle at a, between the great circles a-b and a-c.
-  const V3f to_b = orthogonal_unit(t.b, t.a);
-  t.to_c = orthogonal_unit(t.c, t.a);
-  t.cos_alpha = std::clamp(dot(to_b, t.to_c), -1.0f, 1.0f);
-  t.sin_alpha = cross(to_b, t.to_c).length();
+  // The angle at a, between the great circles a-b and a-c: between the parts of b and c
+  // orthogonal to a, whose cross product is a times the triple product (subtracting multiples
+  // of a from b and c leaves a . (b x c) as it is), so sin(alpha) needs no second cross product.
+  const V3f b_across = t.b - t.a * ab, c_across = t.c - t.a * ac;
+  const float b_length = std::sqrt(dot(b_across, b_across));
+  const float c_length = std::sqrt(dot(c_across, c_across));
+  if (!(b_length > 0) || !(c_length > 0)) return std::nullopt;
+  t.to_c = c_across / c_length;
+  const float inverse = 1 / (b_length * c_length);
+  t.cos_alpha = std::clamp(dot(b_across, c_across) * inverse, -1.0f, 1.0f);
+  t.sin_alpha = std::min(triple * inverse, 1.0f);
   if (!(t.sin_alpha > 0) || !(t.cos_alpha < 1)) return std::nullopt;
   return t;
 }

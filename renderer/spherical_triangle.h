@@ -28,6 +28,13 @@ struct SphericalTriangle {
 
 // Whether a triangle light is sampled by solid angle from `ref` (the rule above).
 bool prefer_solid_angle(const V3f& p0, const V3f& p1, const V3f& p2, const V3f& ref);
+// The same rule from what a light keeps per triangle: its longest edge squared, and ref's
+// distance to the triangle's plane (unit normal . (p0 - ref)); one product per sample.
+inline bool prefer_solid_angle(float longest_edge2, float plane_distance) {
+  return longest_edge2 > plane_distance * plane_distance;
+}
+// The squared longest edge of (p0, p1, p2).
+float longest_edge2(const V3f& p0, const V3f& p1, const V3f& p2);
 
 // The spherical triangle of (p0, p1, p2) seen from ref; none when it is too thin to sample in
 // float (solid angle below 1e-6 sr, or ref in the triangle's plane): area sampling then.

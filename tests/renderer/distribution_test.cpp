@@ -44,6 +44,40 @@ TEST(Distribution1DTest, SamplesInsideTheirCellWithItsDensity) {
   EXPECT_EQ(zero.integral(), 0.0);
 }
 
+// The guide table's lookup is the inversion by binary search, cell for cell and bit for bit: on
+// random u, on every cell boundary of the CDF and beside it, and with runs of empty cells
+// (sizes below and above the guide's slice count, a peaked row like a sun's).
+TEST(Distribution1DTest, GuideTableFindsTheCellTheSearchFinds) {
+  for (std::size_t n : {1u, 2u, 3u, 7u, 64u, 1000u, 4097u}) {
+    std::vector<float> values = test_values(n, 1);
+    if (n >= 64) {
+      for (std::size_t i = 0; i < n / 2; ++i) values[i] = 0;
+      values[n / 2] = 1e6f;
+    }
+    const Distribution1D d(values);
+    std::vector<float> us;
+    Rng rng(7, n, 0);
+    for (int i = 0; i < 20000; ++i) us.push_back(rng.next_float());
+    double boundary = 0;  // the CDF at cell i's lower edge
+    for (std::size_t i = 0; i <= n; ++i) {
+      const float b = float(boundary);
+      if (i < n) boundary += d.cell_probability(i);
+      us.push_back(std::nextafter(b, 0.0f));
+      us.push_back(b);
+      us.push_back(std::nextafter(b, 1.0f));
+    }
+    for (float u : us) {
+      if (!(u >= 0 && u < 1)) continue;
+      float pdf = 0, pdf_ref = 0;
+      std::size_t cell = 0, cell_ref = 0;
+      const float x = d.sample(u, &pdf, &cell), x_ref = d.sample_by_search(u, &pdf_ref, &cell_ref);
+      ASSERT_EQ(cell, cell_ref) << "n " << n << " u " << u;
+      ASSERT_EQ(x, x_ref);
+      ASSERT_EQ(pdf, pdf_ref);
+    }
+  }
+}
+
 TEST(Distribution2DTest, PdfIntegratesToOne) {
   const std::size_t columns = 7, rows = 5;
   Distribution2D d(test_values(columns, rows), columns, rows);
