@@ -77,6 +77,31 @@ TEST(SphericalTriangleTest, SolidAngleIsTheAngleExcess) {
   EXPECT_FALSE(spherical_triangle(V3f(1, 0, 0), V3f(2, 0, 0), V3f(1, 1, 0), V3f(0)));
 }
 
+// The rule from a light's per-triangle data (longest edge squared, distance to the unit-normal
+// plane) decides as the rule from the vertices does, wherever the two sides differ by more than
+// float rounding.
+TEST(SphericalTriangleTest, PerTriangleRuleDecidesAsTheVertexRule) {
+  Rng rng(11, 0, 0);
+  auto point = [&](float scale) {
+    return V3f(rng.next_float() - 0.5f, rng.next_float() - 0.5f, rng.next_float() - 0.5f) * scale;
+  };
+  int compared = 0, solid = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const V3f p0 = point(4), p1 = point(4), p2 = point(4), ref = point(12);
+    const V3f n = cross(p1 - p0, p2 - p0);
+    if (!(n.length() > 1e-3f)) continue;
+    const float longest2 = longest_edge2(p0, p1, p2), distance = dot(normalize(n), p0 - ref);
+    if (std::fabs(longest2 - distance * distance) < 1e-3f * longest2) continue;  // at the rule's edge
+    ++compared;
+    const bool by_vertices = prefer_solid_angle(p0, p1, p2, ref);
+    solid += by_vertices;
+    ASSERT_EQ(prefer_solid_angle(longest2, distance), by_vertices) << i;
+  }
+  EXPECT_GT(compared, 15000);
+  EXPECT_GT(solid, compared / 10);  // both answers occur
+  EXPECT_LT(solid, compared * 9 / 10);
+}
+
 TEST(SphericalTriangleTest, SamplesAreUniformOverTheTriangleByChiSquare) {
   // Split each triangle at its edges' midpoints into four; the samples that land in each must
   // follow its share of the solid angle (chi-square, 3 degrees of freedom, p = 0.999: 16.27).
