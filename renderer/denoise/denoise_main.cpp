@@ -29,7 +29,7 @@ struct Args {
   std::string output;
   InputOptions input;
   DenoiseParams params;
-  std::string bandwidths = "0.5,1";
+  std::string bandwidths = "1,2";
   std::string features = "albedo,normal";
   std::string variance = "halves";
   std::string on_bad_part = "fail";

@@ -54,9 +54,11 @@ struct ErrorScale {
 };
 
 struct NforParams {
-  // 5.2: 7 x 7 patches, k 0.5, 1 (NFOR's); 17 x 17 windows, not NFOR's 19 x 19: measured
-  // better on three scenes at 16 and 64 spp, for 0.8 of the regression's work (docs/denoise.md).
-  RegressionParams regression{8};
+  // 5.2: 7 x 7 patches (NFOR's); 17 x 17 windows, not NFOR's 19 x 19: measured better on three
+  // scenes at 16 and 64 spp, for 0.8 of the regression's work; bandwidths k 1, 2, not NFOR's
+  // 0.5, 1: with ErrorScale, measured better on eight scenes at 4-64 spp but four cells within
+  // 5% behind, for the same work (docs/denoise.md).
+  RegressionParams regression{8, 3, {1.0f, 2.0f}};
   // NFOR's radii and bandwidths; weights shared by each feature's three channels and by the
   // three channels of an error map (NFOR weighs each channel alone: three times the work).
   NlMeansParams feature_filter{5, 3, 0.5f, 3};        // 5.1

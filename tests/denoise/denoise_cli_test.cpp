@@ -52,7 +52,7 @@ TEST_F(DenoiseCli, DenoisesPartsIntoAFloatExrWithTheirHeader) {
   EXPECT_EQ(std::get<std::string>(image.attributes.at("darkroom:sceneHash")), "5ca1ab1e");
   EXPECT_CONTAINS(std::get<std::string>(image.attributes.at(denoise::kDenoiserAttribute)), "NFOR");
   EXPECT_CONTAINS(std::get<std::string>(image.attributes.at(denoise::kDenoiseParamsAttribute)),
-                  fmt::format("window {}, patch {}, bandwidths 0.5,1",
+                  fmt::format("window {}, patch {}, bandwidths 1,2",
                               denoise::DenoiseParams{}.nfor.regression.window_radius,
                               denoise::DenoiseParams{}.nfor.regression.patch_radius));
   // Written through a temporary file: nothing else is left in the folder.

@@ -62,14 +62,14 @@ class DenoiseRendered : public TempDirTest {
 
 TEST_F(DenoiseRendered, CornellBoxGainsAtSixteenSamples) {
   const auto [raw, clean] = measure("cornell_box.xml");
-  // Measured: 4.79x (the chart's reference: 4.9x).
+  // Measured: 5.06x (the chart's reference: 5.2x).
   EXPECT_LT(clean, raw / 3);
 }
 
 TEST_F(DenoiseRendered, GlossyHighlightsAreNotMadeWorse) {
   // veach_mis's glossy plates: the features explain nothing of the lights' reflections.
   const auto [raw, clean] = measure("veach_mis.xml");
-  // Measured: 1.30x (the chart's reference: 1.3x); what little there is, kept.
+  // Measured: 1.26x (the chart's reference: 1.27x); what little there is, kept.
   EXPECT_LT(clean, raw / 1.15);
 }
 
@@ -78,7 +78,7 @@ TEST_F(DenoiseRendered, GlossyHighlightsAtFourSamplesAreNotMadeWorse) {
   // times their neighbours' variance; pooled as they are, their errors made a blur win all
   // around them (2.9 times the raw error before the error scale of nfor.h).
   const auto [raw, clean] = measure("veach_mis.xml", 4);
-  // Measured: 1.24x (the chart's reference).
+  // Measured: 1.23x (the chart's reference: 1.23x).
   EXPECT_LT(clean, raw);
 }
 
