@@ -361,6 +361,10 @@ LightSample LightSet::sample_mesh_triangle(const Light& light, const TriangleMes
   const V3f &p0 = mesh.positions[idx[0]], &p1 = mesh.positions[idx[1]],
             &p2 = mesh.positions[idx[2]];
   const float plane_distance = dot(ng, p0 - ref);
+  // One-sided: from behind the triangle's plane (or in it) no point of it sends light to ref
+  // (ng . (p - ref) is this distance for every p on it): no sample to place. In torrey's box
+  // the ceiling, 0.5 above the lamp, is behind it and in its solid-angle range.
+  if (!(plane_distance < 0)) return ls;
   const auto solid = prefer_solid_angle(light.triangle_longest_edge2[t], plane_distance)
                          ? spherical_triangle(p0, p1, p2, ref)
                          : std::nullopt;
