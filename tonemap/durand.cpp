@@ -163,6 +163,30 @@ double floor_reference(const Image& image, const LuminanceWeights& weights, doub
   return percentile(sample, percent, PercentileOf::positive);
 }
 
+// The largest value over the (2r+1)² window around each pixel (borders clamped), separably.
+std::vector<float> window_max(const std::vector<float>& v, int width, int height, int r) {
+  std::vector<float> rows(v.size()), out(v.size());
+  parallel_for_rows(height, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y)
+      for (int x = 0; x < width; ++x) {
+        float m = -std::numeric_limits<float>::infinity();
+        for (int i = std::max(0, x - r); i <= std::min(width - 1, x + r); ++i)
+          m = std::max(m, v[std::size_t(y) * width + i]);
+        rows[std::size_t(y) * width + x] = m;
+      }
+  });
+  parallel_for_rows(height, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y)
+      for (int x = 0; x < width; ++x) {
+        float m = -std::numeric_limits<float>::infinity();
+        for (int j = std::max(0, y - r); j <= std::min(height - 1, y + r); ++j)
+          m = std::max(m, rows[std::size_t(j) * width + x]);
+        out[std::size_t(y) * width + x] = m;
+      }
+  });
+  return out;
+}
+
 // The compression of sect. 6 for one row: log O = γ·log F + D − γ·max log F with D = log I − log F,
 // and RGB_out = (RGB / I) · 10^(log O) (the pseudocode's colour ratios). Absent pixels are black.
 // `k` is a row of scratch. THE SCHEDULE: gather I, the factor over contiguous rows (vectorised),
@@ -332,7 +356,16 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
   std::vector<float> noise_weight;
   double median_base = 0;
   if (smooth_noise) {
-    noise_weight = local_snr(image);
+    std::vector<float> level;
+    noise_weight = local_snr(image, params.noise_by_level ? &level : nullptr);
+    // By level too: smoothed only where the image's own noise at the pixel's level also puts it
+    // under the threshold, so that texture and edges over a clean level are not taken for noise.
+    if (params.noise_by_level)
+      for (std::size_t i = 0; i < noise_weight.size(); ++i)
+        noise_weight[i] = std::max(noise_weight[i], level[i]);
+    // A pixel is as clean as the cleanest 5×5 window that holds it: a clean pixel beside a noisy
+    // region (whose own window takes in the noise) is not smoothed.
+    noise_weight = window_max(noise_weight, width, height, 2);
     median_base = std::log10(std::max(floor_reference(image, weights, 50),
                                       double(std::numeric_limits<float>::min())));
   }
@@ -382,6 +415,7 @@ Attributes durand(const Image& image, const DurandParams& params, Image& out) {
   a["durand:baseFloorStops"] = params.base_floor_stops;
   a["durand:baseFloorPercentile"] = params.floor_percentile;
   a["durand:noiseSnr"] = params.noise_snr;
+  a["durand:noiseByLevel"] = int(params.noise_by_level);
   a["durand:noiseSmoothed"] = int(smoothed);
   a["durand:baseMinMeasured"] = any ? measured_min : 0.0;
   a["durand:baseMin"] = any ? r.min : 0.0;

@@ -39,6 +39,10 @@ struct DurandParams {
   // edge-preserving 5×5 filter in display values; a pixel at noise_snr or above is not changed.
   // 0: off.
   double noise_snr = 10;
+  // The SNR the smoothing reads is the larger of the local one and the one of the pixel's level
+  // by the image's own noise there (noise_bands.h, local_snr): texture over a clean level is
+  // kept. false: the local SNR alone (texture counts as noise).
+  bool noise_by_level = true;
   bool exact = false;         // brute-force bilateral filter (slow reference) instead of the grid
   double exact_window = 3.0;  // exact path: window half-side in σs
   BilateralGridSettings grid{};  // fast path: cells of σs/2 × σr/2, interpolation compensated
@@ -58,7 +62,7 @@ struct DurandParams {
 // sigmaSpatial (pixels, as used), sigmaSpatialFraction, sigmaRange, contrast, path (exact|grid),
 // exactWindow or gridSpatialCell/gridRangeCell/gridCompensate, baseRange (min-max|percentiles),
 // robustLow/robustHigh (percentiles mode), baseMin, baseMax (log10 of the base's range ends),
-// gamma (the compression factor), baseFloorStops, baseFloorPercentile, noiseSnr, noiseSmoothed
+// gamma (the compression factor), baseFloorStops, baseFloorPercentile, noiseSnr, noiseByLevel, noiseSmoothed
 // (pixels the noise smoothing changed), baseMinMeasured (the base's
 // own low end; baseMin is the floor where it applies). Throws UserError on a non-RGB(A) image or a
 // bad parameter.

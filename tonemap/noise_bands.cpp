@@ -8,6 +8,7 @@
 #include <string>
 
 #include "common/error.h"
+#include "common/parallel.h"
 #include "tonemap/display_encoding.h"
 #include "tonemap/luminance.h"
 
@@ -206,7 +207,26 @@ std::vector<float> render_snr(const Image& reference, int spp) {
   return snr;
 }
 
-std::vector<float> local_snr(const Image& input) {
+namespace {
+
+// The level model's bins: half-stop bins of the signal relative to the image's largest (so that
+// a scaled image bins alike) over 2^-128 … 1, and eighth-stop bins of the relative noise
+// (noise / signal) over 2^-24 … 2^8.
+constexpr int kLevelBins = 256, kNoiseBins = 256;
+constexpr double kLevelLow = -128, kLevelStep = 0.5, kNoiseLow = -24, kNoiseStep = 0.125;
+constexpr std::size_t kLevelMinPixels = 64;  // fewer pixels at a level: no model there
+constexpr double kLevelQuantile = 0.5;
+
+int level_bin(double signal) {
+  return std::clamp(int(std::floor((std::log2(signal) - kLevelLow) / kLevelStep)), 0, kLevelBins - 1);
+}
+int noise_bin(double relative) {
+  return std::clamp(int(std::floor((std::log2(relative) - kNoiseLow) / kNoiseStep)), 0, kNoiseBins - 1);
+}
+
+}  // namespace
+
+std::vector<float> local_snr(const Image& input, std::vector<float>* level_snr) {
   const int w = input.width, h = input.height, c = input.channels;
   if (c < 3) fail("local SNR: the input has {} channels, not RGB", c);
   auto value = [&](int x, int y, int k) {
@@ -214,32 +234,73 @@ std::vector<float> local_snr(const Image& input) {
     const float v = input.pixels[(std::size_t(y) * w + x) * c + k];
     return std::isfinite(v) ? double(v) : 0.0;
   };
-  std::vector<float> snr(input.pixel_count(), INFINITY);
-  std::vector<double> high(input.pixel_count());
+  const std::size_t n = input.pixel_count();
+  std::vector<float> snr(n, INFINITY), signal_of, noise_of;
+  std::vector<double> high(n);
+  if (level_snr) level_snr->assign(n, INFINITY), signal_of.resize(n), noise_of.resize(n);
   for (int k = 0; k < 3; ++k) {
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        double mean = 0;
-        for (int j = -1; j <= 1; ++j)
-          for (int i = -1; i <= 1; ++i) mean += value(x + i, y + j, k);
-        high[std::size_t(y) * w + x] = value(x, y, k) - mean / 9.0;
+    parallel_for_rows(h, [&](int y0, int y1) {
+      for (int y = y0; y < y1; ++y)
+        for (int x = 0; x < w; ++x) {
+          double mean = 0;
+          for (int j = -1; j <= 1; ++j)
+            for (int i = -1; i <= 1; ++i) mean += value(x + i, y + j, k);
+          high[std::size_t(y) * w + x] = value(x, y, k) - mean / 9.0;
+        }
+    });
+    parallel_for_rows(h, [&](int y0, int y1) {
+      for (int y = y0; y < y1; ++y)
+        for (int x = 0; x < w; ++x) {
+          double signal = 0, power = 0;
+          for (int j = -2; j <= 2; ++j)
+            for (int i = -2; i <= 2; ++i) {
+              signal += value(x + i, y + j, k);
+              const double hp = high[std::size_t(std::clamp(y + j, 0, h - 1)) * w +
+                                     std::size_t(std::clamp(x + i, 0, w - 1))];
+              power += hp * hp;
+            }
+          signal /= 25.0;
+          const double noise = std::sqrt(power / 25.0 * 9.0 / 8.0);
+          const double ratio = noise > 0 ? signal / noise : (signal > 0 ? INFINITY : 0.0);
+          const std::size_t i = std::size_t(y) * w + x;
+          snr[i] = std::min(snr[i], float(std::max(0.0, ratio)));
+          if (level_snr) signal_of[i] = float(signal), noise_of[i] = float(noise);
+        }
+    });
+    if (!level_snr) continue;
+    // The level model: per half-stop of signal, the median relative noise of the pixels at that
+    // level (texture and edges only raise a pixel's rms); a pixel's level SNR is one over it.
+    std::vector<std::size_t> counts(std::size_t(kLevelBins) * kNoiseBins, 0), totals(kLevelBins, 0);
+    double largest = 0;
+    for (float v : signal_of)
+      if (std::isfinite(v)) largest = std::max(largest, double(v));
+    if (!(largest > 0)) largest = 1;
+    const auto level_of = [&](float signal) { return level_bin(signal / largest); };
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!(signal_of[i] > 0) || !(noise_of[i] > 0)) continue;
+      const int l = level_of(signal_of[i]);
+      ++counts[std::size_t(l) * kNoiseBins + std::size_t(noise_bin(noise_of[i] / signal_of[i]))];
+      ++totals[std::size_t(l)];
+    }
+    std::vector<float> level(kLevelBins, INFINITY);
+    for (int l = 0; l < kLevelBins; ++l) {
+      if (totals[std::size_t(l)] < kLevelMinPixels) continue;
+      const double want = kLevelQuantile * double(totals[std::size_t(l)]);
+      double seen = 0;
+      for (int b = 0; b < kNoiseBins; ++b) {
+        seen += double(counts[std::size_t(l) * kNoiseBins + std::size_t(b)]);
+        if (seen >= want) {
+          level[std::size_t(l)] = float(std::exp2(-(kNoiseLow + (b + 0.5) * kNoiseStep)));
+          break;
+        }
       }
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        double signal = 0, power = 0;
-        for (int j = -2; j <= 2; ++j)
-          for (int i = -2; i <= 2; ++i) {
-            signal += value(x + i, y + j, k);
-            const double hp = high[std::size_t(std::clamp(y + j, 0, h - 1)) * w +
-                                   std::size_t(std::clamp(x + i, 0, w - 1))];
-            power += hp * hp;
-          }
-        signal /= 25.0;
-        const double noise = std::sqrt(power / 25.0 * 9.0 / 8.0);
-        const double ratio = noise > 0 ? signal / noise : (signal > 0 ? INFINITY : 0.0);
-        float& s = snr[std::size_t(y) * w + x];
-        s = std::min(s, float(std::max(0.0, ratio)));
-      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      // No noise at all (a flat or black window): as the local estimate says.
+      const float at = signal_of[i] > 0 && noise_of[i] > 0 ? level[std::size_t(level_of(signal_of[i]))]
+                                                           : snr[i];
+      (*level_snr)[i] = std::min((*level_snr)[i], at);
+    }
   }
   return snr;
 }

@@ -67,7 +67,12 @@ std::vector<float> render_snr(const Image& reference, int spp);
 // the rms over the same 5×5 of each pixel's high-pass (value minus its 3×3 mean) times √(9/8)
 // (white noise keeps 8/9 of its variance in that high-pass). Texture and edges count as noise
 // too, so the ratio understates the SNR where the image is textured: a lower bound.
-std::vector<float> local_snr(const Image& input);
+// With `level_snr`: also each pixel's SNR by the image's own noise at its level (the smallest of
+// R's, G's and B's): the pixels binned by their 5×5 mean in half stops, a level's noise the
+// median of the bin's relative noise (texture and edges raise a pixel's rms, never lower it, so
+// a level whose pixels are mostly clean has a high SNR); +Inf at a level with fewer than 64
+// pixels. A textured pixel at such a level has a high level SNR, though its local SNR is low.
+std::vector<float> local_snr(const Image& input, std::vector<float>* level_snr = nullptr);
 // The largest difference of an 8-bit code of R, G or B between two encoded pictures (values in
 // [0, 1], quantised here) over the pixels whose snr >= threshold, how many pixels those are, and
 // how many of them change by more than 2 codes.

@@ -178,6 +178,9 @@ void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
                  "the input's local signal is under SNR times its noise and the base is below its "
                  "median, an edge-preserving 5x5 smoothing of the picture; pixels at SNR or above "
                  "are not changed (0 = off)")->capture_default_str()->group(du);
+  app.add_flag("--noise-by-level", durand.noise_by_level, "--noise-snr reads the larger of the "
+               "local SNR and the SNR of the pixel's level by the image's own noise there (on by "
+               "default; =false: the local SNR alone, which takes texture for noise)")->group(du);
   app.add_option("--base-floor-percentile", durand.floor_percentile,
                  "the luminance percentile --base-floor counts from (robust to a sun or hot pixels)")
       ->capture_default_str()->group(du);

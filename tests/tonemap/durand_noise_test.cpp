@@ -203,6 +203,69 @@ TEST(DurandNoiseFloor, NoisyDarkRegionSmoothedCleanBrightRegionKept) {
   EXPECT_LE(largest_bright, 2);
 }
 
+// A textured dark object whose signal is far above its noise (texture, not noise, lowers its
+// local SNR) beside a clean flat patch three times its size at its level (the level is mostly
+// clean), a noisy wall far below it, and a bright sky
+// over more than half the image: the object must not change, the wall must be smoothed. With the
+// local SNR alone (noise_by_level = false) the texture is taken for noise and smoothed.
+TEST(DurandNoiseFloor, ATexturedDarkRegionWhoseSignalIsTenTimesItsNoiseIsKept) {
+  const int w = 256, h = 128, sky = 112;
+  Image in = Image::rgb(w, h);
+  std::vector<bool> textured(in.pixel_count(), false);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      double l = 1.0, noise = 0.002;
+      if (x < sky && y < h / 2) {
+        l = std::exp2(-12.0), noise = 0.3;  // the wall: SNR about 3
+      } else if (x < sky) {
+        l = std::exp2(-6.0);
+        if (x >= 3 * sky / 4) {  // the object: 25% texture at the pixel scale, 0.2% noise
+          l *= 1.0 + 0.25 * std::sin(2.1 * x) * std::sin(1.7 * y);
+          textured[std::size_t(y) * w + x] = true;
+        }
+      }
+      for (int c = 0; c < 3; ++c)
+        in.pixel(x, y)[c] = float(std::max(0.0, l * (1.0 - 0.1 * c) * (1.0 + noise * normal(rng))));
+    }
+  OperatorSettings smoothed, local_only, off;
+  local_only.durand.noise_by_level = false;
+  off.durand.noise_snr = 0;
+  const Image with = encoded(in, ToneOperator::durand, smoothed);
+  const Image local = encoded(in, ToneOperator::durand, local_only);
+  const Image without = encoded(in, ToneOperator::durand, off);
+  int object = 0, object_local = 0;
+  double wall = 0, wall_off = 0;
+  std::size_t wall_pixels = 0;
+  for (int y = 1; y < h - 1; ++y)
+    for (int x = 1; x < sky - 1; ++x) {
+      const std::size_t i = std::size_t(y) * w + x;
+      for (int c = 0; c < 3; ++c) {
+        const int a = quantize_8bit(with.pixels[3 * i + c]), b = quantize_8bit(without.pixels[3 * i + c]);
+        if (textured[i]) {
+          object = std::max(object, std::abs(a - b));
+          object_local = std::max(object_local, std::abs(int(quantize_8bit(local.pixels[3 * i + c])) - b));
+        }
+      }
+      if (y < h / 2 - 2 && y > 2 && x > 2 && x < sky - 3) {  // the wall's high-pass, green
+        auto hp = [&](const Image& im) {
+          double mean = 0;
+          for (int j = -1; j <= 1; ++j)
+            for (int u = -1; u <= 1; ++u) mean += quantize_8bit(im.pixel(x + u, y + j)[1]);
+          return quantize_8bit(im.pixel(x, y)[1]) - mean / 9.0;
+        };
+        wall += hp(with) * hp(with), wall_off += hp(without) * hp(without), ++wall_pixels;
+      }
+    }
+  wall = std::sqrt(wall / double(wall_pixels)), wall_off = std::sqrt(wall_off / double(wall_pixels));
+  std::printf("[ measured ] textured object: largest change %d codes (local SNR alone: %d); wall "
+              "noise %.2f codes (unsmoothed %.2f)\n", object, object_local, wall, wall_off);
+  EXPECT_LE(object, 2);
+  EXPECT_GT(object_local, 2);  // the property can fail: the local SNR alone changes the object
+  EXPECT_LT(wall, 0.7 * wall_off);
+}
+
 TEST(LiftedNoise, WeightIsOneUnderTheRampZeroAtTheThreshold) {
   LiftedNoiseParams p;  // snr 10, ramp 0.8
   EXPECT_EQ(lifted_noise_weight(0.0f, p), 1.0f);

@@ -31,6 +31,9 @@ struct NamedSettings {
 std::vector<NamedSettings> operators(const std::vector<double>& floors) {
   std::vector<NamedSettings> list;
   for (ToneOperator op : all_operators()) list.push_back({std::string(to_string(op)), op, {}});
+  NamedSettings paper{"durand --paper", ToneOperator::durand, {}};
+  paper.settings.durand = DurandParams::paper();
+  list.push_back(paper);
   for (double floor : floors) {
     NamedSettings d{fmt::format("durand --base-floor {:g}", floor), ToneOperator::durand, {}};
     d.settings.durand.base_floor_stops = floor;
