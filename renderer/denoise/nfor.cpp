@@ -102,10 +102,20 @@ Buffer robust_variance(const Buffer& variance, const Buffer& usable, int r, bool
 }
 
 // The output held within `sigmas` robust standard errors of the raw merged pixel (RawBound).
+// `median`: robust_variance(raw_variance, usable, bound.radius, false) if already computed (the
+// bound takes the larger of it and the pixel's own), or null.
 std::size_t bound_by_raw(Buffer& out, const Buffer& raw, const Buffer& raw_variance,
-                         const Buffer& usable, const RawBound& bound) {
+                         const Buffer& usable, const RawBound& bound,
+                         const Buffer* median = nullptr) {
   if (bound.sigmas <= 0) return 0;
-  const Buffer variance = robust_variance(raw_variance, usable, bound.radius);
+  Buffer variance;
+  if (median) {
+    variance = *median;
+    for (std::size_t i = 0; i < variance.values.size(); ++i)
+      variance.values[i] = std::max(variance.values[i], raw_variance.values[i]);
+  } else {
+    variance = robust_variance(raw_variance, usable, bound.radius);
+  }
   const float sigmas = bound.sigmas;
   std::size_t bounded = 0;
   for (int c = 0; c < 3; ++c)
@@ -181,8 +191,15 @@ NforResult nfor_halves(const HalfData& a, const HalfData& b, const Buffer& usabl
   }
   // Each pixel's errors in units of its own error scale (ErrorScale, nfor.h): the choice at a
   // pixel compares sums of its neighbours' errors, so only their ratio to one another matters.
+  // The box medians, shared with the bound when its box is the same.
+  Buffer median;
+  if (params.scaled_errors)
+    median = robust_variance(raw_variance, usable, params.error_scale.radius, false);
+  const Buffer* bound_median =
+      params.scaled_errors && params.raw_bound.radius == params.error_scale.radius ? &median
+                                                                                   : nullptr;
   if (params.scaled_errors) {
-    const Buffer scale = robust_variance(raw_variance, usable, params.error_scale.radius, false);
+    const Buffer& scale = median;
     const float floor = params.error_scale.floor;
     for (std::size_t i = 0; i < scale.values.size(); ++i) {
       const float x = raw.values[i];
@@ -229,7 +246,8 @@ NforResult nfor_halves(const HalfData& a, const HalfData& b, const Buffer& usabl
     result.colour = map(w, h, 3, [&](int c, std::size_t i) {
       return sa * result_a.channel(c)[i] + sb * result_b.channel(c)[i];
     });
-    result.bounded = bound_by_raw(result.colour, raw, raw_variance, usable, params.raw_bound);
+    result.bounded =
+        bound_by_raw(result.colour, raw, raw_variance, usable, params.raw_bound, bound_median);
     return result;
   }
   // 5.4: merged features and result, each with the variance its halves' difference shows.
@@ -280,7 +298,8 @@ NforResult nfor_halves(const HalfData& a, const HalfData& b, const Buffer& usabl
       float& o = result.colour.channel(c)[i];
       o = k * merged.channel(c)[i] + (1 - k) * o;
     }
-  result.bounded = bound_by_raw(result.colour, raw, raw_variance, usable, params.raw_bound);
+  result.bounded =
+      bound_by_raw(result.colour, raw, raw_variance, usable, params.raw_bound, bound_median);
   stages.next("second pass", 2.5);
   return result;
 }
