@@ -38,7 +38,8 @@ Format format_of(const std::string& path) {
 
 int png_filter_mask(const std::string& name) {
   static const std::map<std::string, int> masks = {{"none", 0x08}, {"sub", 0x10},   {"up", 0x20},
-                                                   {"avg", 0x40},  {"paeth", 0x80}, {"adaptive", 0xf8}};
+                                                   {"avg", 0x40},  {"paeth", 0x80}, {"adaptive", 0xf8},
+                                                   {"sampled", 0xc0}};
   const auto it = masks.find(name);
   return it == masks.end() ? -1 : it->second;
 }
@@ -58,7 +59,7 @@ void check_write_options(const std::string& path, Format format, const WriteOpti
   if (format == Format::Png && (options.png_level < 0 || options.png_level > 9))
     fail("cannot write {}: PNG compression level {} (use 0..9)", path, options.png_level);
   if (format == Format::Png && png_filter_mask(options.png_filter) < 0)
-    fail("cannot write {}: unknown PNG filter '{}' (use none, sub, up, avg, paeth or adaptive)", path,
+    fail("cannot write {}: unknown PNG filter '{}' (use sampled, none, sub, up, avg, paeth or adaptive)", path,
          options.png_filter);
   if (format == Format::Png && !png_strategy(options.png_strategy))
     fail("cannot write {}: unknown PNG strategy '{}' (use sampled, rle or filtered)", path,

@@ -72,11 +72,12 @@ struct WriteOptions {
   int jpeg_quality = 95;  // 1..100
   // PNG: zlib level 0 (stored, fastest) .. 9 (smallest); 6 is libpng's own default.
   int png_level = 6;
-  // PNG row filter: none, sub, up, avg, paeth (every row), or adaptive (libpng's heuristic: all
-  // five tried on each row, the smallest sum of |residuals| kept). avg by default: on our 2-core
-  // VMs hdrgen's 4096² sky writes in 0.21 s against 0.27 s with adaptive; a 16.8-Mpx photograph
-  // takes 2.4 s either way (0.6% smaller with adaptive).
-  std::string png_filter = "avg";
+  // PNG row filter: sampled (per 2-MB segment avg, or paeth with zlib's rle where that deflates
+  // smaller than avg would: png_idat.h), none, sub, up, avg, paeth (every row), or adaptive
+  // (libpng's heuristic: all five tried on each row, the smallest sum of |residuals| kept).
+  // sampled by default: files no larger than avg's (the default before it), and on the
+  // upscaled 16.8-Mpx photograph 4% smaller and written 3-5x faster (docs/performance.md).
+  std::string png_filter = "sampled";
   // PNG deflate strategy (png_idat.h): sampled (per 2-MB segment, whichever of rle and filtered
   // deflates a sample of it smaller), rle (zlib's Z_RLE) or filtered (zlib's LZ77 search,
   // libpng's choice).

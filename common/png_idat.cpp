@@ -93,6 +93,7 @@ struct Segment {
   Bytes bytes;             // its part of the zlib stream (room for zlib's header and trailer)
   uLong adler = 1;         // Adler-32 of its filtered rows
   std::size_t length = 0;  // their size in bytes
+  bool deflated = false;   // bytes already hold it (its filter was settled by deflating it)
 };
 
 constexpr std::size_t kHeaderBytes = 2, kTrailerBytes = 4;  // RFC 1950's frame
@@ -132,6 +133,14 @@ class Deflater {
   z_stream z_{};
 };
 
+// What one segment is encoded with: a row filter (kAdaptive: libpng's heuristic per row) and a
+// zlib strategy.
+constexpr int kAdaptive = -1;
+struct SegmentChoice {
+  int filter = kAvg;
+  int strategy = Z_FILTERED;
+};
+
 class IdatEncoder {
  public:
   IdatEncoder(const Image& image, const std::vector<int>& channels, const PngIdatSettings& settings)
@@ -144,104 +153,53 @@ class IdatEncoder {
                         : int(std::max<std::size_t>(1, kSegmentBytes / (row_bytes_ + 1)));
     const int types = __builtin_popcount(unsigned(settings.filter_mask) & 0xf8u);
     assert(types >= 1);
-    adaptive_ = types > 1;
+    int single = kAvg;
     for (int t = kNone; t <= kPaeth; ++t)
-      if (settings.filter_mask & kMaskOf[t]) single_ = FilterType(t);
+      if (settings.filter_mask & kMaskOf[t]) single = t;
+    if (settings.sampled_filter)
+      filters_ = {kAvg, kPaeth};
+    else
+      filters_ = {types > 1 ? kAdaptive : single};
   }
 
   // zlib's strategy: Z_FILTERED as libpng chooses it (the default strategy for unfiltered rows).
   int zlib_strategy(PngStrategy strategy) const {
     if (strategy == PngStrategy::rle) return Z_RLE;
-    return settings_.filter_mask == 0x08 ? Z_DEFAULT_STRATEGY : Z_FILTERED;
+    return settings_.filter_mask == 0x08 && !settings_.sampled_filter ? Z_DEFAULT_STRATEGY : Z_FILTERED;
   }
 
   int segments() const { return (image_.height + segment_rows_ - 1) / segment_rows_; }
 
+  // Chooses the filter and strategy of segments [first, first + n) into choices (sized for
+  // every segment), deflating the ones whose filter only a whole deflate settles into done[0..n).
+  // Before any of them is encoded: a segment's dictionary is the filtered rows before it, so it
+  // needs the filter of the segment(s) those rows belong to.
+  void choose(int first, int n, std::vector<Segment>& done) {
+    if (choices_.empty()) choices_.assign(std::size_t(segments()), SegmentChoice{});
+    parallel_for_rows(n, [&](int b0, int b1) {
+      for (int b = b0; b < b1; ++b) {
+        Segment& segment = done[std::size_t(b)];
+        segment.deflated = false;
+        choices_[std::size_t(first + b)] = choose_segment(first + b, segment);
+      }
+    }, /*grain=*/1);
+  }
+
   // Segment s: rows [s·segment_rows, ...), deflated with the 32 KiB of filtered rows before it
   // as its dictionary (recomputed here: filtering depends only on a row and the one above).
   void encode(int s, Segment& segment) const {
+    if (segment.deflated) return;
     const int r0 = s * segment_rows_, r1 = std::min(image_.height, r0 + segment_rows_);
     const int tail = r0 == 0 ? 0 : std::min<int>(r0, int((kWindow + row_bytes_) / (row_bytes_ + 1)));
-    const int t0 = r0 - tail;            // first row filtered
-    const int q0 = std::max(0, t0 - 1);  // first row quantised (the prior of row t0)
+    const int t0 = r0 - tail;  // first row filtered
     const std::size_t stride = row_bytes_ + 1;
-    thread_local Bytes raw_buffer, filtered_buffer, trial_buffer, zero_buffer;
-    std::uint8_t* raw = raw_buffer.reserve(std::size_t(r1 - q0) * row_bytes_);
+    thread_local Bytes filtered_buffer;
     std::uint8_t* filtered = filtered_buffer.reserve(std::size_t(r1 - t0) * stride);
-    std::uint8_t* trial = trial_buffer.reserve(stride);
-    quantize_rows(image_, channels_, settings_.bits, q0, r1, raw);
-    if (bytes_per_sample_ == 2)  // PNG stores 16-bit samples big-endian
-      for (std::size_t i = 0; i < std::size_t(r1 - q0) * row_bytes_; i += 2) std::swap(raw[i], raw[i + 1]);
-    std::uint8_t* zeros = nullptr;
-    if (t0 == 0) {
-      zeros = zero_buffer.reserve(row_bytes_);
-      std::fill(zeros, zeros + row_bytes_, 0);
-    }
-    for (int y = t0; y < r1; ++y) {
-      const std::uint8_t* row = raw + std::size_t(y - q0) * row_bytes_;
-      const std::uint8_t* prior = y == 0 ? zeros : row - row_bytes_;
-      std::uint8_t* out = filtered + std::size_t(y - t0) * stride;
-      if (adaptive_)
-        filter_row_adaptive(settings_.filter_mask, row, prior, row_bytes_, bpp_, out, trial);
-      else
-        filter_row(single_, row, prior, row_bytes_, bpp_, out);
-    }
-
+    filter_rows(t0, r1, kOwnFilter, filtered);
     const std::uint8_t* input = filtered + std::size_t(tail) * stride;
-    segment.length = std::size_t(r1 - r0) * stride;
-    segment.adler = adler32(1, input, uInt(segment.length));
-    const unsigned char* dictionary = nullptr;
-    std::size_t dictionary_size = 0;
-    if (tail > 0) {
-      const std::size_t have = std::size_t(tail) * stride;
-      dictionary_size = std::min(have, kWindow);
-      dictionary = filtered + have - dictionary_size;
-    }
-    // Non-final segments end byte-aligned without the final bit, so the next one can follow.
-    const int flush = r1 == image_.height ? Z_FINISH : Z_SYNC_FLUSH;
-    const std::size_t room = deflate_room(segment.length);
-    unsigned char* out = segment.bytes.reserve(kHeaderBytes + room + kTrailerBytes) + kHeaderBytes;
-    const int strategy = settings_.strategy == PngStrategy::sampled
-                             ? sampled_strategy(input, segment.length)
-                             : zlib_strategy(settings_.strategy);
-    Deflater deflater(settings_.level, strategy, dictionary, dictionary_size);
-    segment.bytes.size = kHeaderBytes + deflater.run(input, segment.length, out, room, flush);
-  }
-
-  // PngStrategy::sampled: eight slices of a 64th of the segment each, spread over it, deflated
-  // both ways as one stream (the output thrown away); the strategy that made it smaller. First
-  // the first half of each slice: when the two differ there by more than kClearMargin, that
-  // decides, at half the cost (the full search on the sample cost more than deflating the whole
-  // segment with Z_RLE: docs/performance.md); else the whole slices decide, as they always did.
-  int sampled_strategy(const unsigned char* input, std::size_t length) const {
-    constexpr double kClearMargin = 0.03;
-    const std::size_t slice = std::max<std::size_t>(length / 64, 1);
-    const std::size_t half = std::max<std::size_t>(slice / 2, 1);
-    const std::size_t quick[2] = {trial_bytes(input, length, slice, half, Z_RLE),
-                                  trial_bytes(input, length, slice, half, filtered_strategy())};
-    if (double(quick[1]) > double(quick[0]) * (1 + kClearMargin)) return Z_RLE;
-    if (double(quick[0]) > double(quick[1]) * (1 + kClearMargin)) return filtered_strategy();
-    const std::size_t rle = trial_bytes(input, length, slice, slice, Z_RLE);
-    const std::size_t full = trial_bytes(input, length, slice, slice, filtered_strategy());
-    return rle <= full ? Z_RLE : filtered_strategy();
-  }
-  int filtered_strategy() const { return zlib_strategy(PngStrategy::filtered); }
-
-  // The deflated size of the first `n` bytes of each of the eight slices (of `slice` bytes,
-  // spread over the segment) as one stream.
-  std::size_t trial_bytes(const unsigned char* input, std::size_t length, std::size_t slice,
-                          std::size_t n, int strategy) const {
-    thread_local Bytes scratch;
-    const std::size_t room = deflate_room(8 * n);
-    unsigned char* out = scratch.reserve(room);
-    Deflater trial(settings_.level, strategy, nullptr, 0);
-    std::size_t written = 0;
-    for (int i = 0; i < 8; ++i) {
-      const std::size_t at = std::min(length - std::min(length, slice), std::size_t(i) * length / 8);
-      const std::size_t take = std::min(n, length - at);
-      written += trial.run(input + at, take, out + written, room - written, i == 7 ? Z_FINISH : Z_NO_FLUSH);
-    }
-    return written;
+    const std::size_t have = std::size_t(tail) * stride, dictionary_size = std::min(have, kWindow);
+    deflate_segment(s, input, choices_[std::size_t(s)].strategy, filtered + have - dictionary_size,
+                    dictionary_size, segment);
   }
 
   // zlib's two-byte header (RFC 1950): 32 KiB window, and the level class zlib itself records.
@@ -254,13 +212,170 @@ class IdatEncoder {
   }
 
  private:
+  static constexpr int kOwnFilter = -2;
+
+  // Segment s's filtered rows (`input`) deflated with `strategy` into `segment`, its window
+  // primed with the dictionary (may be empty). Non-final segments end byte-aligned without the
+  // final bit, so that the next one can follow.
+  void deflate_segment(int s, const std::uint8_t* input, int strategy, const std::uint8_t* dictionary,
+                       std::size_t dictionary_size, Segment& segment) const {
+    const int r0 = s * segment_rows_, r1 = std::min(image_.height, r0 + segment_rows_);
+    segment.length = std::size_t(r1 - r0) * (row_bytes_ + 1);
+    segment.adler = adler32(1, input, uInt(segment.length));
+    const int flush = r1 == image_.height ? Z_FINISH : Z_SYNC_FLUSH;
+    const std::size_t room = deflate_room(segment.length);
+    unsigned char* out = segment.bytes.reserve(kHeaderBytes + room + kTrailerBytes) + kHeaderBytes;
+    Deflater deflater(settings_.level, strategy, dictionary, dictionary_size);
+    segment.bytes.size = kHeaderBytes + deflater.run(input, segment.length, out, room, flush);
+  }
+
+  // Rows [y0, y1) quantised and filtered into `out` (stride row_bytes + 1), with `filter`, or,
+  // with kOwnFilter, each with the filter chosen for its segment.
+  void filter_rows(int y0, int y1, int filter, std::uint8_t* out) const {
+    const int q0 = std::max(0, y0 - 1);  // first row quantised (the prior of row y0)
+    const std::size_t stride = row_bytes_ + 1;
+    thread_local Bytes raw_buffer, trial_buffer, zero_buffer;
+    std::uint8_t* raw = raw_buffer.reserve(std::size_t(y1 - q0) * row_bytes_);
+    std::uint8_t* trial = trial_buffer.reserve(stride);
+    quantize_rows(image_, channels_, settings_.bits, q0, y1, raw);
+    if (bytes_per_sample_ == 2)  // PNG stores 16-bit samples big-endian
+      for (std::size_t i = 0; i < std::size_t(y1 - q0) * row_bytes_; i += 2) std::swap(raw[i], raw[i + 1]);
+    std::uint8_t* zeros = nullptr;
+    if (y0 == 0) {
+      zeros = zero_buffer.reserve(row_bytes_);
+      std::fill(zeros, zeros + row_bytes_, 0);
+    }
+    for (int y = y0; y < y1; ++y) {
+      const std::uint8_t* row = raw + std::size_t(y - q0) * row_bytes_;
+      const std::uint8_t* prior = y == 0 ? zeros : row - row_bytes_;
+      std::uint8_t* f = out + std::size_t(y - y0) * stride;
+      const int type = filter == kOwnFilter ? choices_[std::size_t(y / segment_rows_)].filter : filter;
+      if (type == kAdaptive)
+        filter_row_adaptive(settings_.filter_mask, row, prior, row_bytes_, bpp_, f, trial);
+      else
+        filter_row(FilterType(type), row, prior, row_bytes_, bpp_, f);
+    }
+  }
+
+  // The sample of segment s (rows r0..r1, `length` filtered bytes) filtered with `filter`: eight
+  // slices of `slice` bytes, spread over the segment, one after the other at `out`.
+  void sample(int r0, int r1, std::size_t length, std::size_t slice, int filter, std::uint8_t* out) const {
+    const std::size_t stride = row_bytes_ + 1;
+    thread_local Bytes rows_buffer;
+    for (int i = 0; i < 8; ++i) {
+      const std::size_t at = slice_start(length, slice, i), take = std::min(slice, length - at);
+      const int ra = r0 + int(at / stride), rb = std::min(r1, r0 + int((at + take + stride - 1) / stride));
+      std::uint8_t* rows = rows_buffer.reserve(std::size_t(rb - ra) * stride);
+      filter_rows(ra, rb, filter, rows);
+      std::copy_n(rows + (at - std::size_t(ra - r0) * stride), take, out + std::size_t(i) * slice);
+    }
+  }
+  static std::size_t slice_start(std::size_t length, std::size_t slice, int i) {
+    return std::min(length - std::min(length, slice), std::size_t(i) * length / 8);
+  }
+
+  // The strategy for segment s's rows filtered with filters_[f], as PngStrategy::sampled takes
+  // it: rle and the full search (filtered) each deflate a sample of the segment (eight slices of
+  // a 64th, spread over it, at `samples`) as one stream, the output thrown away. First the first
+  // half of each slice: when the two differ there by more than kClearMargin, that decides, at
+  // half the cost; else the whole slices decide. `ratio`: the sample's deflated size with the
+  // strategy taken over its size with rle.
+  int sampled_strategy(const std::uint8_t* samples, std::size_t slice, double* ratio) const {
+    constexpr double kClearMargin = 0.03;
+    const std::size_t half = std::max<std::size_t>(slice / 2, 1);
+    const double quick[2] = {double(trial_bytes(samples, slice, half, Z_RLE)),
+                             double(trial_bytes(samples, slice, half, filtered_strategy()))};
+    *ratio = 1;
+    if (quick[1] > quick[0] * (1 + kClearMargin)) return Z_RLE;
+    *ratio = quick[1] / quick[0];
+    if (quick[0] > quick[1] * (1 + kClearMargin)) return filtered_strategy();
+    const double rle = double(trial_bytes(samples, slice, slice, Z_RLE));
+    const double full = double(trial_bytes(samples, slice, slice, filtered_strategy()));
+    *ratio = rle <= full ? 1 : full / rle;
+    return rle <= full ? Z_RLE : filtered_strategy();
+  }
+
+  // The segment's filter and strategy. One filter: its sampled strategy (or the fixed one).
+  // The sampled filter (avg or paeth) aims at the size the avg filter alone would give (the
+  // former default) in the least time: avg's strategy is chosen as above, and paeth with rle
+  // (several times faster than the full search) replaces it where that is smaller. Larger on
+  // the sample, or smaller by more than kFilterMargin, decides at once. Closer than that the
+  // sample cannot tell the filters apart (a 64th has misjudged a 1.5% difference as 3% the other
+  // way on a photograph): both filters' rows are deflated whole with rle, avg's full search
+  // estimated as that size times the sample's ratio of it to rle, and paeth taken only when its
+  // rle deflate is below that by kSafety. The paeth deflate is kept (without a dictionary: the
+  // filter of the segments before it is not known yet); avg is deflated again with one (but the
+  // first segment, which has none), so that where avg stays the bytes are the former default's.
+  SegmentChoice choose_segment(int s, Segment& segment) const {
+    const bool sample_strategy = settings_.strategy == PngStrategy::sampled;
+    const int fixed = zlib_strategy(settings_.strategy);
+    if (!sample_strategy && filters_.size() == 1) return {filters_[0], fixed};
+    const int r0 = s * segment_rows_, r1 = std::min(image_.height, r0 + segment_rows_);
+    const std::size_t length = std::size_t(r1 - r0) * (row_bytes_ + 1);
+    const std::size_t slice = std::max<std::size_t>(length / 64, 1);
+    thread_local Bytes sample_buffer;
+    std::uint8_t* samples = sample_buffer.reserve(filters_.size() * 8 * slice);
+    for (std::size_t f = 0; f < filters_.size(); ++f)
+      sample(r0, r1, length, slice, filters_[f], samples + f * 8 * slice);
+    double ratio = 1;
+    const int avg_strategy = sample_strategy ? sampled_strategy(samples, slice, &ratio) : fixed;
+    if (filters_.size() == 1) return {filters_[0], avg_strategy};
+
+    // avg's choice against paeth with rle (or with the fixed strategy) on the sample.
+    const std::size_t half = std::max<std::size_t>(slice / 2, 1);
+    const int paeth_strategy = sample_strategy ? Z_RLE : fixed;
+    const double avg_rle = double(trial_bytes(samples, slice, half, Z_RLE));
+    if (!sample_strategy && fixed != Z_RLE) ratio = double(trial_bytes(samples, slice, half, fixed)) / avg_rle;
+    const double avg_sample = avg_rle * ratio;
+    const double paeth_sample = double(trial_bytes(samples + 8 * slice, slice, half, paeth_strategy)) *
+                                (paeth_strategy == Z_RLE ? 1 : ratio);
+    constexpr double kFilterMargin = 0.08, kSafety = 0.01;
+    if (paeth_sample >= avg_sample) return {kAvg, avg_strategy};
+    if (avg_sample > paeth_sample * (1 + kFilterMargin)) return {kPaeth, paeth_strategy};
+
+    // Settled by deflating the segment whole with rle, once per filter.
+    thread_local Bytes filtered_buffer;
+    thread_local Segment avg_segment;
+    std::uint8_t* filtered = filtered_buffer.reserve(length);
+    filter_rows(r0, r1, kAvg, filtered);
+    deflate_segment(s, filtered, Z_RLE, nullptr, 0, avg_segment);
+    filter_rows(r0, r1, kPaeth, filtered);
+    deflate_segment(s, filtered, Z_RLE, nullptr, 0, segment);
+    const double avg_estimate = double(avg_segment.bytes.size) * ratio;
+    const double paeth_estimate = double(segment.bytes.size) * (paeth_strategy == Z_RLE ? 1 : ratio);
+    const bool exact = ratio == 1;  // avg's strategy is rle: both sizes are measured, not estimated
+    const bool paeth = paeth_estimate < avg_estimate * (exact ? 1 : 1 - kSafety);
+    segment.deflated = paeth && paeth_strategy == Z_RLE;
+    if (!paeth && s == 0 && avg_strategy == Z_RLE) {  // no dictionary before the first: avg's bytes
+      std::swap(segment, avg_segment);
+      segment.deflated = true;
+    }
+    return paeth ? SegmentChoice{kPaeth, paeth_strategy} : SegmentChoice{kAvg, avg_strategy};
+  }
+  int filtered_strategy() const { return zlib_strategy(PngStrategy::filtered); }
+
+  // The deflated size of the first `n` bytes of each of the eight slices (of `slice` bytes, one
+  // after the other at `samples`) as one stream.
+  std::size_t trial_bytes(const unsigned char* samples, std::size_t slice, std::size_t n, int strategy) const {
+    thread_local Bytes scratch;
+    const std::size_t take = std::min(n, slice);
+    const std::size_t room = deflate_room(8 * take);
+    unsigned char* out = scratch.reserve(room);
+    Deflater trial(settings_.level, strategy, nullptr, 0);
+    std::size_t written = 0;
+    for (int i = 0; i < 8; ++i)
+      written += trial.run(samples + std::size_t(i) * slice, take, out + written, room - written,
+                           i == 7 ? Z_FINISH : Z_NO_FLUSH);
+    return written;
+  }
+
   const Image& image_;
   const std::vector<int>& channels_;
   PngIdatSettings settings_;
   std::size_t bytes_per_sample_ = 1, bpp_ = 3, row_bytes_ = 0;
   int segment_rows_ = 1;
-  bool adaptive_ = false;
-  FilterType single_ = kAvg;
+  std::vector<int> filters_;             // the filters a segment may take
+  std::vector<SegmentChoice> choices_;   // per segment, from choose
 };
 
 }  // namespace
@@ -268,7 +383,7 @@ class IdatEncoder {
 bool encode_png_idat(const Image& image, const std::vector<int>& channels,
                      const PngIdatSettings& settings,
                      const std::function<bool(const unsigned char*, std::size_t)>& write) {
-  const IdatEncoder encoder(image, channels, settings);
+  IdatEncoder encoder(image, channels, settings);
   const int count = encoder.segments();
   // Segments in batches, written in order; a batch bounds the compressed bytes held at once.
   const int batch = 4 * tbb::this_task_arena::max_concurrency();
@@ -276,6 +391,7 @@ bool encode_png_idat(const Image& image, const std::vector<int>& channels,
   uLong adler = 1;
   for (int first = 0; first < count; first += batch) {
     const int n = std::min(batch, count - first);
+    encoder.choose(first, n, done);
     parallel_for_rows(n, [&](int b0, int b1) {
       for (int b = b0; b < b1; ++b) encoder.encode(first + b, done[std::size_t(b)]);
     }, /*grain=*/1);

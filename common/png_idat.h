@@ -40,6 +40,9 @@ struct PngIdatSettings {
   int level = 6;          // zlib level 0..9
   PngStrategy strategy = PngStrategy::sampled;
   int filter_mask = 0x40; // PNG_FILTER_* bits (png_filter_mask): one filter, or several = adaptive
+  // Per segment avg, or paeth with Z_RLE where that deflates smaller than avg would (the sample
+  // decides, whole rle deflates settle the close cases); filter_mask is then unused.
+  bool sampled_filter = false;
   int segment_rows = 0;   // rows per segment; 0 = about 2 MB of filtered rows (tests set small ones)
 };
 

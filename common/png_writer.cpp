@@ -149,6 +149,7 @@ void write_png(const std::string& temp, const std::string& path, const Image& im
     settings.level = options.png_level;
     settings.strategy = *png_strategy(options.png_strategy);
     settings.filter_mask = png_filter_mask(options.png_filter);
+    settings.sampled_filter = options.png_filter == "sampled";
     settings.segment_rows = segment_rows;
     // Our zlib stream, one IDAT chunk per segment; then IEND. (png_write_end would refuse: libpng
     // did not write the IDATs itself, and there is nothing else to put after them.)

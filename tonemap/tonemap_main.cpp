@@ -95,9 +95,10 @@ void add_options(CLI::App& app, darkroom::BatchOptions& o, TextOptions& t) {
                  "faster on photographs (level 3: 13% larger, 3.6x faster on a 16.8-Mpx photograph)")
       ->capture_default_str()->check(CLI::Range(0, 9))->group(out);
   app.add_option("--png-filter", o.write.png_filter,
-                 "PNG row filter: none, sub, up, avg, paeth, or adaptive (libpng's heuristic, each "
-                 "row's best of the five: a little smaller, up to 30% slower to write)")
-      ->capture_default_str()->check(CLI::IsMember({"none", "sub", "up", "avg", "paeth", "adaptive"}))
+                 "PNG row filter: sampled (each 2-MB strip avg, or paeth deflated with rle where that "
+                 "is smaller than avg would be: no larger than avg, often much faster), none, sub, up, "
+                 "avg, paeth, or adaptive (libpng's heuristic, each row's best of the five)")
+      ->capture_default_str()->check(CLI::IsMember({"sampled", "none", "sub", "up", "avg", "paeth", "adaptive"}))
       ->group(out);
   app.add_option("--png-strategy", o.write.png_strategy,
                  "PNG deflate strategy: sampled (each 2-MB strip of rows by whichever of rle and "

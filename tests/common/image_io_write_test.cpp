@@ -215,8 +215,9 @@ TEST_F(WriteTest, PngRowFilter) {
   const std::vector<int> mixed = png_row_filters(path("adaptive.png"), w, h, 3);
   EXPECT_GT(std::set<int>(mixed.begin(), mixed.end()).size(), 1u);
   EXPECT_EQ(read_image(path("adaptive.png")).pixels, decoded);
-  write_image(path("default.png"), image, defaults);
-  for (int t : png_row_filters(path("default.png"), w, h, 3)) EXPECT_EQ(t, 3);  // avg
+  write_image(path("default.png"), image, defaults);  // sampled: avg or paeth, the same codes
+  for (int t : png_row_filters(path("default.png"), w, h, 3)) EXPECT_TRUE(t == 3 || t == 4) << t;
+  EXPECT_EQ(read_image(path("default.png")).pixels, decoded);
   bad.png_filter = "best";
   testing::expect_user_error([&] { write_image(path("bad.png"), image, bad); }, path("bad.png"));
   EXPECT_FALSE(fs::exists(path("bad.png")));
