@@ -13,10 +13,10 @@
 #
 # Each photograph is resized by oiiotool (triangle filter, RGB, float EXR, in a temporary folder)
 # to 1.1, 4.2 and 16.8 Mpx at its own aspect ratio. Within one loop the commands alternate (ours,
-# the peer's, ours with --png-strategy filtered, the former default), so that other work on the
-# machine slows them alike; the load average is printed beside every figure. Each of our PNGs is
-# decoded and compared with the --png-strategy filtered one (oiiotool --diff): the pixels must be
-# identical, and its size is printed against that one's.
+# the peer's, ours with --png-filter avg, the former default), so that other work on the machine
+# slows them alike; the load average is printed beside every figure, and the CPU seconds (user +
+# system) of our runs. Each of our PNGs is decoded and compared with the --png-filter avg one
+# (oiiotool --diff): the pixels must be identical, and its size is printed against that one's.
 set -euo pipefail
 
 repo=$(cd "$(dirname "$0")/.." && pwd)
@@ -55,6 +55,13 @@ seconds() {
   "$@" >/dev/null 2>&1 || { echo fail; return; }
   awk -v a="$t0" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.3f", b - a }'
 }
+# timed COMMAND...: "wall cpu" of one run: the shell's microsecond clock, and user + system CPU
+# seconds (GNU time), output discarded.
+timed() {
+  local t0=$EPOCHREALTIME
+  /usr/bin/time -f '%U %S' -o cpu.txt "$@" >/dev/null 2>&1 || { echo "fail fail"; return; }
+  awk -v a="$t0" -v b="$EPOCHREALTIME" '{ printf "%.3f %.2f", b - a, $1 + $2 }' cpu.txt
+}
 least() { tr ' ' '\n' | grep -v '^$' | sort -g | head -n 1; }
 mb() { awk -v b="$(stat -c %s "$1")" 'BEGIN { printf "%.2f", b / 1e6 }'; }
 rows=()
@@ -69,26 +76,27 @@ for photo in "${photos[@]}"; do
     echo "== $name at ${w}x${h} ($(awk -v p=$((w * h)) 'BEGIN { printf "%.1f", p / 1e6 }') Mpx), $runs runs each, alternated"
     for op in reinhard drago durand; do
       peer_op=$([[ $op == reinhard ]] && echo reinhard02 || echo $op)
-      ours="" peer="" former="" loads=""
+      ours="" peer="" former="" loads="" ours_cpu="" former_cpu=""
       for ((r = 0; r < runs; ++r)); do
-        ours+=" $(seconds "$tm" in.exr --op $op -o ours.png)"
+        read -r t c < <(timed "$tm" in.exr --op $op -o ours.png); ours+=" $t" ours_cpu+=" $c"
         peer+=" $(seconds luminance-hdr-cli -l in.exr --tmo $peer_op -o peer.png)"
-        former+=" $(seconds "$tm" in.exr --op $op --png-strategy filtered -o former.png)"
+        read -r t c < <(timed "$tm" in.exr --op $op --png-filter avg -o former.png); former+=" $t" former_cpu+=" $c"
         loads+=" $(load)"
       done
       o=$(least <<<"$ours") p=$(least <<<"$peer") f=$(least <<<"$former")
+      oc=$(least <<<"$ours_cpu") fc=$(least <<<"$former_cpu")
       same=$(oiiotool --diff ours.png former.png >/dev/null 2>&1 && echo identical || echo DIFFERENT)
       r=$(ratio "$p" "$o")
-      echo "  $op: ours$ours | luminance-hdr-cli$peer | ours filtered$former s (load$loads)"
-      rows+=("$name|${w}x${h}|$op|$o|$p|$r|$(verdict "$r" ge 1.5)|$f|$(ratio "$p" "$f")|$(mb ours.png) / $(mb former.png) / $(mb peer.png)|$same|${loads# }")
+      echo "  $op: ours$ours | luminance-hdr-cli$peer | ours --png-filter avg$former s; CPU s ours$ours_cpu | avg$former_cpu (load$loads)"
+      rows+=("$name|${w}x${h}|$op|$o|$p|$r|$(verdict "$r" ge 1.5)|$f|$(ratio "$p" "$f")|$oc / $fc|$(mb ours.png) / $(mb former.png) / $(mb peer.png)|$same|${loads# }")
     done
   done
 done
 
 echo
-echo "== summary: minimum of $runs runs (s); ratio = luminance-hdr-cli / tonemap; sizes MB (ours / ours filtered / peer)"
-echo "| photograph | size | operator | tonemap | luminance-hdr-cli | ratio | >= 1.5x | tonemap --png-strategy filtered | its ratio | PNG sizes | pixels | load average |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "== summary: minimum of $runs runs (s); ratio = luminance-hdr-cli / tonemap; CPU s and sizes MB (ours / ours --png-filter avg [/ peer])"
+echo "| photograph | size | operator | tonemap | luminance-hdr-cli | ratio | >= 1.5x | tonemap --png-filter avg | its ratio | CPU s | PNG sizes | pixels | load average |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 for row in "${rows[@]}"; do echo "| ${row//|/ | } |"; done
 echo
 echo "load average (1 min) at the end: $(load) on $(nproc) cores"

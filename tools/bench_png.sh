@@ -38,10 +38,11 @@ echo "load average (1 min) at start: $(load) on $(nproc) cores; commit $(git -C 
 
 configs=("filtered 1 avg" "filtered 3 avg" "filtered 6 avg" "filtered 9 avg" "filtered 6 paeth" "filtered 6 adaptive")
 for filter in avg paeth adaptive; do configs+=("rle 6 $filter" "sampled 6 $filter"); done
+configs+=("rle 6 sampled" "sampled 6 sampled")  # the default since --png-filter sampled
 declare -A ratio_sum write_sum count worst
 for photo in "${photos[@]}"; do
   name=$(basename "${photo%.*}")
-  "$tm" "$photo" --op $op --png-strategy filtered -o ref.png 2>/dev/null
+  "$tm" "$photo" --op $op --png-strategy filtered --png-filter avg -o ref.png 2>/dev/null
   ref=$(stat -c %s ref.png)
   line="$name ($(awk -v b=$ref 'BEGIN { printf "%.2f MB", b / 1e6 }'), load $(load)):"
   for c in "${configs[@]}"; do
