@@ -60,7 +60,7 @@ seconds() {
 timed() {
   local t0=$EPOCHREALTIME
   /usr/bin/time -f '%U %S' -o cpu.txt "$@" >/dev/null 2>&1 || { echo "fail fail"; return; }
-  awk -v a="$t0" -v b="$EPOCHREALTIME" '{ printf "%.3f %.2f", b - a, $1 + $2 }' cpu.txt
+  awk -v a="$t0" -v b="$EPOCHREALTIME" '{ printf "%.3f %.2f\n", b - a, $1 + $2 }' cpu.txt
 }
 least() { tr ' ' '\n' | grep -v '^$' | sort -g | head -n 1; }
 mb() { awk -v b="$(stat -c %s "$1")" 'BEGIN { printf "%.2f", b / 1e6 }'; }
