@@ -3,12 +3,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <random>
 #include <string>
 
 #include "common/error.h"
 #include "common/parallel.h"
+#include "common/simd.h"
 #include "tonemap/display_encoding.h"
 #include "tonemap/luminance.h"
 
@@ -226,62 +228,131 @@ int noise_bin(double relative) {
 
 }  // namespace
 
+namespace {
+
+// Reads at clamped coordinates as plain offsets: a plane of w × h padded by kPad copies of its
+// edge pixels on every side.
+constexpr int kPad = 2;
+
+template <typename T>
+void pad_edges(std::vector<T>& plane, int w, int h) {
+  const std::size_t pw = std::size_t(w) + 2 * kPad;
+  for (int y = kPad; y < h + kPad; ++y) {
+    T* row = plane.data() + std::size_t(y) * pw;
+    std::fill_n(row, kPad, row[kPad]);
+    std::fill_n(row + kPad + w, kPad, row[kPad + w - 1]);
+  }
+  for (int y = 0; y < kPad; ++y) {
+    std::copy_n(plane.data() + std::size_t(kPad) * pw, pw, plane.data() + std::size_t(y) * pw);
+    std::copy_n(plane.data() + std::size_t(kPad + h - 1) * pw, pw,
+                plane.data() + std::size_t(kPad + h + y) * pw);
+  }
+}
+
+// One row of local_snr's sums, each pixel's terms added in the order j, then i (rows of the
+// window, then columns), as a per-pixel loop would: the same bits, with x innermost so that the
+// loop vectorises. `value` and `high` are padded planes; `signal` and `power` hold w sums.
+DARKROOM_PIXEL_KERNEL
+void high_pass_row(const float* __restrict value, std::size_t pw, int y, int w,
+                   double* __restrict mean, double* __restrict high) {
+  std::fill_n(mean, w, 0.0);
+  for (int j = -1; j <= 1; ++j)
+    for (int i = -1; i <= 1; ++i) {
+      const float* row = value + std::size_t(y + kPad + j) * pw + kPad + i;
+      for (int x = 0; x < w; ++x) mean[x] += double(row[x]);
+    }
+  const float* centre = value + std::size_t(y + kPad) * pw + kPad;
+  for (int x = 0; x < w; ++x) high[x] = double(centre[x]) - mean[x] / 9.0;
+}
+
+DARKROOM_PIXEL_KERNEL
+void window_sums_row(const float* __restrict value, const double* __restrict high, std::size_t pw,
+                     int y, int w, double* __restrict signal, double* __restrict power) {
+  std::fill_n(signal, w, 0.0);
+  std::fill_n(power, w, 0.0);
+  for (int j = -2; j <= 2; ++j)
+    for (int i = -2; i <= 2; ++i) {
+      const std::size_t offset = std::size_t(y + kPad + j) * pw + std::size_t(kPad + i);
+      const float* v = value + offset;
+      const double* hp = high + offset;
+      for (int x = 0; x < w; ++x) {
+        signal[x] += double(v[x]);
+        power[x] += hp[x] * hp[x];
+      }
+    }
+}
+
+}  // namespace
+
 std::vector<float> local_snr(const Image& input, std::vector<float>* level_snr) {
   const int w = input.width, h = input.height, c = input.channels;
   if (c < 3) fail("local SNR: the input has {} channels, not RGB", c);
-  auto value = [&](int x, int y, int k) {
-    x = std::clamp(x, 0, w - 1), y = std::clamp(y, 0, h - 1);
-    const float v = input.pixels[(std::size_t(y) * w + x) * c + k];
-    return std::isfinite(v) ? double(v) : 0.0;
-  };
   const std::size_t n = input.pixel_count();
+  const std::size_t pw = std::size_t(w) + 2 * kPad, padded_size = pw * (std::size_t(h) + 2 * kPad);
   std::vector<float> snr(n, INFINITY), signal_of, noise_of;
-  std::vector<double> high(n);
+  std::vector<float> value(padded_size);  // the channel, non-finite samples as 0
+  std::vector<double> high(padded_size);  // its 3×3 high-pass
   if (level_snr) level_snr->assign(n, INFINITY), signal_of.resize(n), noise_of.resize(n);
   for (int k = 0; k < 3; ++k) {
     parallel_for_rows(h, [&](int y0, int y1) {
-      for (int y = y0; y < y1; ++y)
+      for (int y = y0; y < y1; ++y) {
+        const float* in = input.pixels.data() + std::size_t(y) * w * c + k;
+        float* row = value.data() + std::size_t(y + kPad) * pw + kPad;
         for (int x = 0; x < w; ++x) {
-          double mean = 0;
-          for (int j = -1; j <= 1; ++j)
-            for (int i = -1; i <= 1; ++i) mean += value(x + i, y + j, k);
-          high[std::size_t(y) * w + x] = value(x, y, k) - mean / 9.0;
+          const float v = in[std::size_t(x) * c];
+          row[x] = std::isfinite(v) ? v : 0.0f;
         }
+      }
     });
+    pad_edges(value, w, h);
     parallel_for_rows(h, [&](int y0, int y1) {
+      std::vector<double> mean(w);
       for (int y = y0; y < y1; ++y)
+        high_pass_row(value.data(), pw, y, w, mean.data(),
+                      high.data() + std::size_t(y + kPad) * pw + kPad);
+    });
+    pad_edges(high, w, h);
+    parallel_for_rows(h, [&](int y0, int y1) {
+      std::vector<double> signal(w), power(w);
+      for (int y = y0; y < y1; ++y) {
+        window_sums_row(value.data(), high.data(), pw, y, w, signal.data(), power.data());
         for (int x = 0; x < w; ++x) {
-          double signal = 0, power = 0;
-          for (int j = -2; j <= 2; ++j)
-            for (int i = -2; i <= 2; ++i) {
-              signal += value(x + i, y + j, k);
-              const double hp = high[std::size_t(std::clamp(y + j, 0, h - 1)) * w +
-                                     std::size_t(std::clamp(x + i, 0, w - 1))];
-              power += hp * hp;
-            }
-          signal /= 25.0;
-          const double noise = std::sqrt(power / 25.0 * 9.0 / 8.0);
-          const double ratio = noise > 0 ? signal / noise : (signal > 0 ? INFINITY : 0.0);
+          const double mean_signal = signal[x] / 25.0;
+          const double noise = std::sqrt(power[x] / 25.0 * 9.0 / 8.0);
+          const double ratio =
+              noise > 0 ? mean_signal / noise : (mean_signal > 0 ? INFINITY : 0.0);
           const std::size_t i = std::size_t(y) * w + x;
           snr[i] = std::min(snr[i], float(std::max(0.0, ratio)));
-          if (level_snr) signal_of[i] = float(signal), noise_of[i] = float(noise);
+          if (level_snr) signal_of[i] = float(mean_signal), noise_of[i] = float(noise);
         }
+      }
     });
     if (!level_snr) continue;
     // The level model: per half-stop of signal, the median relative noise of the pixels at that
     // level (texture and edges only raise a pixel's rms); a pixel's level SNR is one over it.
-    std::vector<std::size_t> counts(std::size_t(kLevelBins) * kNoiseBins, 0), totals(kLevelBins, 0);
-    double largest = 0;
-    for (float v : signal_of)
-      if (std::isfinite(v)) largest = std::max(largest, double(v));
-    if (!(largest > 0)) largest = 1;
+    const float largest_signal = parallel_reduce_rows(
+        h, 0.0f,
+        [&](int y0, int y1) {
+          float m = 0;
+          for (std::size_t i = std::size_t(y0) * w; i < std::size_t(y1) * w; ++i)
+            if (std::isfinite(signal_of[i])) m = std::max(m, signal_of[i]);
+          return m;
+        },
+        [](float a, float b) { return std::max(a, b); });
+    const double largest = largest_signal > 0 ? double(largest_signal) : 1.0;
     const auto level_of = [&](float signal) { return level_bin(signal / largest); };
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!(signal_of[i] > 0) || !(noise_of[i] > 0)) continue;
-      const int l = level_of(signal_of[i]);
-      ++counts[std::size_t(l) * kNoiseBins + std::size_t(noise_bin(noise_of[i] / signal_of[i]))];
-      ++totals[std::size_t(l)];
-    }
+    // Each pixel's bin (level × noise), or −1 where it has no noise model, found in parallel; the
+    // counting is then a pass of increments.
+    std::vector<std::int32_t> bin(n);
+    parallel_for_rows(h, [&](int y0, int y1) {
+      for (std::size_t i = std::size_t(y0) * w; i < std::size_t(y1) * w; ++i)
+        bin[i] = signal_of[i] > 0 && noise_of[i] > 0
+                     ? level_of(signal_of[i]) * kNoiseBins + noise_bin(noise_of[i] / signal_of[i])
+                     : -1;
+    });
+    std::vector<std::size_t> counts(std::size_t(kLevelBins) * kNoiseBins, 0), totals(kLevelBins, 0);
+    for (std::int32_t b : bin)
+      if (b >= 0) ++counts[std::size_t(b)], ++totals[std::size_t(b / kNoiseBins)];
     std::vector<float> level(kLevelBins, INFINITY);
     for (int l = 0; l < kLevelBins; ++l) {
       if (totals[std::size_t(l)] < kLevelMinPixels) continue;
@@ -295,12 +366,13 @@ std::vector<float> local_snr(const Image& input, std::vector<float>* level_snr) 
         }
       }
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      // No noise at all (a flat or black window): as the local estimate says.
-      const float at = signal_of[i] > 0 && noise_of[i] > 0 ? level[std::size_t(level_of(signal_of[i]))]
-                                                           : snr[i];
-      (*level_snr)[i] = std::min((*level_snr)[i], at);
-    }
+    parallel_for_rows(h, [&](int y0, int y1) {
+      for (std::size_t i = std::size_t(y0) * w; i < std::size_t(y1) * w; ++i) {
+        // No noise at all (a flat or black window): as the local estimate says.
+        const float at = bin[i] >= 0 ? level[std::size_t(bin[i] / kNoiseBins)] : snr[i];
+        (*level_snr)[i] = std::min((*level_snr)[i], at);
+      }
+    });
   }
   return snr;
 }
