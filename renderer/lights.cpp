@@ -83,6 +83,20 @@ void extend_bounds(Imath::Box3f& box, const Shape& shape, const Scene& scene) {
   }
 }
 
+// A light sample whose direction ls.wi is set, completed with the point, its density and what
+// the shape sends along -wi.
+LightSample with_emission(LightSample ls, const Shape& shape, int shape_index, const V3f& p,
+                          const V3f& ng, const V2f& uv, float dist, float pdf_sa) {
+  ls.distance = dist;
+  ls.point = p;
+  ls.normal = ng;
+  // One-sided emitters: light leaves the front side only.
+  ls.radiance = dot(ng, ls.wi) < 0 ? emitted_radiance(shape, uv) : Color(0);
+  ls.pdf = pdf_sa;
+  ls.shape = shape_index;
+  return ls;
+}
+
 }  // namespace
 
 void scene_bounding_sphere(const Scene& scene, V3f& center, float& radius) {
@@ -338,14 +352,7 @@ LightSample LightSet::sample_shape(const Light& light, const V3f& ref, const V2f
     pdf_sa = dist2 / (light.area * cos_l);
   }
   if (!(pdf_sa > 0) || !std::isfinite(pdf_sa)) return LightSample{};
-  ls.distance = dist;
-  ls.point = p;
-  ls.normal = ng;
-  // One-sided emitters: light leaves the front side only.
-  ls.radiance = dot(ng, ls.wi) < 0 ? emitted_radiance(shape, uv) : Color(0);
-  ls.pdf = pdf_sa;
-  ls.shape = light.index;
-  return ls;
+  return with_emission(ls, shape, light.index, p, ng, uv, dist, pdf_sa);
 }
 
 LightSample LightSet::sample_mesh_triangle(const Light& light, const TriangleMesh& mesh,
@@ -399,14 +406,7 @@ LightSample LightSet::sample_mesh_triangle(const Light& light, const TriangleMes
   const V2f uv = shape.emission_texture
                      ? mesh_surface(mesh, std::uint32_t(t), b.x, b.y, false).uv
                      : V2f(0, 0);
-  ls.distance = dist;
-  ls.point = p;
-  ls.normal = ng;
-  // One-sided emitters: light leaves the front side only.
-  ls.radiance = dot(ng, ls.wi) < 0 ? emitted_radiance(shape, uv) : Color(0);
-  ls.pdf = pdf_sa;
-  ls.shape = light.index;
-  return ls;
+  return with_emission(ls, shape, light.index, p, ng, uv, dist, pdf_sa);
 }
 
 float LightSet::pdf(int shape_index, std::uint32_t primitive, const V3f& ref,
